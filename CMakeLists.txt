@@ -1,0 +1,75 @@
+cmake_minimum_required(VERSION 3.22)
+project(artslam VERSION 0.1.0 DESCRIPTION "ART-SLAM map server" LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
+
+option(ARTSLAM_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(ARTSLAM_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
+endif()
+
+# Warnings apply to our targets only (PCL/VTK headers are included as SYSTEM).
+add_library(artslam_warnings INTERFACE)
+target_compile_options(artslam_warnings INTERFACE -Wall -Wextra -Wpedantic)
+
+# --- Dependencies: Debian 12 packages only (see tools/setup.sh) ---------------------------------
+# PCL's config pulls in VTK, whose MPI lookup fails; we need none of VTK (BUILD-NOTES).
+set(CMAKE_DISABLE_FIND_PACKAGE_VTK ON)
+find_package(PCL 1.13 REQUIRED COMPONENTS common io filters kdtree search sample_consensus
+             segmentation features registration octree)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(Ceres 2.1 REQUIRED)
+find_package(octomap REQUIRED)
+find_package(SQLite3 REQUIRED)
+list(APPEND CMAKE_MODULE_PATH /usr/share/cmake/geographiclib)
+find_package(GeographicLib REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(nanoflann REQUIRED)
+find_package(TBB REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(Threads REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+
+# PCL as one interface target with SYSTEM includes, so its headers do not flood our warnings.
+add_library(artslam_pcl INTERFACE)
+target_include_directories(artslam_pcl SYSTEM INTERFACE ${PCL_INCLUDE_DIRS})
+target_link_libraries(artslam_pcl INTERFACE ${PCL_LIBRARIES})
+target_compile_definitions(artslam_pcl INTERFACE ${PCL_DEFINITIONS})
+
+# --- Version, recorded in every output ---------------------------------------------------------
+find_package(Git QUIET)
+set(ARTSLAM_GIT "unknown")
+if(GIT_FOUND AND EXISTS "${CMAKE_SOURCE_DIR}/.git")
+  execute_process(COMMAND ${GIT_EXECUTABLE} describe --always --dirty --abbrev=10
+                  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} OUTPUT_VARIABLE ARTSLAM_GIT
+                  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+endif()
+configure_file(core/version.hpp.in ${CMAKE_BINARY_DIR}/generated/artslam/version.hpp @ONLY)
+
+include(GNUInstallDirs)
+set(ARTSLAM_INSTALL_DATADIR ${CMAKE_INSTALL_DATADIR}/artslam)
+
+add_subdirectory(core)
+add_subdirectory(storage)
+add_subdirectory(api)
+add_subdirectory(server)
+add_subdirectory(tools)
+
+install(DIRECTORY configs/ DESTINATION ${ARTSLAM_INSTALL_DATADIR}/configs FILES_MATCHING PATTERN "*.yaml")
+
+if(ARTSLAM_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,18 @@
+#pragma once
+#include <cstdint>
+#include <memory>
+
+#include "core/types/point_cloud.hpp"
+
+namespace artslam {
+
+// One LiDAR sweep as it enters the pipeline. `seq` is the scan's index in its drive (0-based).
+struct Scan {
+  std::uint64_t seq = 0;
+  double stamp = 0.0;  // seconds
+  PointCloudConstPtr cloud;
+};
+
+using ScanConstPtr = std::shared_ptr<const Scan>;
+
+}  // namespace artslam

@@ -1,0 +1,27 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One test program per library keeps link time low; every .cpp in the folder is a test file.
+function(artslam_test_suite name dir)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*.cpp)
+  add_executable(${name} ${sources})
+  target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest_main GTest::gmock artslam_warnings)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(${name} PRIVATE
+    ARTSLAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}" ARTSLAM_FIXTURES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fixtures")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120 PROPERTIES LABELS ${dir})
+endfunction()
+
+artslam_test_suite(artslam_core_tests core artslam_core)
+artslam_test_suite(artslam_storage_tests storage artslam_storage)
+artslam_test_suite(artslam_api_tests api artslam_api)
+
+# The layering rule of DESIGN §2, checked on the sources: dependencies point down only.
+add_test(NAME layering COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR}
+         -P ${CMAKE_CURRENT_SOURCE_DIR}/check_layering.cmake)
+set_tests_properties(layering PROPERTIES LABELS meta)
+
+# End-to-end checks of the command-line tool on shipped fixtures.
+add_test(NAME cli_info_hdl32 COMMAND ${CMAKE_COMMAND} -DARTSLAM=$<TARGET_FILE:artslam>
+         -DFIXTURES=${CMAKE_CURRENT_SOURCE_DIR}/fixtures -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_info.cmake)
+set_tests_properties(cli_info_hdl32 PROPERTIES LABELS cli)

@@ -1,0 +1,73 @@
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "storage/sqlite.hpp"
+
+using artslam::storage::Database;
+using artslam::storage::StoreError;
+using artslam::storage::Transaction;
+
+namespace {
+std::string temp_db(const char* name) {
+  auto path = std::filesystem::temp_directory_path() / (std::string("artslam_") + name + "_" +
+                                                        std::to_string(::getpid()) + ".db");
+  std::filesystem::remove(path);
+  return path.string();
+}
+}  // namespace
+
+TEST(Sqlite, OpensInWalModeWithForeignKeys) {
+  Database db(temp_db("wal"));
+  auto mode = db.prepare("PRAGMA journal_mode");
+  ASSERT_TRUE(mode.step());
+  EXPECT_EQ(mode.column_text(0), "wal");
+  auto fk = db.prepare("PRAGMA foreign_keys");
+  ASSERT_TRUE(fk.step());
+  EXPECT_EQ(fk.column_int(0), 1);
+}
+
+TEST(Sqlite, BoundValuesAreNeverInterpretedAsSql) {
+  Database db(temp_db("bind"));
+  db.exec_script("CREATE TABLE t (name TEXT, value REAL, data BLOB)");
+  const std::string hostile = "x'); DROP TABLE t; --";
+  const std::uint8_t bytes[] = {0, 1, 2, 255};
+  db.prepare("INSERT INTO t VALUES (?, ?, ?)").bind(1, hostile).bind(2, 2.5).bind_blob(3, bytes, 4).step();
+  auto q = db.prepare("SELECT name, value, data FROM t");
+  ASSERT_TRUE(q.step());
+  EXPECT_EQ(q.column_text(0), hostile);
+  EXPECT_DOUBLE_EQ(q.column_double(1), 2.5);
+  EXPECT_EQ(q.column_blob(2), std::vector<std::uint8_t>({0, 1, 2, 255}));
+  EXPECT_FALSE(q.step());
+}
+
+TEST(Sqlite, TransactionRollsBackUnlessCommitted) {
+  Database db(temp_db("tx"));
+  db.exec_script("CREATE TABLE t (v INTEGER)");
+  {
+    Transaction tx(db);
+    db.prepare("INSERT INTO t VALUES (?)").bind(1, std::int64_t{1}).step();
+  }  // destroyed without commit
+  {
+    Transaction tx(db);
+    db.prepare("INSERT INTO t VALUES (?)").bind(1, std::int64_t{2}).step();
+    tx.commit();
+  }
+  auto q = db.prepare("SELECT group_concat(v) FROM t");
+  ASSERT_TRUE(q.step());
+  EXPECT_EQ(q.column_text(0), "2");
+}
+
+TEST(Sqlite, ErrorsNameTheStatement) {
+  Database db(temp_db("err"));
+  try {
+    db.prepare("SELECT * FROM missing_table");
+    FAIL() << "expected StoreError";
+  } catch (const StoreError& e) {
+    EXPECT_NE(std::string(e.what()).find("missing_table"), std::string::npos);
+  }
+}
+
+TEST(Sqlite, UnopenablePathIsAClearError) {
+  EXPECT_THROW(Database("/nonexistent-dir/x/y.db"), StoreError);
+}
