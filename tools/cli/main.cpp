@@ -1,12 +1,22 @@
 #include <CLI/CLI.hpp>
+#include <exception>
 #include <iostream>
 
 #include "artslam/version.hpp"
+#include "tools/cli/commands.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"artslam: ART-SLAM LiDAR mapping tools"};
   app.set_version_flag("--version", std::string("artslam ") + artslam::kVersion + " (" + artslam::kGitRevision + ")");
   app.require_subcommand(1);
-  CLI11_PARSE(app, argc, argv);
+  artslam::cli::add_info_command(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const std::exception& e) {
+    std::cerr << "artslam: error: " << e.what() << '\n';
+    return 1;
+  }
   return 0;
 }

@@ -1,0 +1,36 @@
+#pragma once
+#include <cstddef>
+#include <filesystem>
+
+#include "core/types/point_cloud.hpp"
+
+namespace artslam {
+
+// What a reader dropped on the way in. Non-finite points are never passed on (they break
+// registration and voxel grids); they are counted so that the caller can warn.
+struct CloudReadReport {
+  std::size_t points_in_file = 0;
+  std::size_t dropped_nonfinite = 0;
+};
+
+// KITTI Velodyne .bin: little-endian float32 x, y, z, reflectance; 16 bytes a point, no header.
+PointCloudPtr read_kitti_bin(const std::filesystem::path& file, CloudReadReport* report = nullptr);
+void write_kitti_bin(const std::filesystem::path& file, const PointCloud& cloud);
+
+// PCD (ascii, binary, binary_compressed) and PLY (ascii, binary), through PCL. Fields x, y, z are
+// required (float32 or float64); intensity is taken from `intensity`, `reflectance` or `i` if present.
+PointCloudPtr read_pcd(const std::filesystem::path& file, CloudReadReport* report = nullptr);
+PointCloudPtr read_ply(const std::filesystem::path& file, CloudReadReport* report = nullptr);
+
+enum class PcdEncoding { kAscii, kBinary, kBinaryCompressed };
+void write_pcd(const std::filesystem::path& file, const PointCloud& cloud,
+               PcdEncoding encoding = PcdEncoding::kBinaryCompressed);
+void write_ply(const std::filesystem::path& file, const PointCloud& cloud, bool binary = true);
+
+// Picks the reader from the extension (.bin, .pcd, .ply). Throws IoError for anything else.
+PointCloudPtr read_cloud(const std::filesystem::path& file, CloudReadReport* report = nullptr);
+
+// Number of points a file declares, read from its size or header only (fast; used by `artslam info`).
+std::size_t count_points(const std::filesystem::path& file);
+
+}  // namespace artslam

@@ -1,0 +1,62 @@
+#pragma once
+#include <Eigen/Geometry>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "core/io/cloud_io.hpp"
+#include "core/io/oxts.hpp"
+#include "core/io/trajectory_io.hpp"
+#include "core/types/scan.hpp"
+#include "core/types/sensors.hpp"
+
+namespace artslam {
+
+enum class DatasetKind { kKittiOdometry, kKittiRaw, kPcdFolder };
+std::string_view to_string(DatasetKind kind);
+
+// Where a drive's ground truth comes from, if it has one.
+struct GroundTruthSource {
+  std::string kind;            // "kitti_odometry_poses", "lidar_poses_kitti", "oxts"
+  std::filesystem::path file;  // empty for "oxts" (computed from the packets)
+};
+
+// A recorded drive on disk: its scans (loaded on demand), their timestamps, GPS/IMU and calibration.
+// Scan i is the i-th file in name order.
+struct Dataset {
+  DatasetKind kind = DatasetKind::kPcdFolder;
+  std::filesystem::path root;
+  std::vector<std::filesystem::path> scan_files;
+  std::vector<double> stamps;  // seconds, one per scan, never decreasing
+
+  std::vector<OxtsRecord> oxts;  // KITTI raw: one packet per scan
+  std::vector<GpsFix> gps;
+  std::vector<ImuSample> imu;
+
+  // X_lidar = T_lidar_imu · X_imu. GPS positions refer to the IMU/GPS unit's origin, so this is also the
+  // lever arm between the GPS position and the LiDAR.
+  std::optional<Eigen::Isometry3d> T_lidar_imu;
+  // KITTI odometry `Tr`: X_cam0 = Tr · X_lidar.
+  std::optional<Eigen::Isometry3d> T_cam_lidar;
+
+  std::optional<GroundTruthSource> ground_truth;
+  std::vector<std::string> warnings;  // things the user should know (assumed rates, missing calib, ...)
+
+  std::size_t size() const { return scan_files.size(); }
+  double duration() const { return stamps.size() < 2 ? 0.0 : stamps.back() - stamps.front(); }
+
+  // Reads scan i. Non-finite points are dropped and counted in `report`.
+  Scan load_scan(std::size_t i, CloudReadReport* report = nullptr) const;
+
+  // Ground truth as LiDAR poses, frame 0 = identity (KITTI odometry truth converted with Tr).
+  Trajectory load_ground_truth() const;
+};
+
+// Recognises the dataset at `path`: a KITTI odometry sequence (…/sequences/NN), a KITTI raw drive
+// (…/<date>_drive_NNNN_sync) or a folder of PCD files. A folder that is none of these but holds exactly
+// one of them a few levels down is taken as that one. Throws IoError with the reason otherwise.
+Dataset open_dataset(const std::filesystem::path& path);
+
+}  // namespace artslam

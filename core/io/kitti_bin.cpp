@@ -1,0 +1,59 @@
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <fstream>
+#include <vector>
+
+#include "core/io/cloud_io.hpp"
+#include "core/io/io_error.hpp"
+
+namespace artslam {
+
+namespace {
+constexpr std::size_t kBytesPerPoint = 16;
+static_assert(sizeof(float) == 4, "KITTI .bin is float32");
+}  // namespace
+
+PointCloudPtr read_kitti_bin(const std::filesystem::path& file, CloudReadReport* report) {
+  std::error_code ec;
+  const auto bytes = std::filesystem::file_size(file, ec);
+  if (ec) throw IoError(file, "cannot read KITTI scan: " + ec.message());
+  if (bytes % kBytesPerPoint != 0)
+    throw IoError(file, "size " + std::to_string(bytes) + " bytes is not a multiple of 16 (float32 x y z "
+                        "reflectance per point): truncated or not a KITTI .bin");
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw IoError(file, "cannot open KITTI scan");
+  std::vector<float> raw(bytes / sizeof(float));
+  in.read(reinterpret_cast<char*>(raw.data()), static_cast<std::streamsize>(bytes));
+  if (!in) throw IoError(file, "read failed after " + std::to_string(in.gcount()) + " bytes");
+
+  const std::size_t n = bytes / kBytesPerPoint;
+  auto cloud = std::make_shared<PointCloud>();
+  cloud->reserve(n);
+  std::size_t dropped = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const float* p = &raw[4 * i];
+    if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2])) {
+      ++dropped;
+      continue;
+    }
+    cloud->points.emplace_back(p[0], p[1], p[2]);
+    cloud->intensity.push_back(std::isfinite(p[3]) ? p[3] : 0.f);
+  }
+  if (report) *report = {n, dropped};
+  return cloud;
+}
+
+void write_kitti_bin(const std::filesystem::path& file, const PointCloud& cloud) {
+  std::vector<float> raw(4 * cloud.size());
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    std::memcpy(&raw[4 * i], cloud.points[i].data(), 3 * sizeof(float));
+    raw[4 * i + 3] = cloud.has_intensity() ? cloud.intensity[i] : 0.f;
+  }
+  std::ofstream out(file, std::ios::binary | std::ios::trunc);
+  if (!out) throw IoError(file, "cannot create file");
+  out.write(reinterpret_cast<const char*>(raw.data()), static_cast<std::streamsize>(raw.size() * sizeof(float)));
+  if (!out) throw IoError(file, "write failed");
+}
+
+}  // namespace artslam

@@ -1,0 +1,27 @@
+#pragma once
+#include <cstddef>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace artslam {
+
+// A PCD header, parsed and checked by us before PCL sees the file: PCL's reader crashes on some
+// malformed files (a header without FIELDS, a binary_compressed body cut short), and uploads are
+// untrusted input.
+struct PcdHeader {
+  std::vector<std::string> fields;
+  std::vector<int> sizes;
+  std::vector<char> types;
+  std::vector<int> counts;
+  std::size_t width = 0, height = 1, points = 0;
+  std::string data;          // ascii | binary | binary_compressed
+  std::size_t data_offset = 0;  // byte offset of the body
+  std::size_t point_bytes() const;
+};
+
+// Parses and validates the header and, for binary encodings, that the body is as long as declared.
+// Throws IoError naming the file (and the header line) on anything malformed.
+PcdHeader check_pcd_file(const std::filesystem::path& file);
+
+}  // namespace artslam

@@ -1,0 +1,189 @@
+// The one translation unit that includes PCL's I/O headers (they are slow to compile).
+#include <pcl/PCLPointCloud2.h>
+#include <pcl/io/pcd_io.h>
+#include <pcl/io/ply_io.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstring>
+
+#include "core/io/cloud_io.hpp"
+#include "core/io/io_error.hpp"
+#include "core/io/pcd_header.hpp"
+
+namespace artslam {
+
+namespace {
+
+const pcl::PCLPointField* find_field(const pcl::PCLPointCloud2& blob, std::initializer_list<const char*> names) {
+  for (const char* name : names)
+    for (const auto& f : blob.fields)
+      if (f.name == name) return &f;
+  return nullptr;
+}
+
+double read_value(const std::uint8_t* p, std::uint8_t datatype) {
+  switch (datatype) {
+    case pcl::PCLPointField::INT8: { std::int8_t v; std::memcpy(&v, p, 1); return v; }
+    case pcl::PCLPointField::UINT8: { std::uint8_t v; std::memcpy(&v, p, 1); return v; }
+    case pcl::PCLPointField::INT16: { std::int16_t v; std::memcpy(&v, p, 2); return v; }
+    case pcl::PCLPointField::UINT16: { std::uint16_t v; std::memcpy(&v, p, 2); return v; }
+    case pcl::PCLPointField::INT32: { std::int32_t v; std::memcpy(&v, p, 4); return v; }
+    case pcl::PCLPointField::UINT32: { std::uint32_t v; std::memcpy(&v, p, 4); return v; }
+    case pcl::PCLPointField::FLOAT32: { float v; std::memcpy(&v, p, 4); return v; }
+    case pcl::PCLPointField::FLOAT64: { double v; std::memcpy(&v, p, 8); return v; }
+    default: return std::nan("");
+  }
+}
+
+std::size_t field_size(std::uint8_t datatype) {
+  switch (datatype) {
+    case pcl::PCLPointField::INT8: case pcl::PCLPointField::UINT8: return 1;
+    case pcl::PCLPointField::INT16: case pcl::PCLPointField::UINT16: return 2;
+    case pcl::PCLPointField::FLOAT64: return 8;
+    default: return 4;
+  }
+}
+
+// PCL's generic blob to our cloud; coordinates may be float32 or float64.
+PointCloudPtr from_blob(const std::filesystem::path& file, const pcl::PCLPointCloud2& blob, CloudReadReport* report) {
+  const auto* fx = find_field(blob, {"x"});
+  const auto* fy = find_field(blob, {"y"});
+  const auto* fz = find_field(blob, {"z"});
+  if (!fx || !fy || !fz) throw IoError(file, "cloud has no x, y, z fields");
+  for (const auto* f : {fx, fy, fz})
+    if (f->datatype != pcl::PCLPointField::FLOAT32 && f->datatype != pcl::PCLPointField::FLOAT64)
+      throw IoError(file, "field '" + f->name + "' must be float32 or float64");
+  const auto* fi = find_field(blob, {"intensity", "reflectance", "i", "remission"});
+  const std::size_t n = static_cast<std::size_t>(blob.width) * blob.height;
+  if (blob.data.size() < n * blob.point_step)
+    throw IoError(file, "data holds " + std::to_string(blob.data.size()) + " bytes, " +
+                            std::to_string(n) + " points need " + std::to_string(n * blob.point_step));
+  for (const auto* f : {fx, fy, fz, fi})
+    if (f && f->offset + field_size(f->datatype) > blob.point_step)
+      throw IoError(file, "field '" + f->name + "' lies outside the point record");
+
+  auto cloud = std::make_shared<PointCloud>();
+  cloud->reserve(n, fi != nullptr);
+  std::size_t dropped = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint8_t* rec = blob.data.data() + i * blob.point_step;
+    const double x = read_value(rec + fx->offset, fx->datatype);
+    const double y = read_value(rec + fy->offset, fy->datatype);
+    const double z = read_value(rec + fz->offset, fz->datatype);
+    if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z)) {
+      ++dropped;
+      continue;
+    }
+    cloud->points.emplace_back(static_cast<float>(x), static_cast<float>(y), static_cast<float>(z));
+    if (fi) {
+      const double v = read_value(rec + fi->offset, fi->datatype);
+      cloud->intensity.push_back(std::isfinite(v) ? static_cast<float>(v) : 0.f);
+    }
+  }
+  if (report) *report = {n, dropped};
+  return cloud;
+}
+
+pcl::PCLPointCloud2 to_blob(const PointCloud& cloud) {
+  pcl::PCLPointCloud2 blob;
+  const char* names[] = {"x", "y", "z", "intensity"};
+  for (std::uint32_t k = 0; k < 4; ++k) {
+    pcl::PCLPointField f;
+    f.name = names[k];
+    f.offset = 4 * k;
+    f.datatype = pcl::PCLPointField::FLOAT32;
+    f.count = 1;
+    blob.fields.push_back(f);
+  }
+  blob.point_step = 16;
+  blob.width = static_cast<std::uint32_t>(cloud.size());
+  blob.height = 1;
+  blob.row_step = blob.point_step * blob.width;
+  blob.is_dense = true;
+  blob.data.resize(static_cast<std::size_t>(blob.row_step));
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    float rec[4] = {cloud.points[i].x(), cloud.points[i].y(), cloud.points[i].z(),
+                    cloud.has_intensity() ? cloud.intensity[i] : 0.f};
+    std::memcpy(blob.data.data() + 16 * i, rec, 16);
+  }
+  return blob;
+}
+
+void require_file(const std::filesystem::path& file) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(file, ec)) throw IoError(file, "no such file");
+}
+
+std::string lower_extension(const std::filesystem::path& file) {
+  std::string ext = file.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  return ext;
+}
+
+}  // namespace
+
+PointCloudPtr read_pcd(const std::filesystem::path& file, CloudReadReport* report) {
+  require_file(file);
+  check_pcd_file(file);
+  pcl::PCLPointCloud2 blob;
+  Eigen::Vector4f origin;
+  Eigen::Quaternionf orientation;
+  int version = 0;
+  pcl::PCDReader reader;
+  if (reader.read(file.string(), blob, origin, orientation, version) < 0)
+    throw IoError(file, "not a readable PCD file (bad header, or truncated data)");
+  return from_blob(file, blob, report);
+}
+
+PointCloudPtr read_ply(const std::filesystem::path& file, CloudReadReport* report) {
+  require_file(file);
+  pcl::PCLPointCloud2 blob;
+  pcl::PLYReader reader;
+  Eigen::Vector4f origin;
+  Eigen::Quaternionf orientation;
+  int version = 0;
+  if (reader.read(file.string(), blob, origin, orientation, version) < 0)
+    throw IoError(file, "not a readable PLY file (bad header, or truncated data)");
+  return from_blob(file, blob, report);
+}
+
+void write_pcd(const std::filesystem::path& file, const PointCloud& cloud, PcdEncoding encoding) {
+  const auto blob = to_blob(cloud);
+  pcl::PCDWriter writer;
+  int rc = 0;
+  switch (encoding) {
+    case PcdEncoding::kAscii: rc = writer.writeASCII(file.string(), blob, Eigen::Vector4f::Zero(),
+                                                      Eigen::Quaternionf::Identity(), 8); break;
+    case PcdEncoding::kBinary: rc = writer.writeBinary(file.string(), blob); break;
+    case PcdEncoding::kBinaryCompressed: rc = writer.writeBinaryCompressed(file.string(), blob); break;
+  }
+  if (rc < 0) throw IoError(file, "cannot write PCD file");
+}
+
+void write_ply(const std::filesystem::path& file, const PointCloud& cloud, bool binary) {
+  pcl::PLYWriter writer;
+  if (writer.write(file.string(), to_blob(cloud), Eigen::Vector4f::Zero(), Eigen::Quaternionf::Identity(), binary,
+                   false) < 0)
+    throw IoError(file, "cannot write PLY file");
+}
+
+PointCloudPtr read_cloud(const std::filesystem::path& file, CloudReadReport* report) {
+  const std::string ext = lower_extension(file);
+  if (ext == ".bin") return read_kitti_bin(file, report);
+  if (ext == ".pcd") return read_pcd(file, report);
+  if (ext == ".ply") return read_ply(file, report);
+  throw IoError(file, "unknown point cloud format '" + ext + "' (expected .bin, .pcd or .ply)");
+}
+
+std::size_t count_points(const std::filesystem::path& file) {
+  require_file(file);
+  const std::string ext = lower_extension(file);
+  if (ext == ".bin") return std::filesystem::file_size(file) / 16;
+  if (ext == ".pcd") return check_pcd_file(file).points;
+  if (ext == ".ply") return read_ply(file)->size();
+  throw IoError(file, "unknown point cloud format '" + ext + "'");
+}
+
+}  // namespace artslam

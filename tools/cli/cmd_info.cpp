@@ -1,0 +1,125 @@
+#include <algorithm>
+#include <iomanip>
+#include <iostream>
+#include <map>
+#include <sstream>
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "artslam/version.hpp"
+#include "core/io/dataset.hpp"
+#include "tools/cli/commands.hpp"
+
+namespace artslam::cli {
+
+namespace {
+
+struct InfoOptions {
+  std::string path;
+  bool json = false;
+};
+
+nlohmann::json describe(const Dataset& d) {
+  std::vector<std::size_t> counts;
+  counts.reserve(d.size());
+  for (const auto& f : d.scan_files) counts.push_back(count_points(f));
+  std::sort(counts.begin(), counts.end());
+  nlohmann::json points = nullptr;
+  if (!counts.empty())
+    points = {{"min", counts.front()}, {"median", counts[counts.size() / 2]}, {"max", counts.back()}};
+
+  nlohmann::json gps = {{"present", !d.gps.empty()}, {"fixes", d.gps.size()}};
+  if (!d.gps.empty()) {
+    std::map<std::string, int> by_status;
+    for (const auto& fix : d.gps) ++by_status[std::string(to_string(fix.status))];
+    gps["status"] = by_status;
+    const auto& first = d.gps.front();
+    gps["first_fix"] = {{"lat", first.latitude}, {"lon", first.longitude}, {"alt", first.altitude}};
+    double best = 1e300, worst = 0;
+    for (const auto& fix : d.gps) {
+      best = std::min(best, std::sqrt(fix.covariance(0, 0)));
+      worst = std::max(worst, std::sqrt(fix.covariance(0, 0)));
+    }
+    gps["horizontal_sigma_m"] = {{"min", best}, {"max", worst}};
+  }
+  const bool orientation =
+      !d.imu.empty() && std::all_of(d.imu.begin(), d.imu.end(), [](const auto& s) { return s.orientation.has_value(); });
+  nlohmann::json imu = {{"present", !d.imu.empty()}, {"samples", d.imu.size()}, {"orientation", orientation}};
+
+  nlohmann::json truth = {{"present", d.ground_truth.has_value()}};
+  if (d.ground_truth) {
+    truth["source"] = d.ground_truth->kind;
+    if (!d.ground_truth->file.empty()) truth["file"] = d.ground_truth->file.string();
+  }
+  const double duration = d.duration();
+  return {{"kind", std::string(to_string(d.kind))},
+          {"path", d.root.string()},
+          {"frames", d.size()},
+          {"duration_s", duration},
+          {"rate_hz", duration > 0 ? static_cast<double>(d.size() - 1) / duration : 0.0},
+          {"points", points},
+          {"gps", gps},
+          {"imu", imu},
+          {"ground_truth", truth},
+          {"calibration", {{"lidar_imu", d.T_lidar_imu.has_value()}, {"cam_lidar", d.T_cam_lidar.has_value()}}},
+          {"warnings", d.warnings},
+          {"version", std::string(kVersion) + " (" + kGitRevision + ")"}};
+}
+
+void print_table(const nlohmann::json& j) {
+  auto row = [](const std::string& key, const std::string& value) {
+    std::cout << "  " << std::left << std::setw(14) << key << value << '\n';
+  };
+  std::cout << j["path"].get<std::string>() << '\n';
+  row("kind", j["kind"].get<std::string>());
+  row("frames", std::to_string(j["frames"].get<std::size_t>()));
+  std::ostringstream dur;
+  dur << std::fixed << std::setprecision(2) << j["duration_s"].get<double>() << " s (" << std::setprecision(1)
+      << j["rate_hz"].get<double>() << " Hz)";
+  row("duration", dur.str());
+  if (!j["points"].is_null())
+    row("points/scan", "min " + j["points"]["min"].dump() + ", median " + j["points"]["median"].dump() + ", max " +
+                           j["points"]["max"].dump());
+  const auto& gps = j["gps"];
+  if (gps["present"].get<bool>()) {
+    std::ostringstream g;
+    g << gps["fixes"].get<std::size_t>() << " fixes, first " << std::setprecision(10)
+      << gps["first_fix"]["lat"].get<double>() << ", " << gps["first_fix"]["lon"].get<double>() << ", "
+      << std::setprecision(6) << gps["first_fix"]["alt"].get<double>() << " m; status " << gps["status"].dump()
+      << "; sigma " << std::setprecision(3) << gps["horizontal_sigma_m"]["min"].get<double>() << "-"
+      << gps["horizontal_sigma_m"]["max"].get<double>() << " m";
+    row("gps", g.str());
+  } else {
+    row("gps", "none");
+  }
+  const auto& imu = j["imu"];
+  row("imu", imu["present"].get<bool>() ? std::to_string(imu["samples"].get<std::size_t>()) + " samples" +
+                                              (imu["orientation"].get<bool>() ? ", with orientation" : "")
+                                        : "none");
+  const auto& gt = j["ground_truth"];
+  row("ground truth", gt["present"].get<bool>()
+                          ? gt["source"].get<std::string>() + (gt.contains("file") ? " (" + gt["file"].get<std::string>() + ")" : "")
+                          : "none");
+  for (const auto& w : j["warnings"]) std::cout << "  warning: " << w.get<std::string>() << '\n';
+}
+
+}  // namespace
+
+void add_info_command(CLI::App& app) {
+  auto options = std::make_shared<InfoOptions>();
+  auto* cmd = app.add_subcommand("info", "Describe a dataset: kind, frames, duration, points, GPS/IMU, truth");
+  cmd->add_option("path", options->path, "Dataset folder (KITTI odometry sequence, KITTI raw drive, PCD folder)")
+      ->required();
+  cmd->add_flag("--json", options->json, "Print JSON instead of a table");
+  cmd->callback([options] {
+    const Dataset dataset = open_dataset(options->path);
+    const auto j = describe(dataset);
+    if (options->json) {
+      std::cout << j.dump(2) << '\n';
+    } else {
+      print_table(j);
+    }
+  });
+}
+
+}  // namespace artslam::cli

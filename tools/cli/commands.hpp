@@ -1,0 +1,9 @@
+#pragma once
+#include <CLI/CLI.hpp>
+
+namespace artslam::cli {
+
+// Each subcommand registers itself on the app and runs from its callback.
+void add_info_command(CLI::App& app);
+
+}  // namespace artslam::cli
