@@ -1,0 +1,43 @@
+#!/usr/bin/env bash
+# The project's two entry points (README quick start):
+#   tools/dev.sh demo   set up, build, install, and run the main job end to end
+#   tools/dev.sh test   set up, build, and run the whole test suite
+# Environment: BUILD_DIR (default build), JOBS (default 2), PREFIX (default install).
+set -euo pipefail
+
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+BUILD_DIR="${BUILD_DIR:-$ROOT/build}"
+PREFIX="${PREFIX:-$ROOT/install}"
+JOBS="${JOBS:-2}"
+export CCACHE_BASEDIR="${CCACHE_BASEDIR:-$ROOT}"
+
+setup() { bash "$ROOT/tools/setup.sh"; }
+
+build() {
+  cmake -S "$ROOT" -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=Release -DCMAKE_INSTALL_PREFIX="$PREFIX" >/dev/null
+  cmake --build "$BUILD_DIR" -j "$JOBS"
+}
+
+demo() {
+  setup
+  build
+  cmake --install "$BUILD_DIR" >/dev/null
+  local artslam="$PREFIX/bin/artslam"
+  echo "== artslam $("$artslam" --version | cut -d' ' -f2-) installed in $PREFIX"
+  echo "== artslam info on the shipped HDL-32E scan pair"
+  "$artslam" info "$ROOT/tests/fixtures/hdl32_pair"
+  "$artslam" info "$ROOT/tests/fixtures/hdl32_pair" --json > "$BUILD_DIR/demo_info.json"
+  echo "== JSON written to $BUILD_DIR/demo_info.json"
+}
+
+run_tests() {
+  setup
+  build
+  ctest --test-dir "$BUILD_DIR" -j "$JOBS" --output-on-failure --timeout 900
+}
+
+case "${1:-}" in
+  demo) demo ;;
+  test) run_tests ;;
+  *) echo "usage: tools/dev.sh demo|test" >&2; exit 2 ;;
+esac
