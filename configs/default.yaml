@@ -1,0 +1,113 @@
+# ART-SLAM default configuration: every key, equal to the struct defaults in
+# core/config/slam_config.hpp (a test keeps the two identical). Values marked "Table I" are the
+# paper's (Frosi & Matteucci, ART-SLAM, Table I); the rest are hdl_graph_slam-like choices.
+# Overlays (kitti.yaml, sim.yaml, a user -c file) need only the keys they change.
+
+prefilter:                        # range crop, downsampling and outlier removal of each scan
+  min_range: 1.0                  # m; nearer points are dropped (vehicle body, sensor housing)
+  max_range: 100.0                # m; farther points are dropped (sparse and noisy)
+  downsample_method: voxelgrid    # voxelgrid | approx_voxelgrid | none; Table I: VOXELGRID
+  downsample_resolution: 0.25     # m, voxel edge; Table I
+  outlier_removal_method: radius  # radius | statistical | none; Table I: RADIUS
+  radius_search: 0.4              # m; Table I. Must exceed downsample_resolution
+  radius_min_neighbors: 2         # fewer neighbours within radius_search: point removed
+  statistical_mean_k: 30          # neighbours per point (statistical removal)
+  statistical_stddev: 1.2         # threshold in standard deviations of the mean distance
+  parallel_parts: 8               # octants filtered in parallel, as 4 pairs (paper)
+  threads: 0                      # 0 = hardware concurrency
+
+pretracker:                       # coarse registration giving the tracker its initial guess
+  enabled: true
+  coarse_resolution: 1.0          # m; heavy downsample, keeps < 10 % of the points
+  fine_resolution: 0.5            # m; second, finer scale (must be < coarse_resolution)
+  large_cloud_points: 60000       # raw points; at or above: coarse scale only (paper: 60K)
+  max_iterations: 32              # per scale
+
+registration:                     # scan matching, used by the tracker and the loop detector
+  method: gicp                    # gicp | vgicp | icp | ndt | pcl_gicp | pcl_icp | pcl_ndt
+                                  #   gicp = our fast multithreaded GICP (Table I: FAST_GICP)
+  max_iterations: 64              # Table I
+  # Table I's transformation epsilon 0.1 is fast_gicp's convergence test: stop once the
+  # Gauss-Newton update is below epsilon in both rotation (rad) and translation (m) norm.
+  # Each method gets it in its own terms:
+  #   gicp, vgicp, icp, ndt (ours): transformation_epsilon, that update-norm test, 0.1.
+  #   pcl_icp, pcl_gicp: PCL bounds the *squared* change of the transform instead, so 0.1
+  #     would stop at once; they use pcl_transformation_epsilon (1e-8).
+  #   pcl_ndt: ndt_transformation_epsilon, at most 1e-4 (PCL NDT at 0.1 stops after one
+  #     iteration 0.4 m off, measured).
+  transformation_epsilon: 0.1     # rad and m, update norm; Table I
+  num_neighbors: 20               # k nearest neighbours per point covariance
+  max_correspondence_distance: 1.0  # m; farther pairs are not matched (GICP/ICP)
+  vgicp_resolution: 1.0           # m; VGICP voxel edge
+  ndt_resolution: 2.0             # m; NDT cell edge (1.0 failed on real re-scans)
+  ndt_step_size: 0.1              # m; NDT line search maximum step
+  pcl_transformation_epsilon: 1.0e-8  # PCL ICP/GICP, squared transform change
+  ndt_transformation_epsilon: 1.0e-4  # PCL NDT; must be <= 1e-4
+  threads: 0                      # 0 = hardware concurrency
+  robust_kernel: none             # none | huber | cauchy, on the matching residuals
+  robust_kernel_width: 1.0        # m
+
+tracker:                          # scan-to-keyframe odometry and keyframe selection
+  # A scan becomes a keyframe once it moved, turned or aged this much since the last one.
+  keyframe_delta_trans: 5.0       # m; Table I
+  keyframe_delta_angle: 0.25      # rad; Table I
+  keyframe_delta_time: 1.0        # s; Table I
+  guess: pretracker               # pretracker | constant_motion | external_odometry
+  skip_non_keyframes: true        # with external odometry: do not match scans that cannot
+                                  #   become keyframes (paper)
+  max_fitness: 2.0                # m²; above: registration failed, use the motion guess
+  max_jump_trans: 5.0             # m per scan; larger steps rejected as implausible
+  max_jump_angle: 1.0             # rad per scan; likewise
+
+floor:                            # ground plane detection
+  enabled: true
+  tilt_deg: 0.0                   # deg; sensor pitch on its mount, undone before fitting
+  sensor_height: 1.73             # m above ground (KITTI HDL-64E: ~1.73)
+  height_clip_range: 1.0          # m; only points this close to the expected ground are fitted
+  min_points: 512                 # fewer candidates: no floor for this keyframe
+  normal_filter: true             # keep only points whose normal is near vertical
+  normal_filter_angle_deg: 20.0   # deg from vertical
+  ransac_distance: 0.1            # m; plane inlier distance (must be < height_clip_range)
+  ransac_max_iterations: 1000
+  max_floor_tilt_deg: 10.0        # deg; steeper planes rejected (walls, ramps)
+  rough_terrain_radius: 5.0       # m; least-squares plane over this radius if RANSAC fails
+  slope_change_deg: 3.0           # deg; the graph builder starts a new floor plane beyond this
+
+loop:                             # loop closure detection
+  enabled: true
+  min_accum_distance: 25.0        # m travelled between the two keyframes of a loop; Table I
+  search_radius: 40.0             # m; farther candidates are not tried; Table I
+  min_interval: 5.0               # m travelled between two loop searches
+  scan_context:                   # Scan Context place recognition
+    rings: 20                     # radial bins
+    sectors: 60                   # azimuth bins
+    max_range: 80.0               # m; descriptor extent
+    top_k: 10                     # candidates from the ring-key search
+    distance_threshold: 0.4       # accept below this distance (0 same .. 1 unrelated)
+  fitness_threshold: 0.5          # m²; a loop is accepted below this registration fitness
+  robust_kernel: cauchy           # none | huber | cauchy, on loop edges (false loops)
+  robust_kernel_width: 1.0        # standard deviations
+
+graph:                            # pose graph construction and optimisation
+  optimize_every_keyframes: 10    # optimise after this many new keyframes
+  max_iterations: 50              # solver iterations per optimisation
+  odometry_information_scale: 1.0  # multiplies the odometry edge information
+  fix_first_node: true            # anchor the first keyframe
+  use_floor: true
+  floor_stddev_height: 0.1        # m; floor plane distance
+  floor_stddev_angle: 0.05        # rad; floor plane normal
+  use_gps: true
+  gps_stddev_xy: 2.5              # m; for fixes without covariance
+  gps_stddev_z: 5.0               # m; likewise
+  gps_robust_kernel: huber        # none | huber | cauchy
+  gps_robust_width: 1.0           # standard deviations
+  gps_max_jump: 100.0             # m from the predicted position; farther fixes dropped
+  use_imu: true
+  imu_orientation_stddev: 0.1     # rad
+
+map:                              # map export
+  voxel_resolution: 0.1           # m; voxel grid of the exported point cloud
+  octomap_resolution: 0.2         # m; octomap leaf size
+
+run:                              # execution mode
+  threaded: true                  # modules in their own threads; false = sequential

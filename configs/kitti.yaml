@@ -1,0 +1,14 @@
+# Overlay for KITTI drives (Velodyne HDL-64E on the car roof, 10 Hz, ~120K points per scan).
+# Load after default.yaml; only KITTI-specific values are here.
+
+prefilter:
+  max_range: 80.0     # HDL-64E returns beyond ~80 m are few and noisy on KITTI
+floor:
+  sensor_height: 1.73  # KITTI's Velodyne mount height above the road (same as the default)
+  tilt_deg: 0.0        # the scanner is mounted level
+loop:
+  scan_context:
+    max_range: 80.0    # descriptor extent matches the range crop above
+# Unchanged on purpose: at 10 Hz keyframe_delta_time 1.0 s still means at most one keyframe
+# every 10 scans; ~120K raw points is above pretracker.large_cloud_points, so pre-tracking uses
+# the coarse scale only, as the paper does for dense scanners.

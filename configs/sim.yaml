@@ -1,0 +1,7 @@
+# Overlay for the project's simulated drives: a simulated HDL-64 at 10 Hz, the scanner and rate
+# the defaults are tuned for, so scanner-related values stay as they are. floor.sensor_height
+# (default 1.73 m) must match the simulator's mount height if that ever changes.
+
+run:
+  threaded: false  # one scan at a time, in order: simulated runs are compared run to run,
+                   # so they must be reproducible

@@ -1,0 +1,355 @@
+#pragma once
+#include <array>
+#include <numbers>
+#include <span>
+#include <string_view>
+
+#include "core/config/limits.hpp"
+#include "core/config/named_enum.hpp"
+
+// Every tunable of the SLAM engine, one plain struct per module, aggregated in SlamConfig.
+// Defaults are the paper's Table I (Frosi & Matteucci, ART-SLAM) where it gives a value, else
+// hdl_graph_slam-like choices; configs/default.yaml spells out exactly these values.
+//
+// Each struct lists its fields once, in visit(): YAML key, reference, one-line description and the
+// valid range. Loading, validation, YAML/JSON output and the key list are all generic code over
+// that single list (core/config/config.hpp), so a field added here is everywhere at once.
+// A visitor provides:
+//   v(key, bool&, description)
+//   v(key, int& | double&, description, Limits)   -- Limits from core/config/limits.hpp
+//   v(key, NamedEnum&, description)                -- allowed values come from enum_names()
+//   v.section(key, SubStruct&, description)        -- a nested mapping with its own visit()
+
+namespace artslam {
+
+// --- Enumerations (names are the YAML spellings; lower case, matched case-insensitively) ---------
+
+enum class DownsampleMethod { kVoxelGrid, kApproxVoxelGrid, kNone };
+inline std::span<const std::string_view> enum_names(DownsampleMethod) {
+  static constexpr std::array<std::string_view, 3> names{"voxelgrid", "approx_voxelgrid", "none"};
+  return names;
+}
+
+enum class OutlierRemovalMethod { kRadius, kStatistical, kNone };
+inline std::span<const std::string_view> enum_names(OutlierRemovalMethod) {
+  static constexpr std::array<std::string_view, 3> names{"radius", "statistical", "none"};
+  return names;
+}
+
+// gicp/vgicp/icp/ndt are our own multithreaded solvers; gicp is the paper's FAST_GICP.
+// The pcl_* values run the PCL implementations, mainly as a reference to compare against.
+enum class RegistrationMethod { kGicp, kVgicp, kIcp, kNdt, kPclGicp, kPclIcp, kPclNdt };
+inline std::span<const std::string_view> enum_names(RegistrationMethod) {
+  static constexpr std::array<std::string_view, 7> names{"gicp",     "vgicp",   "icp",    "ndt",
+                                                         "pcl_gicp", "pcl_icp", "pcl_ndt"};
+  return names;
+}
+
+enum class RobustKernel { kNone, kHuber, kCauchy };
+inline std::span<const std::string_view> enum_names(RobustKernel) {
+  static constexpr std::array<std::string_view, 3> names{"none", "huber", "cauchy"};
+  return names;
+}
+
+// Where the tracker's initial guess for scan-to-keyframe matching comes from.
+enum class TrackerGuess { kPretracker, kConstantMotion, kExternalOdometry };
+inline std::span<const std::string_view> enum_names(TrackerGuess) {
+  static constexpr std::array<std::string_view, 3> names{"pretracker", "constant_motion", "external_odometry"};
+  return names;
+}
+
+// --- Modules -------------------------------------------------------------------------------------
+
+struct PrefilterConfig {
+  double min_range = 1.0;    // m; nearer points are dropped (vehicle body, sensor housing)
+  double max_range = 100.0;  // m; farther points are dropped (sparse and noisy)
+  DownsampleMethod downsample_method = DownsampleMethod::kVoxelGrid;  // Table I: VOXELGRID
+  double downsample_resolution = 0.25;                                // m, voxel edge; Table I
+  OutlierRemovalMethod outlier_removal_method = OutlierRemovalMethod::kRadius;  // Table I: RADIUS
+  double radius_search = 0.4;      // m; radius outlier search radius; Table I
+  int radius_min_neighbors = 2;    // a point with fewer neighbours within radius_search is removed
+  int statistical_mean_k = 30;     // neighbours whose mean distance is tested (statistical removal)
+  double statistical_stddev = 1.2;  // removal threshold, in standard deviations of the mean distance
+  int parallel_parts = 8;  // the cloud is split into octants filtered in parallel, as 4 pairs (paper)
+  int threads = 0;         // worker threads; 0 = hardware concurrency
+
+  template <class V>
+  void visit(V& v) {
+    v("min_range", min_range, "m; nearer points are dropped (vehicle body, sensor housing)", at_least(0.0));
+    v("max_range", max_range, "m; farther points are dropped (sparse and noisy)", positive());
+    v("downsample_method", downsample_method, "downsampling filter (Table I: voxelgrid)");
+    v("downsample_resolution", downsample_resolution, "m; voxel edge length (Table I)", positive());
+    v("outlier_removal_method", outlier_removal_method, "outlier filter (Table I: radius)");
+    v("radius_search", radius_search, "m; radius outlier search radius (Table I)", positive());
+    v("radius_min_neighbors", radius_min_neighbors, "points with fewer neighbours in radius_search are removed",
+      at_least(1));
+    v("statistical_mean_k", statistical_mean_k, "neighbours per point for statistical removal", at_least(1));
+    v("statistical_stddev", statistical_stddev, "statistical removal threshold, in standard deviations",
+      positive());
+    v("parallel_parts", parallel_parts, "parts (octants) filtered in parallel, processed as pairs (paper)",
+      between(1, 64));
+    v("threads", threads, "worker threads; 0 = hardware concurrency", between(0, 1024));
+  }
+};
+
+// A cheap coarse registration that gives the tracker its initial guess (paper: pre-tracking).
+struct PretrackerConfig {
+  bool enabled = true;
+  double coarse_resolution = 1.0;  // m; heavy downsample, keeps < 10 % of the points
+  double fine_resolution = 0.5;    // m; second, finer scale, used for small clouds only
+  int large_cloud_points = 60000;  // raw points; at or above: coarse scale only (paper: 60K)
+  int max_iterations = 32;         // per scale
+
+  template <class V>
+  void visit(V& v) {
+    v("enabled", enabled, "run the coarse pre-tracking registration");
+    v("coarse_resolution", coarse_resolution, "m; coarse downsample voxel, keeps < 10 % of the points",
+      positive());
+    v("fine_resolution", fine_resolution, "m; finer second scale, for clouds below large_cloud_points",
+      positive());
+    v("large_cloud_points", large_cloud_points, "raw points; at or above: coarse scale only (paper: 60K)",
+      at_least(0));
+    v("max_iterations", max_iterations, "registration iterations per scale", at_least(1));
+  }
+};
+
+// Scan matching, shared by the tracker and the loop detector.
+struct RegistrationConfig {
+  RegistrationMethod method = RegistrationMethod::kGicp;  // Table I: FAST_GICP
+  int max_iterations = 64;                                // Table I
+  // Table I: 0.1, fast_gicp's meaning: stop once the Gauss-Newton update is below it in both
+  // rotation (rad) and translation (m) norm. Used by our own solvers (gicp, vgicp, icp, ndt).
+  double transformation_epsilon = 0.1;
+  int num_neighbors = 20;                    // k nearest neighbours per point covariance
+  double max_correspondence_distance = 1.0;  // m; farther pairs are not matched (GICP/ICP)
+  double vgicp_resolution = 1.0;             // m; VGICP voxel edge
+  double ndt_resolution = 2.0;               // m; NDT cell edge (1.0 failed on real re-scans)
+  double ndt_step_size = 0.1;                // m; NDT More-Thuente maximum step
+  // PCL ICP/GICP: bound on the squared change of the transform between iterations, not a norm.
+  double pcl_transformation_epsilon = 1e-8;
+  // PCL NDT: at 0.1 it stops after one iteration 0.4 m off (measured); must stay <= 1e-4.
+  double ndt_transformation_epsilon = 1e-4;
+  int threads = 0;  // 0 = hardware concurrency
+  RobustKernel robust_kernel = RobustKernel::kNone;  // on point-to-distribution residuals
+  double robust_kernel_width = 1.0;                  // m
+
+  template <class V>
+  void visit(V& v) {
+    v("method", method, "scan matcher; gicp = our fast multithreaded GICP (Table I: FAST_GICP)");
+    v("max_iterations", max_iterations, "maximum iterations (Table I)", at_least(1));
+    v("transformation_epsilon", transformation_epsilon,
+      "our solvers stop when the update is below this in rad and m (fast_gicp meaning; Table I)", positive());
+    v("num_neighbors", num_neighbors, "k nearest neighbours per point covariance", at_least(3));
+    v("max_correspondence_distance", max_correspondence_distance, "m; farther pairs are not matched",
+      positive());
+    v("vgicp_resolution", vgicp_resolution, "m; VGICP voxel edge", positive());
+    v("ndt_resolution", ndt_resolution, "m; NDT cell edge (1.0 failed on real re-scans)", positive());
+    v("ndt_step_size", ndt_step_size, "m; NDT line search maximum step", positive());
+    v("pcl_transformation_epsilon", pcl_transformation_epsilon,
+      "PCL ICP/GICP: bound on the squared change of the transform", positive());
+    v("ndt_transformation_epsilon", ndt_transformation_epsilon,
+      "PCL NDT epsilon; above 1e-4 PCL NDT stops after one iteration", above_up_to(0.0, 1e-4));
+    v("threads", threads, "worker threads; 0 = hardware concurrency", between(0, 1024));
+    v("robust_kernel", robust_kernel, "robust kernel on the matching residuals");
+    v("robust_kernel_width", robust_kernel_width, "m; robust kernel width", positive());
+  }
+};
+
+// Scan-to-keyframe odometry and keyframe selection.
+struct TrackerConfig {
+  // A scan becomes a keyframe once it moved, turned or aged this much since the last keyframe.
+  double keyframe_delta_trans = 5.0;   // m; Table I
+  double keyframe_delta_angle = 0.25;  // rad; Table I
+  double keyframe_delta_time = 1.0;    // s; Table I
+  TrackerGuess guess = TrackerGuess::kPretracker;
+  // With external odometry, scans that cannot become keyframes are not matched at all (paper).
+  bool skip_non_keyframes = true;
+  double max_fitness = 2.0;     // m²; above: registration failed/degraded, fall back to the motion guess
+  double max_jump_trans = 5.0;  // m per scan; larger steps are rejected as implausible
+  double max_jump_angle = 1.0;  // rad per scan; likewise
+
+  template <class V>
+  void visit(V& v) {
+    v("keyframe_delta_trans", keyframe_delta_trans, "m moved since the last keyframe that makes one (Table I)",
+      at_least(0.0));
+    v("keyframe_delta_angle", keyframe_delta_angle, "rad turned since the last keyframe that makes one (Table I)",
+      at_least(0.0));
+    v("keyframe_delta_time", keyframe_delta_time, "s elapsed since the last keyframe that makes one (Table I)",
+      at_least(0.0));
+    v("guess", guess, "source of the initial guess for scan matching");
+    v("skip_non_keyframes", skip_non_keyframes,
+      "with external odometry, do not match scans that cannot become keyframes (paper)");
+    v("max_fitness", max_fitness, "m²; above: registration treated as failed, use the motion guess",
+      positive());
+    v("max_jump_trans", max_jump_trans, "m per scan; larger steps are rejected as implausible", positive());
+    v("max_jump_angle", max_jump_angle, "rad per scan; larger turns are rejected as implausible",
+      above_up_to(0.0, std::numbers::pi));
+  }
+};
+
+// Ground plane detection, giving floor constraints to the graph.
+struct FloorConfig {
+  bool enabled = true;
+  double tilt_deg = 0.0;          // deg; sensor pitch on its mount, undone before fitting
+  double sensor_height = 1.73;    // m above ground (KITTI HDL-64E: ~1.73)
+  double height_clip_range = 1.0;  // m; only points within this of the expected ground are fitted
+  int min_points = 512;           // fewer candidate points: no floor for this keyframe
+  bool normal_filter = true;      // keep only points whose normal is near vertical
+  double normal_filter_angle_deg = 20.0;  // deg from vertical
+  double ransac_distance = 0.1;           // m; plane inlier distance
+  int ransac_max_iterations = 1000;
+  double max_floor_tilt_deg = 10.0;   // deg; steeper planes are rejected (walls, ramps)
+  double rough_terrain_radius = 5.0;  // m; least-squares plane over this radius when RANSAC fails
+  double slope_change_deg = 3.0;      // deg; the graph builder starts a new floor plane beyond this
+
+  template <class V>
+  void visit(V& v) {
+    v("enabled", enabled, "detect the ground plane");
+    v("tilt_deg", tilt_deg, "deg; sensor pitch on its mount, undone before fitting", between(-90.0, 90.0));
+    v("sensor_height", sensor_height, "m above ground (KITTI HDL-64E: ~1.73)", positive());
+    v("height_clip_range", height_clip_range, "m; only points this close to the expected ground are fitted",
+      positive());
+    v("min_points", min_points, "fewer candidate points: no floor for this keyframe", at_least(3));
+    v("normal_filter", normal_filter, "keep only points whose normal is near vertical");
+    v("normal_filter_angle_deg", normal_filter_angle_deg, "deg from vertical for the normal filter",
+      above_up_to(0.0, 90.0));
+    v("ransac_distance", ransac_distance, "m; plane inlier distance", positive());
+    v("ransac_max_iterations", ransac_max_iterations, "RANSAC iterations", at_least(1));
+    v("max_floor_tilt_deg", max_floor_tilt_deg, "deg; steeper planes are rejected", above_up_to(0.0, 90.0));
+    v("rough_terrain_radius", rough_terrain_radius,
+      "m; least-squares plane over this radius when RANSAC finds none", positive());
+    v("slope_change_deg", slope_change_deg, "deg; the graph builder starts a new floor plane beyond this",
+      at_least(0.0));
+  }
+};
+
+// Scan Context place recognition, used to propose loop candidates.
+struct ScanContextConfig {
+  int rings = 20;                   // radial bins
+  int sectors = 60;                 // azimuth bins
+  double max_range = 80.0;          // m; descriptor extent
+  int top_k = 10;                   // candidates taken from the ring-key search
+  double distance_threshold = 0.4;  // Scan Context distance (0 = same, 1 = unrelated) to accept
+
+  template <class V>
+  void visit(V& v) {
+    v("rings", rings, "radial bins", at_least(1));
+    v("sectors", sectors, "azimuth bins", at_least(1));
+    v("max_range", max_range, "m; descriptor extent", positive());
+    v("top_k", top_k, "candidates taken from the ring-key search", at_least(1));
+    v("distance_threshold", distance_threshold, "Scan Context distance to accept (0 same .. 1 unrelated)",
+      above_up_to(0.0, 1.0));
+  }
+};
+
+struct LoopConfig {
+  bool enabled = true;
+  double min_accum_distance = 25.0;  // m travelled between the two keyframes of a loop; Table I
+  double search_radius = 40.0;       // m; candidates farther than this are not tried; Table I
+  double min_interval = 5.0;         // m travelled between two loop searches
+  ScanContextConfig scan_context;
+  double fitness_threshold = 0.5;  // m²; a loop is accepted below this registration fitness
+  RobustKernel robust_kernel = RobustKernel::kCauchy;  // on loop edges, against false loops
+  double robust_kernel_width = 1.0;                    // normalised residual (standard deviations)
+
+  template <class V>
+  void visit(V& v) {
+    v("enabled", enabled, "detect loop closures");
+    v("min_accum_distance", min_accum_distance, "m travelled between the two keyframes of a loop (Table I)",
+      at_least(0.0));
+    v("search_radius", search_radius, "m; farther candidates are not tried (Table I)", positive());
+    v("min_interval", min_interval, "m travelled between two loop searches", at_least(0.0));
+    v.section("scan_context", scan_context, "Scan Context place recognition");
+    v("fitness_threshold", fitness_threshold, "m²; a loop is accepted below this registration fitness",
+      positive());
+    v("robust_kernel", robust_kernel, "robust kernel on loop edges, against false loops");
+    v("robust_kernel_width", robust_kernel_width, "robust kernel width, in standard deviations", positive());
+  }
+};
+
+// Pose graph construction and optimisation.
+struct GraphConfig {
+  int optimize_every_keyframes = 10;        // optimise after this many new keyframes
+  int max_iterations = 50;                  // solver iterations per optimisation
+  double odometry_information_scale = 1.0;  // multiplies the information of odometry edges
+  bool fix_first_node = true;               // anchor the first keyframe (no GPS: gauge freedom)
+  bool use_floor = true;
+  double floor_stddev_height = 0.1;  // m; floor plane distance
+  double floor_stddev_angle = 0.05;  // rad; floor plane normal
+  bool use_gps = true;
+  double gps_stddev_xy = 2.5;  // m; for fixes that carry no covariance
+  double gps_stddev_z = 5.0;   // m; likewise
+  RobustKernel gps_robust_kernel = RobustKernel::kHuber;
+  double gps_robust_width = 1.0;  // normalised residual (standard deviations)
+  double gps_max_jump = 100.0;    // m from the predicted position; farther fixes are dropped
+  bool use_imu = true;
+  double imu_orientation_stddev = 0.1;  // rad
+
+  template <class V>
+  void visit(V& v) {
+    v("optimize_every_keyframes", optimize_every_keyframes, "optimise after this many new keyframes",
+      at_least(1));
+    v("max_iterations", max_iterations, "solver iterations per optimisation", at_least(1));
+    v("odometry_information_scale", odometry_information_scale, "multiplies the odometry edge information",
+      positive());
+    v("fix_first_node", fix_first_node, "anchor the first keyframe");
+    v("use_floor", use_floor, "add floor plane constraints");
+    v("floor_stddev_height", floor_stddev_height, "m; floor constraint, plane distance", positive());
+    v("floor_stddev_angle", floor_stddev_angle, "rad; floor constraint, plane normal", positive());
+    v("use_gps", use_gps, "add GPS position constraints");
+    v("gps_stddev_xy", gps_stddev_xy, "m; horizontal, for fixes without covariance", positive());
+    v("gps_stddev_z", gps_stddev_z, "m; vertical, for fixes without covariance", positive());
+    v("gps_robust_kernel", gps_robust_kernel, "robust kernel on GPS edges");
+    v("gps_robust_width", gps_robust_width, "GPS robust kernel width, in standard deviations", positive());
+    v("gps_max_jump", gps_max_jump, "m from the predicted position; farther fixes are dropped", positive());
+    v("use_imu", use_imu, "add IMU orientation constraints");
+    v("imu_orientation_stddev", imu_orientation_stddev, "rad; IMU orientation constraint", positive());
+  }
+};
+
+struct MapConfig {
+  double voxel_resolution = 0.1;     // m; voxel grid of the exported point cloud map
+  double octomap_resolution = 0.2;   // m; octomap leaf size
+
+  template <class V>
+  void visit(V& v) {
+    v("voxel_resolution", voxel_resolution, "m; voxel grid of the exported point cloud map", positive());
+    v("octomap_resolution", octomap_resolution, "m; octomap leaf size", positive());
+  }
+};
+
+struct RunConfig {
+  bool threaded = true;  // modules run in their own threads; false: one scan at a time, in order
+
+  template <class V>
+  void visit(V& v) {
+    v("threaded", threaded, "modules in their own threads; false = sequential, deterministic");
+  }
+};
+
+struct SlamConfig {
+  PrefilterConfig prefilter;
+  PretrackerConfig pretracker;
+  RegistrationConfig registration;
+  TrackerConfig tracker;
+  FloorConfig floor;
+  LoopConfig loop;
+  GraphConfig graph;
+  MapConfig map;
+  RunConfig run;
+
+  template <class V>
+  void visit(V& v) {
+    v.section("prefilter", prefilter, "range crop, downsampling and outlier removal of each scan");
+    v.section("pretracker", pretracker, "coarse registration giving the tracker its initial guess");
+    v.section("registration", registration, "scan matching, used by the tracker and the loop detector");
+    v.section("tracker", tracker, "scan-to-keyframe odometry and keyframe selection");
+    v.section("floor", floor, "ground plane detection");
+    v.section("loop", loop, "loop closure detection");
+    v.section("graph", graph, "pose graph construction and optimisation");
+    v.section("map", map, "map export");
+    v.section("run", run, "execution mode");
+  }
+};
+
+}  // namespace artslam
