@@ -1,0 +1,49 @@
+#pragma once
+#include <Eigen/Geometry>
+#include <cstddef>
+#include <cstdint>
+#include <string>
+
+#include "core/geo/enu_frame.hpp"
+
+namespace artslam::sim {
+
+// Routes through the town (issue 3): a loop with revisits, a long drive that never revisits, a hilly
+// drive over the ramp, and a drive through open land where geometry is weak.
+enum class Scenario { kLoop, kNoLoop, kHills, kSparse };
+enum class LidarModel { kVlp16, kHdl64, kOs128 };
+
+Scenario parse_scenario(const std::string& name);  // throws std::invalid_argument listing the choices
+LidarModel parse_lidar_model(const std::string& name);
+std::string to_string(Scenario s);
+std::string to_string(LidarModel m);
+
+struct SimConfig {
+  Scenario scenario = Scenario::kLoop;
+  std::size_t frames = 100;
+  double rate_hz = 10.0;
+  double length_m = 0.0;   // route length; 0 = frames / rate_hz * speed_mps
+  double speed_mps = 8.0;  // mean speed when length_m is 0
+  std::uint64_t seed = 1;
+
+  LidarModel lidar = LidarModel::kHdl64;
+  double max_range = 120.0;     // m
+  double min_range = 0.9;       // m
+  double range_noise = 0.02;    // m, 1σ
+  double dropout = 0.02;        // probability a return is lost, before range/reflectance effects
+  bool motion_distortion = false;  // points of a sweep taken along the motion (KITTI scans are compensated)
+  double sensor_height = 1.73;  // m above the ground, along the vehicle's up axis
+
+  GeoPoint origin{45.478, 9.227, 130.0};  // ENU origin (the route start, on the ground)
+  double gps_white_sigma = 0.05;   // m, 1σ horizontal white noise (vertical 1.5x)
+  double gps_bias_sigma = 0.25;    // m, 1σ of the slowly drifting bias (Gauss-Markov)
+  double gps_bias_tau = 60.0;      // s, bias correlation time
+  bool gps_outage = true;          // one stretch of degraded fixes
+  double outage_sigma = 2.5;       // m, 1σ during the outage
+  // X_lidar = T_lidar_imu · X_imu; the GPS/IMU unit sits behind and below the LiDAR, as on KITTI.
+  Eigen::Vector3d imu_in_lidar{-0.81, 0.32, -0.80};
+
+  std::size_t threads = 0;  // 0 = all cores
+};
+
+}  // namespace artslam::sim
