@@ -15,6 +15,7 @@ endfunction()
 artslam_test_suite(artslam_core_tests core artslam_core)
 artslam_test_suite(artslam_storage_tests storage artslam_storage)
 artslam_test_suite(artslam_api_tests api artslam_api)
+artslam_test_suite(artslam_sim_tests sim artslam_sim)
 
 # The layering rule of DESIGN §2, checked on the sources: dependencies point down only.
 add_test(NAME layering COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR}

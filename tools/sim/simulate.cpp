@@ -78,28 +78,37 @@ void write_rt(const fs::path& file, const Eigen::Isometry3d& T) {
 
 }  // namespace
 
-SimSummary simulate_drive(const SimConfig& config, const fs::path& dir,
-                          const std::function<void(std::size_t, std::size_t)>& progress) {
+DrivePlan plan_drive(const SimConfig& config) {
   if (config.frames < 2) throw std::invalid_argument("a drive needs at least 2 frames");
   if (!(config.rate_hz > 0)) throw std::invalid_argument("rate_hz must be positive");
-  const auto begin = std::chrono::steady_clock::now();
+  DrivePlan plan;
   const std::size_t n = config.frames;
   const double duration = static_cast<double>(n - 1) / config.rate_hz;
-  const double length = config.length_m > 0 ? config.length_m : duration * config.speed_mps;
+  plan.length_m = config.length_m > 0 ? config.length_m : duration * config.speed_mps;
+  plan.town = generate_town(config);
+  plan.path = std::make_shared<const VehiclePath>(plan.town.route, plan.length_m, duration,
+                                                  plan.town.world->terrain(), config.sensor_height);
+  for (std::size_t i = 0; i < n; ++i) {
+    plan.times.push_back(static_cast<double>(i) / config.rate_hz);
+    plan.poses.push_back(plan.path->lidar_pose(plan.times.back()));
+  }
+  return plan;
+}
 
-  const Town town = generate_town(config);
-  const VehiclePath path(town.route, length, duration, town.world->terrain(), config.sensor_height);
+SimSummary simulate_drive(const SimConfig& config, const fs::path& dir,
+                          const std::function<void(std::size_t, std::size_t)>& progress) {
+  const auto begin = std::chrono::steady_clock::now();
+  const DrivePlan plan = plan_drive(config);
+  const std::size_t n = config.frames;
+  const Town& town = plan.town;
+  const VehiclePath& path = *plan.path;
+  const std::vector<double>& times = plan.times;
+  const std::vector<Eigen::Isometry3d>& poses = plan.poses;
+  const double length = plan.length_m;
   const EnuFrame enu(config.origin);
   const LidarSpec spec = lidar_spec(config.lidar, config.max_range);
-
-  std::vector<double> times(n);
-  std::vector<Eigen::Isometry3d> poses(n);
   std::vector<Eigen::Vector2d> path_xy;
-  for (std::size_t i = 0; i < n; ++i) {
-    times[i] = static_cast<double>(i) / config.rate_hz;
-    poses[i] = path.lidar_pose(times[i]);
-    path_xy.push_back(poses[i].translation().head<2>());
-  }
+  for (const auto& p : poses) path_xy.push_back(p.translation().head<2>());
   const GpsTrack gps = simulate_gps(poses, times, config, enu);
 
   for (const char* sub : {"velodyne_points/data", "oxts/data", "groundtruth"}) fs::create_directories(dir / sub);

@@ -3,9 +3,25 @@
 #include <filesystem>
 #include <functional>
 
+#include <memory>
+#include <vector>
+
 #include "tools/sim/sim_config.hpp"
+#include "tools/sim/town.hpp"
+#include "tools/sim/vehicle_path.hpp"
 
 namespace artslam::sim {
+
+// Everything about a drive but its scans: the town, the path, and the LiDAR pose (ENU) of each frame.
+struct DrivePlan {
+  Town town;
+  std::shared_ptr<const VehiclePath> path;
+  std::vector<double> times;  // seconds from the first frame
+  std::vector<Eigen::Isometry3d> poses;
+  double length_m = 0;
+};
+
+DrivePlan plan_drive(const SimConfig& config);
 
 struct SimSummary {
   std::size_t frames = 0;
