@@ -12,7 +12,7 @@ function(artslam_test_suite name dir)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120 PROPERTIES LABELS ${dir})
 endfunction()
 
-artslam_test_suite(artslam_core_tests core artslam_core)
+artslam_test_suite(artslam_core_tests core artslam_core nlohmann_json::nlohmann_json)
 artslam_test_suite(artslam_storage_tests storage artslam_storage)
 artslam_test_suite(artslam_api_tests api artslam_api)
 
@@ -25,3 +25,7 @@ set_tests_properties(layering PROPERTIES LABELS meta)
 add_test(NAME cli_info_hdl32 COMMAND ${CMAKE_COMMAND} -DARTSLAM=$<TARGET_FILE:artslam>
          -DFIXTURES=${CMAKE_CURRENT_SOURCE_DIR}/fixtures -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_info.cmake)
 set_tests_properties(cli_info_hdl32 PROPERTIES LABELS cli)
+
+add_test(NAME cli_eval COMMAND ${CMAKE_COMMAND} -DARTSLAM=$<TARGET_FILE:artslam> -DWORK=${CMAKE_CURRENT_BINARY_DIR}
+         -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_eval.cmake)
+set_tests_properties(cli_eval PROPERTIES LABELS cli)

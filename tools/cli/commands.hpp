@@ -5,5 +5,6 @@ namespace artslam::cli {
 
 // Each subcommand registers itself on the app and runs from its callback.
 void add_info_command(CLI::App& app);
+void add_eval_command(CLI::App& app);
 
 }  // namespace artslam::cli

@@ -10,6 +10,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("artslam ") + artslam::kVersion + " (" + artslam::kGitRevision + ")");
   app.require_subcommand(1);
   artslam::cli::add_info_command(app);
+  artslam::cli::add_eval_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
