@@ -145,40 +145,51 @@ TEST(Sim, GroundTruthPutsScansOnTopOfEachOther) {
   auto median_distance = [&](const Eigen::Isometry3d& move) {
     std::vector<double> dist;
     for (std::size_t i = 0; i < source->size(); i += 7) {
+      // Structures only (above the ground rings, whose spacing differs from pose to pose).
+      if (source->points[i].z() < -1.0) continue;
       const Eigen::Vector3d p = move * source->points[i].cast<double>();
-      if (p.norm() < 40) dist.push_back(nn.distance(p));
+      if (p.norm() < 30) dist.push_back(nn.distance(p));
     }
     std::nth_element(dist.begin(), dist.begin() + static_cast<long>(dist.size() / 2), dist.end());
     return dist[dist.size() / 2];
   };
-  EXPECT_LT(median_distance(T), 0.08);
+  const double at_truth = median_distance(T);
   Eigen::Isometry3d off = T;
-  off.translation().x() += 0.3;
-  EXPECT_GT(median_distance(off), 0.15);  // and a 0.3 m error would show
+  off.translation() += Eigen::Vector3d(0.2, 0.2, 0.1);  // a 0.3 m error
+  const double off_truth = median_distance(off);
+  EXPECT_LT(at_truth, 0.05);
+  EXPECT_GT(off_truth, 2.5 * at_truth) << at_truth;
 }
 
 TEST(Sim, LoopRevisitsTwiceOnceFromTheOppositeDirection) {
   const auto plan = plan_drive(small(Scenario::kLoop, 600, 1));
   const auto s = travelled(plan.poses);
   EXPECT_NEAR(s.back(), plan.length_m, 0.05 * plan.length_m);
-  // Revisit events: a frame within 4 m of a frame driven more than 100 m earlier.
-  int events = 0, opposite = 0;
-  bool in_event = false;
+  // A revisit: a run of frames each within 8 m of a frame driven more than 100 m earlier; it is
+  // "opposite" if those earlier frames faced the other way.
+  struct Revisit {
+    std::size_t frames = 0;
+    bool opposite = false;
+  };
+  std::vector<Revisit> revisits;
+  bool in_revisit = false;
   for (std::size_t j = 0; j < plan.poses.size(); ++j) {
     bool near = false, against = false;
-    for (std::size_t i = 0; i < j; ++i) {
-      if (s[j] - s[i] < 100) break;
-      if ((plan.poses[j].translation() - plan.poses[i].translation()).head<2>().norm() < 4.0) {
+    for (std::size_t i = 0; i < j && s[j] - s[i] > 100; ++i) {
+      if ((plan.poses[j].translation() - plan.poses[i].translation()).head<2>().norm() < 8.0) {
         near = true;
-        against |= angle_between(heading(plan.poses[i]), heading(plan.poses[j])) > 2.6;
+        against |= angle_between(heading(plan.poses[i]), heading(plan.poses[j])) > 2.8;
       }
     }
-    if (near && !in_event) ++events, opposite += against ? 1 : 0;
-    if (near && in_event && against) opposite = std::max(opposite, 1);
-    in_event = near;
+    if (near && !in_revisit) revisits.emplace_back();
+    if (near) revisits.back().frames++, revisits.back().opposite |= against;
+    in_revisit = near;
   }
-  EXPECT_GE(events, 2);
-  EXPECT_GE(opposite, 1);
+  std::size_t long_ones = 0, opposite = 0;
+  for (const auto& r : revisits)
+    if (r.frames >= 20) ++long_ones, opposite += r.opposite;  // 20 frames: a street, not a crossing
+  EXPECT_GE(long_ones, 2u);
+  EXPECT_GE(opposite, 1u);
 }
 
 TEST(Sim, NoLoopNeverRevisits) {
@@ -241,7 +252,8 @@ TEST(Sim, LidarModelsHaveTheirBeams) {
     simulate_drive(config, dir.path());
     const auto spec = lidar_spec(m, config.max_range);
     const auto cloud = read_kitti_bin(dir / "velodyne_points/data/0000000001.bin");
-    const double top = spec.elevations_rad.front(), bottom = spec.elevations_rad.back();
+    const auto [lowest, highest] = std::minmax_element(spec.elevations_rad.begin(), spec.elevations_rad.end());
+    const double top = *highest, bottom = *lowest;
     std::size_t outside = 0;
     for (const auto& p : cloud->points) {
       const double e = std::atan2(p.z(), std::hypot(p.x(), p.y()));

@@ -46,11 +46,14 @@ double polyline_length(const Grid& g, const std::vector<Idx>& pts) {
   return len;
 }
 
-// Loop: a lap of a 2x1-block rectangle, then the first street again (same direction), then the middle
-// street and the top street against the lap's direction; further laps if the drive is longer.
+// Loop: a lap of a 2x1-block rectangle, then its first street again (a revisit in the same direction),
+// the middle street, and the lap's last two streets driven the other way (a revisit from the opposite
+// direction); further laps if the drive is longer.
+const std::vector<Idx> kLoopBase = {{0, 0}, {2, 0}, {2, 1}, {0, 1}, {0, 0}, {1, 0}, {1, 1}, {2, 1}, {2, 0}};
+
 std::vector<Idx> loop_pattern(const Grid& g, double length) {
-  std::vector<Idx> p = {{0, 0}, {2, 0}, {2, 1}, {0, 1}, {0, 0}, {1, 0}, {1, 1}, {2, 1}};
-  const Idx lap[] = {{0, 1}, {0, 0}, {2, 0}, {2, 1}};
+  std::vector<Idx> p = kLoopBase;
+  const Idx lap[] = {{0, 0}, {0, 1}, {2, 1}, {2, 0}};  // clockwise, continuing from (2, 0)
   for (int k = 0; polyline_length(g, p) < length; ++k) p.push_back(lap[k % 4]);
   return p;
 }
@@ -178,9 +181,8 @@ Town generate_town(const SimConfig& config) {
   std::vector<Idx> pattern;
   double block = 0;
   if (config.scenario == Scenario::kLoop) {
-    const Grid unit(config.seed, 1.0);
-    block = std::clamp(length / polyline_length(unit, {{0, 0}, {2, 0}, {2, 1}, {0, 1}, {0, 0}, {1, 0}, {1, 1}, {2, 1}}),
-                       30.0, 150.0);
+    // Blocks sized so that the whole base pattern (both revisits) fits in the drive.
+    block = std::clamp(length / (1.1 * polyline_length(Grid(config.seed, 1.0), kLoopBase)), 30.0, 150.0);
     pattern = loop_pattern(Grid(config.seed, block), route_length);
   } else {
     block = sparse ? uni(120, 200) : uni(60, 100);
