@@ -9,3 +9,16 @@ add_executable(artslam ${ARTSLAM_CLI_SOURCES})
 target_link_libraries(artslam PRIVATE artslam_sim artslam_api artslam_storage artslam_core CLI11::CLI11
                       nlohmann_json::nlohmann_json artslam_warnings)
 install(TARGETS artslam RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+# Benchmarks (Google Benchmark): every tools/bench/bench_<name>.cpp is a program artslam_bench_<name>.
+if(ARTSLAM_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  file(GLOB ARTSLAM_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/bench_*.cpp)
+  foreach(source IN LISTS ARTSLAM_BENCH_SOURCES)
+    get_filename_component(name ${source} NAME_WE)
+    string(REPLACE "bench_" "artslam_bench_" target ${name})
+    add_executable(${target} ${source})
+    target_link_libraries(${target} PRIVATE artslam_sim artslam_core benchmark::benchmark artslam_warnings)
+    target_compile_definitions(${target} PRIVATE ARTSLAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  endforeach()
+endif()
