@@ -27,7 +27,12 @@ demo() {
   echo "== artslam info on the shipped HDL-32E scan pair"
   "$artslam" info "$ROOT/tests/fixtures/hdl32_pair"
   "$artslam" info "$ROOT/tests/fixtures/hdl32_pair" --json > "$BUILD_DIR/demo_info.json"
-  echo "== JSON written to $BUILD_DIR/demo_info.json"
+  local drive="$BUILD_DIR/demo/sim_loop"
+  echo "== artslam sim: a 100-frame loop drive through a procedural town -> $drive"
+  rm -rf "$drive"
+  "$artslam" sim --scenario loop --frames 100 --seed 1 -o "$drive"
+  "$artslam" info "$drive"
+  echo "== town picture: $drive/groundtruth/town.svg"
 }
 
 run_tests() {
