@@ -9,11 +9,6 @@
 
 namespace artslam {
 
-double rotation_angle(const Eigen::Matrix3d& R) {
-  const Eigen::Vector3d axis(R(2, 1) - R(1, 2), R(0, 2) - R(2, 0), R(1, 0) - R(0, 1));  // 2·sin(θ)·n
-  return std::atan2(0.5 * axis.norm(), 0.5 * (R.trace() - 1.0));
-}
-
 RpeResult compute_rpe(const Trajectory& gt, const Trajectory& est) {
   if (gt.size() != est.size())
     throw std::invalid_argument("RPE: " + std::to_string(gt.size()) + " true poses but " +

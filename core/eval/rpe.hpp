@@ -2,6 +2,7 @@
 #include <vector>
 
 #include "core/io/trajectory_io.hpp"
+#include "core/util/geometry.hpp"
 
 namespace artslam {
 
@@ -15,8 +16,5 @@ struct RpeResult {
 
 // gt and est are associated pose by pose (same size). Error of pair i: inv(gt_i⁻¹·gt_i+1)·(est_i⁻¹·est_i+1).
 RpeResult compute_rpe(const Trajectory& gt, const Trajectory& est);
-
-// The angle of a rotation in radians, accurate for small angles too (atan2, not acos of the trace).
-double rotation_angle(const Eigen::Matrix3d& R);
 
 }  // namespace artslam
