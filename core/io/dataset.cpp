@@ -89,6 +89,18 @@ std::vector<double> assumed_stamps(std::size_t n) {
   return stamps;
 }
 
+// times.txt (seconds, one line a scan) beside the scans; without it, 10 Hz with a warning.
+void read_times_or_assume(Dataset& d, const fs::path& times) {
+  if (is_file(times)) {
+    d.stamps = read_seconds_file(times);
+    require_count(times, d.stamps.size(), d.size(), "timestamps");
+    check_monotonic(times, d.stamps, d.warnings);
+  } else {
+    d.warnings.push_back(times.string() + ": missing; assuming 10 Hz scans");
+    d.stamps = assumed_stamps(d.size());
+  }
+}
+
 // The simulator's layout (and any drive a user prepares that way): DIR/groundtruth/poses_lidar_kitti.txt.
 void find_lidar_ground_truth(Dataset& d) {
   const fs::path file = d.root / "groundtruth" / "poses_lidar_kitti.txt";
@@ -101,15 +113,7 @@ Dataset open_kitti_odometry(const fs::path& root) {
   d.root = root;
   d.scan_files = files_with_extension(root / "velodyne", ".bin");
   if (d.scan_files.empty()) throw IoError(root / "velodyne", "no .bin scans in the sequence folder");
-  const fs::path times = root / "times.txt";
-  if (is_file(times)) {
-    d.stamps = read_seconds_file(times);
-    require_count(times, d.stamps.size(), d.size(), "timestamps");
-    check_monotonic(times, d.stamps, d.warnings);
-  } else {
-    d.warnings.push_back(times.string() + ": missing; assuming 10 Hz scans");
-    d.stamps = assumed_stamps(d.size());
-  }
+  read_times_or_assume(d, root / "times.txt");
   const fs::path calib = root / "calib.txt";
   if (is_file(calib)) {
     d.T_cam_lidar = read_kitti_odometry_tr(calib);
@@ -180,15 +184,7 @@ Dataset open_pcd_folder(const fs::path& root) {
   d.kind = DatasetKind::kPcdFolder;
   d.root = root;
   d.scan_files = files_with_extension(root, ".pcd");
-  const fs::path times = root / "times.txt";
-  if (is_file(times)) {
-    d.stamps = read_seconds_file(times);
-    require_count(times, d.stamps.size(), d.size(), "timestamps");
-    check_monotonic(times, d.stamps, d.warnings);
-  } else {
-    d.warnings.push_back(times.string() + ": missing; assuming 10 Hz scans");
-    d.stamps = assumed_stamps(d.size());
-  }
+  read_times_or_assume(d, root / "times.txt");
   find_lidar_ground_truth(d);
   return d;
 }

@@ -4,7 +4,10 @@
 #include <atomic>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <string>
+
+#include "core/io/io_error.hpp"
 
 namespace artslam::test {
 
@@ -32,6 +35,16 @@ class TempDir {
 inline void write_text(const std::filesystem::path& file, const std::string& text) {
   std::filesystem::create_directories(file.parent_path());
   std::ofstream(file) << text;
+}
+
+// The message of the IoError that f throws, or "no error".
+inline std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const IoError& e) {
+    return e.what();
+  }
+  return "no error";
 }
 
 }  // namespace artslam::test

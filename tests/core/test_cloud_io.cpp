@@ -12,6 +12,7 @@
 
 using namespace artslam;
 using artslam::test::TempDir;
+using artslam::test::error_of;
 using artslam::test::write_text;
 using ::testing::HasSubstr;
 
@@ -36,14 +37,6 @@ void expect_same(const PointCloud& a, const PointCloud& b, float tol) {
   }
 }
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const IoError& e) {
-    return e.what();
-  }
-  return "no error";
-}
 
 }  // namespace
 

@@ -11,6 +11,7 @@
 
 using namespace artslam;
 using artslam::test::TempDir;
+using artslam::test::error_of;
 using artslam::test::write_text;
 using ::testing::HasSubstr;
 namespace fs = std::filesystem;
@@ -83,14 +84,6 @@ fs::path make_odometry_sequence(const fs::path& base, int n) {
   return seq;
 }
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const IoError& e) {
-    return e.what();
-  }
-  return "no error";
-}
 
 }  // namespace
 

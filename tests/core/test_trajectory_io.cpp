@@ -9,6 +9,7 @@
 
 using namespace artslam;
 using artslam::test::TempDir;
+using artslam::test::error_of;
 using artslam::test::write_text;
 using ::testing::HasSubstr;
 
@@ -30,14 +31,6 @@ Trajectory sample_trajectory() {
   return t;
 }
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const IoError& e) {
-    return e.what();
-  }
-  return "no error";
-}
 }  // namespace
 
 TEST(TrajectoryIo, KittiRoundTrip) {
