@@ -15,7 +15,7 @@ namespace artslam::cli {
 namespace {
 
 struct InfoOptions {
-  std::string path;
+  std::string path, export_truth;
   bool json = false;
 };
 
@@ -111,8 +111,11 @@ void add_info_command(CLI::App& app) {
   cmd->add_option("path", options->path, "Dataset folder (KITTI odometry sequence, KITTI raw drive, PCD folder)")
       ->required();
   cmd->add_flag("--json", options->json, "Print JSON instead of a table");
+  cmd->add_option("--export-truth", options->export_truth,
+                  "Write the ground truth as LiDAR poses (KITTI format, frame 0 = identity) to this file");
   cmd->callback([options] {
     const Dataset dataset = open_dataset(options->path);
+    if (!options->export_truth.empty()) write_kitti_trajectory(options->export_truth, dataset.load_ground_truth());
     const auto j = describe(dataset);
     if (options->json) {
       std::cout << j.dump(2) << '\n';
