@@ -15,6 +15,7 @@ prefilter:                        # range crop, downsampling and outlier removal
   statistical_stddev: 1.2         # threshold in standard deviations of the mean distance
   parallel_parts: 8               # octants filtered in parallel, as 4 pairs (paper)
   threads: 0                      # 0 = hardware concurrency
+  vertical_angle_correction_deg: 0.0  # deg; raw points turned up about their horizontal axis
 
 pretracker:                       # coarse registration giving the tracker its initial guess
   enabled: true

@@ -3,6 +3,9 @@
 
 prefilter:
   max_range: 80.0     # HDL-64E returns beyond ~80 m are few and noisy on KITTI
+  # KITTI's scans have their beams about 0.2° too steep (a calibration defect of the dataset, known
+  # across the odometry and raw sequences); turning points back up straightens the ground.
+  vertical_angle_correction_deg: 0.205
 floor:
   sensor_height: 1.73  # KITTI's Velodyne mount height above the road (same as the default)
   tilt_deg: 0.0        # the scanner is mounted level

@@ -72,6 +72,9 @@ struct PrefilterConfig {
   double statistical_stddev = 1.2;  // removal threshold, in standard deviations of the mean distance
   int parallel_parts = 8;  // the cloud is split into octants filtered in parallel, as 4 pairs (paper)
   int threads = 0;         // worker threads; 0 = hardware concurrency
+  // KITTI's HDL-64E scans come with their beams ~0.2° too steep (a known calibration defect of the
+  // dataset): each point is turned this much upwards about its horizontal axis before anything else.
+  double vertical_angle_correction_deg = 0.0;
 
   template <class V>
   void visit(V& v) {
@@ -89,6 +92,8 @@ struct PrefilterConfig {
     v("parallel_parts", parallel_parts, "parts (octants) filtered in parallel, processed as pairs (paper)",
       between(1, 64));
     v("threads", threads, "worker threads; 0 = hardware concurrency", between(0, 1024));
+    v("vertical_angle_correction_deg", vertical_angle_correction_deg,
+      "deg; turns each raw point up about its horizontal axis (KITTI HDL-64E: 0.205)", between(-2.0, 2.0));
   }
 };
 

@@ -7,5 +7,6 @@ namespace artslam::cli {
 void add_info_command(CLI::App& app);
 void add_sim_command(CLI::App& app);
 void add_eval_command(CLI::App& app);
+void add_run_command(CLI::App& app);
 
 }  // namespace artslam::cli

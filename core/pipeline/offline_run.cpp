@@ -1,0 +1,65 @@
+#include "core/pipeline/offline_run.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <mutex>
+
+#include "core/pipeline/frontend.hpp"
+#include "core/util/memory.hpp"
+
+namespace artslam {
+
+Trajectory OfflineRun::trajectory() const {
+  Trajectory t;
+  for (const auto& f : frames) t.stamps.push_back(f.stamp), t.poses.push_back(f.pose);
+  return t;
+}
+
+Trajectory OfflineRun::keyframe_trajectory() const {
+  Trajectory t;
+  for (const auto& kf : keyframes) t.stamps.push_back(kf->stamp), t.poses.push_back(kf->odom);
+  return t;
+}
+
+OfflineRun run_offline(const Dataset& dataset, const SlamConfig& config,
+                       const std::function<void(std::size_t, std::size_t)>& progress) {
+  OfflineRun run;
+  const ExecutionMode mode = config.run.threaded ? ExecutionMode::kThreaded : ExecutionMode::kSequential;
+  std::mutex mutex;
+  std::atomic<std::size_t> done{0};
+  const auto begin = std::chrono::steady_clock::now();
+  {
+    FrontEnd frontend(config, mode);
+    auto frames_sub = frontend.frames.subscribe([&](const FramePoseConstPtr& f) {
+      std::lock_guard lock(mutex);
+      run.frames.push_back(*f);
+      ++done;
+    });
+    auto keyframes_sub = frontend.keyframes.subscribe([&](const KeyframeConstPtr& kf) {
+      std::lock_guard lock(mutex);
+      run.keyframes.push_back(kf);
+    });
+    auto floors_sub = frontend.floors.subscribe([&](const FloorCoeffsConstPtr& f) {
+      std::lock_guard lock(mutex);
+      run.floors.push_back(*f);
+    });
+    for (std::size_t i = 0; i < dataset.size(); ++i) {
+      CloudReadReport report;
+      frontend.push(std::make_shared<const Scan>(dataset.load_scan(i, &report)));
+      run.dropped_nonfinite += report.dropped_nonfinite;
+      if (mode == ExecutionMode::kSequential) frontend.run_until_idle();
+      if (progress) progress(done, dataset.size());
+    }
+    frontend.finish();
+    run.stages = frontend.stats();
+  }
+  run.processing_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+  if (progress) progress(dataset.size(), dataset.size());
+  // Floor results of parallel workers may arrive out of order.
+  std::sort(run.floors.begin(), run.floors.end(), [](const auto& a, const auto& b) { return a.scan_seq < b.scan_seq; });
+  run.peak_rss_mb = peak_rss_mb();
+  return run;
+}
+
+}  // namespace artslam

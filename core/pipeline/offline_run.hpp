@@ -1,0 +1,33 @@
+#pragma once
+#include <functional>
+#include <vector>
+
+#include "core/config/slam_config.hpp"
+#include "core/dispatch/stage_stats.hpp"
+#include "core/io/dataset.hpp"
+#include "core/io/trajectory_io.hpp"
+#include "core/tracking/frame_pose.hpp"
+#include "core/types/keyframe.hpp"
+
+namespace artslam {
+
+// What one pass of the pipeline over a dataset produced.
+struct OfflineRun {
+  std::vector<FramePose> frames;  // one per scan, in order
+  std::vector<KeyframeConstPtr> keyframes;
+  std::vector<FloorCoeffs> floors;
+  std::vector<StageStats> stages;
+  std::size_t dropped_nonfinite = 0;  // points dropped while reading
+  double processing_s = 0;            // first scan read to last pose
+  double peak_rss_mb = 0;
+
+  Trajectory trajectory() const;           // every scan, frame 0 = identity, with stamps
+  Trajectory keyframe_trajectory() const;  // the keyframes, same frame
+};
+
+// Reads the dataset scan by scan and runs the front end on it (threaded unless config.run.threaded is
+// false). progress(done, total) is called from the calling thread.
+OfflineRun run_offline(const Dataset& dataset, const SlamConfig& config,
+                       const std::function<void(std::size_t, std::size_t)>& progress = {});
+
+}  // namespace artslam

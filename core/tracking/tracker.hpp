@@ -1,0 +1,51 @@
+#pragma once
+#include <Eigen/Geometry>
+#include <memory>
+#include <optional>
+
+#include "core/config/slam_config.hpp"
+#include "core/registration/registration.hpp"
+#include "core/tracking/frame_pose.hpp"
+#include "core/types/keyframe.hpp"
+#include "core/types/scan.hpp"
+
+namespace artslam {
+
+// The keyframe tracker (paper §II-D): each filtered scan is matched against the current keyframe, not
+// chained scan to scan; the guess comes from the pre-tracker (or external odometry), else from constant
+// motion. A scan that moved, turned or aged enough becomes the next keyframe. With a trusted guess, scans
+// that cannot become keyframes are not matched at all (paper: skipping).
+class Tracker {
+ public:
+  struct Output {
+    FramePose frame;
+    KeyframeConstPtr keyframe;  // set when this scan became a keyframe
+  };
+
+  Tracker(const TrackerConfig& tracker, const RegistrationConfig& registration);
+
+  // `motion` is the guessed motion from the previous scan to this one (T_prev_curr), if any source
+  // gave one; `trusted` marks a guess good enough to skip matching (pre-tracker, external odometry).
+  // `prepared` is the scan made ready for registration, if a parallel stage already did it.
+  Output track(const Scan& filtered, const std::optional<Eigen::Isometry3d>& motion, bool trusted,
+               PreparedCloudConstPtr prepared = nullptr);
+
+ private:
+  Output degrade(FramePose frame, const Eigen::Isometry3d& predicted, const std::string& why);
+  KeyframeConstPtr make_keyframe(const Scan& scan, const Eigen::Isometry3d& pose, PreparedCloudConstPtr prepared);
+
+  TrackerConfig config_;
+  RegistrationConfig registration_config_;
+  std::unique_ptr<Registration> registration_;
+
+  bool started_ = false;
+  Eigen::Isometry3d last_pose_ = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d last_motion_ = Eigen::Isometry3d::Identity();  // constant-motion model
+  double accum_distance_ = 0.0;
+
+  KeyframeConstPtr keyframe_;
+  PreparedCloudConstPtr keyframe_target_;
+  std::uint64_t next_keyframe_id_ = 0;
+};
+
+}  // namespace artslam

@@ -1,0 +1,45 @@
+#include <gtest/gtest.h>
+
+#include "core/eval/evaluation.hpp"
+#include "core/io/dataset.hpp"
+#include "core/pipeline/offline_run.hpp"
+#include "core/temp_dir.hpp"
+#include "tools/sim/simulate.hpp"
+
+using namespace artslam;
+using artslam::test::TempDir;
+
+// End to end: a simulated drive with exact truth, through the whole front end, meets an accuracy bound;
+// threaded and sequential runs agree.
+TEST(FrontEndSim, LoopDriveMeetsAccuracyBoundThreadedAndSequential) {
+  TempDir dir;
+  sim::SimConfig sc;
+  sc.scenario = sim::Scenario::kLoop;
+  sc.frames = 120;
+  sc.seed = 21;
+  sim::simulate_drive(sc, dir.path());
+  const Dataset dataset = open_dataset(dir.path());
+  const Trajectory truth = dataset.load_ground_truth();
+
+  SlamConfig config;
+  config.run.threaded = false;
+  const OfflineRun sequential = run_offline(dataset, config);
+  config.run.threaded = true;
+  const OfflineRun threaded = run_offline(dataset, config);
+  ASSERT_EQ(sequential.frames.size(), 120u);
+  ASSERT_EQ(threaded.frames.size(), 120u);
+
+  Trajectory est = sequential.trajectory();
+  est.stamps.clear();
+  const Evaluation ev = evaluate(truth, est);
+  EXPECT_LT(ev.ate.stats.rmse, 0.25) << "ATE";
+  ASSERT_FALSE(ev.kitti.segments.empty());
+  EXPECT_LT(ev.kitti.t_err_pct, 2.0) << "KITTI relative error on short segments";
+  std::size_t degraded = 0;
+  for (const auto& f : sequential.frames) degraded += f.degraded;
+  EXPECT_EQ(degraded, 0u);
+  EXPECT_GE(sequential.keyframes.size(), 10u);  // ~95 m at 8 m/s: keyframes every 5 m or 1 s
+  EXPECT_FALSE(sequential.floors.empty());
+  for (std::size_t i = 0; i < 120; ++i)
+    EXPECT_LT((sequential.frames[i].pose.translation() - threaded.frames[i].pose.translation()).norm(), 0.05) << i;
+}

@@ -1,0 +1,131 @@
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "artslam/version.hpp"
+#include "core/config/config.hpp"
+#include "core/eval/evaluation.hpp"
+#include "core/eval/report.hpp"
+#include "core/io/dataset.hpp"
+#include "core/io/io_error.hpp"
+#include "core/io/kitti_calib.hpp"
+#include "core/io/trajectory_format.hpp"
+#include "core/pipeline/offline_run.hpp"
+#include "tools/cli/commands.hpp"
+#include "tools/cli/progress_bar.hpp"
+
+namespace artslam::cli {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct RunOptions {
+  std::string dataset, output, gt, gt_format = "auto", calib;
+  std::vector<std::string> configs;
+  bool sequential = false, no_eval = false;
+};
+
+nlohmann::json module_stats(const std::vector<StageStats>& stages) {
+  nlohmann::json modules = nlohmann::json::object();
+  for (const auto& s : stages)
+    modules[s.name] = {{"ms_mean", s.mean_ms()},        {"ms_p95", s.percentile_ms(95)},
+                       {"ms_max", s.percentile_ms(100)}, {"calls", s.processed},
+                       {"failed", s.failed},             {"max_queue_depth", s.max_queue_depth}};
+  return modules;
+}
+
+void write_outputs(const fs::path& out, const OfflineRun& run) {
+  fs::create_directories(out);
+  const Trajectory frames = run.trajectory();
+  write_kitti_trajectory(out / "poses_kitti.txt", frames);
+  write_tum_trajectory(out / "poses_tum.txt", frames);
+  write_kitti_trajectory(out / "keyframes_kitti.txt", run.keyframe_trajectory());
+  std::ofstream index(out / "keyframes_index.txt");
+  for (const auto& kf : run.keyframes) index << kf->scan_seq << '\n';
+  std::ofstream floors(out / "floor_coeffs.txt");
+  floors << "# scan_seq stamp a b c d  (a x + b y + c z + d = 0 in the scan's sensor frame)\n" << std::setprecision(9);
+  for (const auto& f : run.floors)
+    floors << f.scan_seq << ' ' << std::fixed << std::setprecision(6) << f.stamp << std::defaultfloat
+           << std::setprecision(9) << ' ' << f.coeffs[0] << ' ' << f.coeffs[1] << ' ' << f.coeffs[2] << ' '
+           << f.coeffs[3] << '\n';
+  if (!index || !floors) throw IoError(out, "cannot write the run's outputs");
+}
+
+}  // namespace
+
+void add_run_command(CLI::App& app) {
+  auto o = std::make_shared<RunOptions>();
+  auto* cmd = app.add_subcommand("run", "Run ART-SLAM offline on a dataset and write trajectories and a report");
+  cmd->add_option("dataset", o->dataset, "Dataset folder (see artslam info)")->required();
+  cmd->add_option("-c,--config", o->configs, "YAML config overlays on the defaults, applied in order");
+  cmd->add_option("-o,--output", o->output, "Output folder")->required();
+  cmd->add_flag("--sequential", o->sequential, "One thread, deterministic (bit-identical runs)");
+  cmd->add_option("--gt", o->gt, "Ground truth trajectory to evaluate against (default: the dataset's own)");
+  cmd->add_option("--gt-format", o->gt_format, "kitti | tum | auto")->capture_default_str();
+  cmd->add_option("--calib", o->calib, "KITTI odometry calib.txt: the truth is camera poses, convert with Tr");
+  cmd->add_flag("--no-eval", o->no_eval, "Do not evaluate even when ground truth is available");
+  cmd->callback([o] {
+    SlamConfig config = load_config_layers(o->configs);
+    if (o->sequential) config.run.threaded = false;
+    const Dataset dataset = open_dataset(o->dataset);
+    for (const auto& w : dataset.warnings) std::cerr << "warning: " << w << '\n';
+    const fs::path out = o->output;
+
+    ProgressBar bar("run", dataset.size());
+    const OfflineRun run = run_offline(dataset, config, [&](std::size_t d, std::size_t) { bar.update(d); });
+    bar.finish();
+    write_outputs(out, run);
+
+    std::size_t degraded = 0, matched = 0;
+    nlohmann::json degraded_list = nlohmann::json::array();
+    for (const auto& f : run.frames) {
+      matched += f.matched;
+      if (f.degraded) ++degraded, degraded_list.push_back({{"seq", f.seq}, {"reason", f.degraded_reason}});
+    }
+    nlohmann::json report = {
+        {"dataset", {{"path", dataset.root.string()}, {"kind", std::string(to_string(dataset.kind))}}},
+        {"frames", run.frames.size()},
+        {"keyframes", run.keyframes.size()},
+        {"matched_frames", matched},
+        {"floors", run.floors.size()},
+        {"wall_s", run.processing_s},
+        {"scans_per_s", run.processing_s > 0 ? static_cast<double>(run.frames.size()) / run.processing_s : 0.0},
+        {"peak_rss_mb", run.peak_rss_mb},
+        {"degraded_frames", degraded},
+        {"degraded", degraded_list},
+        {"dropped_nonfinite_points", run.dropped_nonfinite},
+        {"mode", config.run.threaded ? "threaded" : "sequential"},
+        {"modules", module_stats(run.stages)},
+        {"config", nlohmann::json::parse(to_json(config))},
+        {"version", std::string(kVersion) + " (" + kGitRevision + ")"}};
+
+    // Ground truth: the one named, else the dataset's own.
+    std::optional<Trajectory> truth;
+    if (!o->gt.empty()) {
+      truth = read_trajectory(o->gt, parse_trajectory_format(o->gt_format));
+      if (!o->calib.empty()) truth = camera_to_lidar(*truth, read_kitti_odometry_tr(o->calib));
+    } else if (dataset.ground_truth && !o->no_eval) {
+      truth = dataset.load_ground_truth();
+    }
+    if (truth && !o->no_eval) {
+      EvalOptions options;
+      options.gt_name = o->gt.empty() ? "dataset ground truth" : o->gt;
+      options.est_name = (out / "poses_kitti.txt").string();
+      Trajectory est = run.trajectory();
+      if (truth->stamps.empty()) est.stamps.clear();  // associate by index
+      const Evaluation ev = evaluate(*truth, est, options);
+      report["eval"] = nlohmann::json::parse(evaluation_json(ev));
+      write_eval_plots(ev, out);
+      std::cout << evaluation_table(ev);
+    }
+    std::ofstream(out / "report.json") << report.dump(2) << '\n';
+    std::cout << "run: " << run.frames.size() << " scans, " << run.keyframes.size() << " keyframes, " << degraded
+              << " degraded, " << std::fixed << std::setprecision(2) << report["scans_per_s"].get<double>()
+              << " scans/s, peak RSS " << std::setprecision(0) << run.peak_rss_mb << " MB -> " << out.string() << '\n';
+  });
+}
+
+}  // namespace artslam::cli
