@@ -54,8 +54,9 @@ tracker:                          # scan-to-keyframe odometry and keyframe selec
   keyframe_delta_angle: 0.25      # rad; Table I
   keyframe_delta_time: 1.0        # s; Table I
   guess: pretracker               # pretracker | constant_motion | external_odometry
-  skip_non_keyframes: true        # with external odometry: do not match scans that cannot
-                                  #   become keyframes (paper)
+  skip_non_keyframes: false       # true: with a trusted guess (pre-tracker, external odometry),
+                                  #   scans that cannot become keyframes are not matched (paper):
+                                  #   ~2x faster, non-keyframe poses only as good as the guess
   max_fitness: 2.0                # m²; above: registration failed, use the motion guess
   max_jump_trans: 5.0             # m per scan; larger steps rejected as implausible
   max_jump_angle: 1.0             # rad per scan; likewise

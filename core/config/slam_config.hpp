@@ -167,8 +167,10 @@ struct TrackerConfig {
   double keyframe_delta_angle = 0.25;  // rad; Table I
   double keyframe_delta_time = 1.0;    // s; Table I
   TrackerGuess guess = TrackerGuess::kPretracker;
-  // With external odometry, scans that cannot become keyframes are not matched at all (paper).
-  bool skip_non_keyframes = true;
+  // With a trusted guess (pre-tracker or external odometry), scans that cannot become keyframes are
+  // not matched at all (paper §II-D). Off by default: measured on KITTI raw 0013, skipping doubles the
+  // speed but leaves non-keyframe poses at the coarse pre-tracker's accuracy (frame RPE 0.087 m vs 0.060 m).
+  bool skip_non_keyframes = false;
   double max_fitness = 2.0;     // m²; above: registration failed/degraded, fall back to the motion guess
   double max_jump_trans = 5.0;  // m per scan; larger steps are rejected as implausible
   double max_jump_angle = 1.0;  // rad per scan; likewise
@@ -183,7 +185,7 @@ struct TrackerConfig {
       at_least(0.0));
     v("guess", guess, "source of the initial guess for scan matching");
     v("skip_non_keyframes", skip_non_keyframes,
-      "with external odometry, do not match scans that cannot become keyframes (paper)");
+      "with a trusted guess, do not match scans that cannot become keyframes (paper; faster, coarser)");
     v("max_fitness", max_fitness, "m²; above: registration treated as failed, use the motion guess",
       positive());
     v("max_jump_trans", max_jump_trans, "m per scan; larger steps are rejected as implausible", positive());

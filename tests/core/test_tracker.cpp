@@ -232,3 +232,27 @@ TEST(VerticalCorrection, TurnsPointsUpAboutTheirHorizontalAxis) {
   EXPECT_NEAR(std::atan2(out->points[1].y(), out->points[1].x()), -M_PI / 2, 1e-6);  // azimuth kept
   EXPECT_EQ(out->points[2], c.points[2]);
 }
+
+TEST(Tracker, WithATrustedGuessScansThatCannotBecomeKeyframesAreSkipped) {
+  std::mt19937 rng(17);
+  const auto world = world_scene(rng);
+  TrackerConfig tc;
+  tc.skip_non_keyframes = true;
+  Tracker tracker(tc, RegistrationConfig{});
+  Eigen::Isometry3d truth = Eigen::Isometry3d::Identity();
+  std::vector<bool> matched, keyframe;
+  for (std::uint64_t i = 0; i < 12; ++i) {
+    const Eigen::Isometry3d step = pose_xyz_yaw(1.2, 0, 0, 0.0);
+    if (i > 0) truth = truth * step;
+    const auto out = tracker.track(make_scan(i, observe(world, truth, rng)), i > 0 ? std::optional(step) : std::nullopt,
+                                   true);
+    matched.push_back(out.frame.matched);
+    keyframe.push_back(out.frame.keyframe);
+    EXPECT_LT((out.frame.pose.translation() - truth.translation()).norm(), 0.1) << i;
+  }
+  // 1.2 m a scan: the guess says 6 m (a keyframe) at scans 5 and 10; only those are matched.
+  for (std::size_t i = 1; i < 12; ++i) {
+    EXPECT_EQ(matched[i], i == 5 || i == 10) << i;
+    EXPECT_EQ(keyframe[i], i == 5 || i == 10) << i;
+  }
+}
