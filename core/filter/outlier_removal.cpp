@@ -6,32 +6,43 @@
 #include <array>
 #include <climits>
 #include <cmath>
+#include <numeric>
 
 #include "core/util/kd_tree.hpp"
 #include "core/util/voxel_hash.hpp"
+#include "core/util/voxel_sort.hpp"
 
 namespace artslam {
 
 namespace {
 
-// The cloud's points bucketed by cell (edge = search radius), in compressed rows: cell id c holds
-// points[begin[c] .. begin[c + 1]), copied in cell order so that a cell's points are read
+// The cloud's points bucketed by cell (edge = search radius): cell id c (ids in voxel-key order)
+// holds points[begin[c] .. begin[c + 1]), copied in cell order so that a cell's points are read
 // sequentially, with their indices in the cloud in index[].
 struct CellGrid {
-  CellGrid(const std::vector<Eigen::Vector3f>& cloud, double edge) : cells(cloud.size()), inv_edge(1.0 / edge) {
-    std::vector<std::uint32_t> cell_of(cloud.size());
-    for (std::size_t i = 0; i < cloud.size(); ++i) cell_of[i] = cells.insert(voxel_key(cloud[i], inv_edge));
-    begin.assign(cells.size() + 1, 0);
-    for (const std::uint32_t c : cell_of) ++begin[c + 1];
-    for (std::size_t c = 0; c < cells.size(); ++c) begin[c + 1] += begin[c];
+  CellGrid(const std::vector<Eigen::Vector3f>& cloud, double edge) : inv_edge(1.0 / edge) {
+    std::vector<VoxelKey> keys(cloud.size());
+    for (std::size_t i = 0; i < cloud.size(); ++i) keys[i] = voxel_key(cloud[i], inv_edge);
+    std::vector<std::uint32_t> all(cloud.size());
+    std::iota(all.begin(), all.end(), 0u);
+    const VoxelSort sorted = sort_by_voxel(keys, all);
+    std::size_t n_cells = 0;
+    for (std::size_t j = 0; j < sorted.items.size(); ++j)
+      n_cells += j == 0 || sorted.items[j].key != sorted.items[j - 1].key;
+    cells = VoxelIndex(n_cells);
+    begin.reserve(n_cells + 1);
     points.resize(cloud.size());
     index.resize(cloud.size());
-    std::vector<std::uint32_t> next(begin.begin(), begin.end() - 1);
-    for (std::size_t i = 0; i < cloud.size(); ++i) {
-      const std::uint32_t slot = next[cell_of[i]]++;
-      points[slot] = cloud[i];
-      index[slot] = static_cast<std::uint32_t>(i);
+    for (std::size_t j = 0; j < sorted.items.size(); ++j) {
+      const KeyIndex& item = sorted.items[j];
+      if (j == 0 || item.key != sorted.items[j - 1].key) {
+        cells.insert(sorted.voxel(item));
+        begin.push_back(static_cast<std::uint32_t>(j));
+      }
+      points[j] = cloud[item.index];
+      index[j] = item.index;
     }
+    begin.push_back(static_cast<std::uint32_t>(cloud.size()));
   }
   // Id of the cell offset by (dx, dy, dz) from k, or kNone (also past the int32 edge of the grid).
   std::uint32_t find(const VoxelKey& k, int dx, int dy, int dz) const {
@@ -40,8 +51,8 @@ struct CellGrid {
     if (x < lo || x > hi || y < lo || y > hi || z < lo || z > hi) return VoxelIndex::kNone;
     return cells.find({static_cast<std::int32_t>(x), static_cast<std::int32_t>(y), static_cast<std::int32_t>(z)});
   }
-  VoxelIndex cells;
   double inv_edge;
+  VoxelIndex cells;
   std::vector<std::uint32_t> begin, index;
   std::vector<Eigen::Vector3f> points;
 };
@@ -62,31 +73,38 @@ constexpr std::array<std::array<int, 3>, 27> kCellsAround = [] {
 }  // namespace
 
 std::vector<std::uint8_t> radius_inliers(const PointCloud& cloud, double radius, int min_neighbors) {
-  const auto& pts = cloud.points;
-  const CellGrid grid(pts, radius);
+  const CellGrid grid(cloud.points, radius);
   const float r2 = static_cast<float>(radius * radius);
-  std::vector<std::uint8_t> keep(pts.size(), 0);
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, pts.size(), 256), [&](const auto& range) {
-    for (std::size_t i = range.begin(); i != range.end(); ++i) {
-      const Eigen::Vector3f& p = pts[i];
-      const VoxelKey k = voxel_key(p, grid.inv_edge);
-      // Gap from p to the neighbouring cells below, at and above it along each axis, in cell edges
-      // (= radii): a cell farther than one radius cannot hold a neighbour and is not looked up.
-      const auto gaps = [&](float v, std::int32_t c) {
-        const double f = static_cast<double>(v) * grid.inv_edge - c;  // position in the cell, [0, 1)
-        return std::array<double, 3>{f * f, 0.0, (1 - f) * (1 - f)};
-      };
-      const auto gx = gaps(p.x(), k.x), gy = gaps(p.y(), k.y), gz = gaps(p.z(), k.z);
-      int found = 0;
-      for (const auto& [dx, dy, dz] : kCellsAround) {
-        if (found >= min_neighbors) break;
-        if (gx[dx + 1] + gy[dy + 1] + gz[dz + 1] > 1.0 + 1e-6) continue;  // slack: never skip a neighbour
-        const std::uint32_t c = grid.find(k, dx, dy, dz);
-        if (c == VoxelIndex::kNone) continue;
-        for (std::uint32_t j = grid.begin[c]; j < grid.begin[c + 1] && found < min_neighbors; ++j)
-          found += grid.index[j] != i && (grid.points[j] - p).squaredNorm() <= r2;
+  std::vector<std::uint8_t> keep(cloud.size(), 0);
+  // Cell by cell: the points of a cell share their neighbour cells, which are looked up once (and
+  // only when needed), and consecutive queries read the same memory.
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, grid.cells.size(), 64), [&](const auto& range) {
+    constexpr std::uint32_t kUnknown = VoxelIndex::kNone - 1;
+    for (std::size_t c = range.begin(); c != range.end(); ++c) {
+      const VoxelKey k = grid.cells.keys()[c];
+      std::array<std::uint32_t, 27> around;
+      around.fill(kUnknown);
+      for (std::uint32_t j = grid.begin[c]; j < grid.begin[c + 1]; ++j) {
+        const Eigen::Vector3f& p = grid.points[j];
+        // Squared gap from p to the neighbouring cells below, at and above it along each axis, in
+        // cell edges (= radii): a cell farther than one radius cannot hold a neighbour.
+        const auto gaps = [&](float v, std::int32_t cell) {
+          const double f = static_cast<double>(v) * grid.inv_edge - cell;  // position in the cell, [0, 1)
+          return std::array<double, 3>{f * f, 0.0, (1 - f) * (1 - f)};
+        };
+        const auto gx = gaps(p.x(), k.x), gy = gaps(p.y(), k.y), gz = gaps(p.z(), k.z);
+        int found = 0;
+        for (std::size_t n = 0; n < kCellsAround.size() && found < min_neighbors; ++n) {
+          const auto& [dx, dy, dz] = kCellsAround[n];
+          if (gx[dx + 1] + gy[dy + 1] + gz[dz + 1] > 1.0 + 1e-6) continue;  // slack: never skip a neighbour
+          if (around[n] == kUnknown) around[n] = grid.find(k, dx, dy, dz);
+          const std::uint32_t other = around[n];
+          if (other == VoxelIndex::kNone) continue;
+          for (std::uint32_t q = grid.begin[other]; q < grid.begin[other + 1] && found < min_neighbors; ++q)
+            found += q != j && (grid.points[q] - p).squaredNorm() <= r2;
+        }
+        keep[grid.index[j]] = found >= min_neighbors;
       }
-      keep[i] = found >= min_neighbors;
     }
   });
   return keep;

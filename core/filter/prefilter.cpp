@@ -4,6 +4,7 @@
 #include <tbb/info.h>
 #include <tbb/task_arena.h>
 
+#include <algorithm>
 #include <chrono>
 
 #include "core/filter/outlier_removal.hpp"
@@ -26,7 +27,7 @@ double pseudo_angle(double x, double y) {
 
 // Downsamples the parts of `cloud` concurrently and merges them in voxel-key order.
 PointCloud split_downsample(const PointCloud& cloud, const PrefilterConfig& config) {
-  const int parts = config.parallel_parts;
+  const int parts = std::clamp(config.parallel_parts, 1, 64);  // the config's range; part ids fit a byte
   const double inv = 1.0 / config.downsample_resolution;
   // Point indices of each part, in cloud order (a stable split: "first point of the voxel" is the
   // same point as without the split).

@@ -3,51 +3,14 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
-#include <bit>
 #include <numeric>
 
-#include "core/util/radix_sort.hpp"
+#include "core/util/voxel_sort.hpp"
 
 namespace artslam {
 
 namespace {
-
-// The points (positions in `indices`) grouped by voxel: sorted by key, each voxel's points in cloud
-// order. Keys are packed into 64 bits relative to the subset's lowest cell (x in the high bits, so
-// the packed order is the lexicographic order of VoxelKey) and radix-sorted; a subset too large for
-// 64 bits (e.g. ±1e5 m at 5 cm) falls back to a comparison sort on (key, position).
-std::vector<KeyIndex> group_by_voxel(const std::vector<VoxelKey>& keys, bool& packed) {
-  std::vector<KeyIndex> order(keys.size());
-  packed = true;
-  if (keys.empty()) return order;
-  VoxelKey lo = keys[0], hi = keys[0];
-  for (const VoxelKey& k : keys) {
-    lo = {std::min(lo.x, k.x), std::min(lo.y, k.y), std::min(lo.z, k.z)};
-    hi = {std::max(hi.x, k.x), std::max(hi.y, k.y), std::max(hi.z, k.z)};
-  }
-  auto span = [](std::int32_t a, std::int32_t b) { return static_cast<std::uint64_t>(std::int64_t{b} - a); };
-  const int by = std::bit_width(span(lo.y, hi.y)), bz = std::bit_width(span(lo.z, hi.z));
-  const int bits = std::bit_width(span(lo.x, hi.x)) + by + bz;
-  if (bits <= 64) {
-    for (std::size_t i = 0; i < keys.size(); ++i) {
-      const VoxelKey& k = keys[i];
-      // Shifts by 64 would be undefined; with bits <= 64 a zero-width field is simply not shifted in.
-      std::uint64_t code = by + bz < 64 ? span(lo.x, k.x) << (by + bz) : 0;
-      code |= bz < 64 ? span(lo.y, k.y) << bz : 0;
-      code |= span(lo.z, k.z);
-      order[i] = {code, static_cast<std::uint32_t>(i)};
-    }
-    radix_sort(order, bits);
-  } else {
-    packed = false;
-    for (std::size_t i = 0; i < keys.size(); ++i) order[i] = {0, static_cast<std::uint32_t>(i)};
-    std::sort(order.begin(), order.end(), [&](const KeyIndex& a, const KeyIndex& b) {
-      return keys[a.index] != keys[b.index] ? keys[a.index] < keys[b.index] : a.index < b.index;
-    });
-  }
-  return order;
-}
-
+constexpr std::size_t kAhead = 16;  // prefetch distance, in points
 }  // namespace
 
 std::vector<VoxelSample> sample_voxels(const PointCloud& cloud, std::span<const std::uint32_t> indices,
@@ -55,23 +18,19 @@ std::vector<VoxelSample> sample_voxels(const PointCloud& cloud, std::span<const 
   const double inv = 1.0 / resolution;
   std::vector<VoxelKey> keys(indices.size());
   for (std::size_t i = 0; i < indices.size(); ++i) keys[i] = voxel_key(cloud.points[indices[i]], inv);
-  bool packed = true;
-  const std::vector<KeyIndex> order = group_by_voxel(keys, packed);
+  // Items carry their cloud index; stable grouping keeps a voxel's points in cloud order.
+  const VoxelSort sorted = sort_by_voxel(keys, indices);
+  const std::vector<KeyIndex>& items = sorted.items;
 
   const bool with_i = cloud.has_intensity(), with_t = cloud.has_time();
   std::vector<VoxelSample> out;
   out.reserve(indices.size() / 3);
-  for (std::size_t begin = 0, end = 0; begin < order.size(); begin = end) {
-    const VoxelKey key = keys[order[begin].index];
+  for (std::size_t begin = 0, end = 0; begin < items.size(); begin = end) {
     end = begin + 1;
-    // Packed keys are compared in the sorted array itself (sequential reads); the fallback has
-    // all-zero packed keys and compares the voxel keys.
-    if (packed)
-      while (end < order.size() && order[end].key == order[begin].key) ++end;
-    else
-      while (end < order.size() && keys[order[end].index] == key) ++end;
+    while (end < items.size() && items[end].key == items[begin].key) ++end;
+    const VoxelKey key = sorted.voxel(items[begin]);
     if (method == DownsampleMethod::kApproxVoxelGrid) {
-      const std::uint32_t i = indices[order[begin].index];  // the voxel's first point (stable grouping)
+      const std::uint32_t i = items[begin].index;  // the voxel's first point
       out.push_back({key, cloud.points[i], with_i ? cloud.intensity[i] : 0.f, with_t ? cloud.time[i] : 0.f});
       continue;
     }
@@ -80,7 +39,12 @@ std::vector<VoxelSample> sample_voxels(const PointCloud& cloud, std::span<const 
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
     double sum_i = 0, sum_t = 0;
     for (std::size_t j = begin; j < end; ++j) {
-      const std::uint32_t i = indices[order[j].index];
+      const std::uint32_t i = items[j].index;
+      // The reads jump around the cloud (it is walked in voxel order): ask for them in advance.
+      if (j + kAhead < items.size()) {
+        __builtin_prefetch(&cloud.points[items[j + kAhead].index]);
+        if (with_i) __builtin_prefetch(&cloud.intensity[items[j + kAhead].index]);
+      }
       sum += cloud.points[i].cast<double>();
       if (with_i) sum_i += cloud.intensity[i];
       if (with_t) sum_t += cloud.time[i];

@@ -29,6 +29,7 @@ std::optional<Plane> ransac_floor(const std::vector<Eigen::Vector3f>& candidates
   s.ransac_iterations = found->iterations;
   s.inliers = found->inliers;
   if (found->inliers < static_cast<std::size_t>(config.min_points)) return std::nullopt;
+  if (tilt_of(found->plane) > deg2rad(config.max_floor_tilt_deg)) return std::nullopt;  // refined past it
   return found->plane;
 }
 
@@ -41,9 +42,11 @@ std::optional<Plane> rough_terrain_floor(const std::vector<Eigen::Vector3f>& can
   for (const auto& p : candidates)
     if (p.head<2>().cast<double>().squaredNorm() <= r2) near.push_back(p);
   if (near.size() < static_cast<std::size_t>(config.min_points)) return std::nullopt;
+  const auto plane = fit_height_plane(near);
+  if (!plane || tilt_of(*plane) > deg2rad(config.max_floor_tilt_deg)) return std::nullopt;
   s.rough_terrain = true;
   s.inliers = near.size();
-  return fit_height_plane(near);
+  return plane;
 }
 
 }  // namespace
@@ -72,7 +75,6 @@ std::optional<FloorCoeffs> detect_floor(const PointCloud& filtered, const FloorC
 
     plane = ransac_floor(candidates, config, s);
     if (!plane) plane = rough_terrain_floor(candidates, config, s);
-    if (plane && tilt_of(*plane) > deg2rad(config.max_floor_tilt_deg)) plane.reset();
     if (plane) s.tilt_deg = tilt_of(*plane) * 180.0 / std::numbers::pi;
   }
 
