@@ -33,6 +33,11 @@ demo() {
   "$artslam" sim --scenario loop --frames 100 --seed 1 -o "$drive"
   "$artslam" info "$drive"
   echo "== town picture: $drive/groundtruth/town.svg"
+  local run="$BUILD_DIR/demo/run_loop"
+  echo "== artslam run: ART-SLAM front end on the drive, evaluated against its ground truth -> $run"
+  "$artslam" run "$drive" -o "$run"
+  echo "== trajectories: $run/poses_kitti.txt, $run/poses_tum.txt; report: $run/report.json;"
+  echo "   plots: $run/trajectory.svg, $run/error_over_distance.svg"
 }
 
 run_tests() {
