@@ -79,6 +79,11 @@ void add_run_command(CLI::App& app) {
     bar.finish();
     write_outputs(out, run);
 
+    // What the keyframes keep: their filtered clouds (points and intensities).
+    std::size_t keyframe_bytes = 0;
+    for (const auto& kf : run.keyframes)
+      keyframe_bytes += kf->cloud->points.size() * sizeof(Eigen::Vector3f) + kf->cloud->intensity.size() * sizeof(float);
+    const double keyframe_mb = static_cast<double>(keyframe_bytes) / (1024.0 * 1024.0);
     std::size_t degraded = 0, matched = 0;
     nlohmann::json degraded_list = nlohmann::json::array();
     for (const auto& f : run.frames) {
@@ -94,6 +99,9 @@ void add_run_command(CLI::App& app) {
         {"wall_s", run.processing_s},
         {"scans_per_s", run.processing_s > 0 ? static_cast<double>(run.frames.size()) / run.processing_s : 0.0},
         {"peak_rss_mb", run.peak_rss_mb},
+        {"keyframe_clouds_mb", keyframe_mb},
+        {"mb_per_1000_keyframes",
+         run.keyframes.empty() ? 0.0 : keyframe_mb * 1000.0 / static_cast<double>(run.keyframes.size())},
         {"degraded_frames", degraded},
         {"degraded", degraded_list},
         {"dropped_nonfinite_points", run.dropped_nonfinite},
