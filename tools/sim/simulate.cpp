@@ -11,6 +11,7 @@
 #include <mutex>
 #include <sstream>
 
+#include "artslam/version.hpp"
 #include "core/io/cloud_io.hpp"
 #include "core/io/io_error.hpp"
 #include "core/io/trajectory_io.hpp"
@@ -149,7 +150,7 @@ SimSummary simulate_drive(const SimConfig& config, const fs::path& dir,
           << (gps.degraded[i] ? 1 : 0) << '\n';
   }
   create(dir / "groundtruth/sim_config.txt")
-      << "scenario " << to_string(config.scenario) << "\nframes " << n << "\nrate_hz " << config.rate_hz << "\nseed "
+      << "version " << kVersion << " (" << kGitRevision << ")\nscenario " << to_string(config.scenario) << "\nframes " << n << "\nrate_hz " << config.rate_hz << "\nseed "
       << config.seed << "\nlidar " << to_string(config.lidar) << "\nlength_m " << length << "\ncruise_speed_mps "
       << path.cruise_speed() << "\nmotion_distortion " << config.motion_distortion << "\nsensor_height "
       << config.sensor_height << '\n';
