@@ -86,6 +86,8 @@ loop:                             # loop closure detection
     max_range: 80.0               # m; descriptor extent
     top_k: 10                     # candidates from the ring-key search
     distance_threshold: 0.4       # accept below this distance (0 same .. 1 unrelated)
+  max_heading_disagreement_deg: 30.0  # deg; a loop turning this far from the odometry's relative
+                                  #   heading is refused (symmetric streets fool the descriptor)
   fitness_threshold: 0.5          # m²; a loop is accepted below this registration fitness
   robust_kernel: cauchy           # none | huber | cauchy, on loop edges (false loops)
   robust_kernel_width: 1.0        # standard deviations

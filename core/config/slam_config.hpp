@@ -256,6 +256,9 @@ struct LoopConfig {
   double min_interval = 5.0;         // m travelled between two loop searches
   ScanContextConfig scan_context;
   double fitness_threshold = 0.5;  // m²; a loop is accepted below this registration fitness
+  // A loop whose relative heading disagrees with the odometry's by more than this is refused: symmetric
+  // streets fool the descriptor (a 180° flip registers well), while heading drift between revisits is small.
+  double max_heading_disagreement_deg = 30.0;
   RobustKernel robust_kernel = RobustKernel::kCauchy;  // on loop edges, against false loops
   double robust_kernel_width = 1.0;                    // normalised residual (standard deviations)
 
@@ -267,6 +270,8 @@ struct LoopConfig {
     v("search_radius", search_radius, "m; farther candidates are not tried (Table I)", positive());
     v("min_interval", min_interval, "m travelled between two loop searches", at_least(0.0));
     v.section("scan_context", scan_context, "Scan Context place recognition");
+    v("max_heading_disagreement_deg", max_heading_disagreement_deg,
+      "deg; loops turning this much away from the odometry's relative heading are refused", above_up_to(0.0, 180.0));
     v("fitness_threshold", fitness_threshold, "m²; a loop is accepted below this registration fitness",
       positive());
     v("robust_kernel", robust_kernel, "robust kernel on loop edges, against false loops");
