@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <map>
 #include <mutex>
 
 #include "core/pipeline/frontend.hpp"
@@ -18,7 +19,8 @@ Trajectory OfflineRun::trajectory() const {
 
 Trajectory OfflineRun::keyframe_trajectory() const {
   Trajectory t;
-  for (const auto& kf : keyframes) t.stamps.push_back(kf->stamp), t.poses.push_back(kf->odom);
+  for (std::size_t i = 0; i < keyframes.size(); ++i)
+    t.stamps.push_back(keyframes[i]->stamp), t.poses.push_back(keyframe_poses[i]);
   return t;
 }
 
@@ -53,6 +55,23 @@ OfflineRun run_offline(const Dataset& dataset, const SlamConfig& config,
     }
     frontend.finish();
     run.stages = frontend.stats();
+  }
+  // Back end: loops and the pose graph over the keyframes, then every scan follows its keyframe.
+  BackEnd backend(config);
+  for (const auto& kf : run.keyframes) backend.add(kf);
+  backend.finish();
+  run.loops = backend.loops();
+  run.stages.push_back(StageStats{"loop", run.keyframes.size(), 0, 0, backend.loop_ms()});
+  run.stages.push_back(StageStats{"graph", backend.graph_ms().size(), 0, 0, backend.graph_ms()});
+  std::map<std::uint64_t, Eigen::Isometry3d> correction;  // keyframe id -> optimised · odometry⁻¹
+  for (const auto& kf : run.keyframes) {
+    run.keyframe_poses.push_back(backend.pose(kf->id));
+    correction[kf->id] = run.keyframe_poses.back() * kf->odom.inverse();
+  }
+  run.odometry = run.frames;
+  for (auto& f : run.frames) {
+    const auto it = correction.find(f.keyframe_id);
+    if (it != correction.end()) f.pose = it->second * f.pose;
   }
   run.processing_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
   if (progress) progress(dataset.size(), dataset.size());

@@ -8,21 +8,25 @@
 #include "core/io/trajectory_io.hpp"
 #include "core/tracking/frame_pose.hpp"
 #include "core/types/keyframe.hpp"
+#include "core/pipeline/backend.hpp"
 
 namespace artslam {
 
 // What one pass of the pipeline over a dataset produced.
 struct OfflineRun {
-  std::vector<FramePose> frames;  // one per scan, in order
+  std::vector<FramePose> frames;  // one per scan, in order; poses optimised by the back end
+  std::vector<FramePose> odometry;  // the same, as the front end gave them
   std::vector<KeyframeConstPtr> keyframes;
   std::vector<FloorCoeffs> floors;
-  std::vector<StageStats> stages;
+  std::vector<LoopClosure> loops;
+  std::vector<StageStats> stages;  // front-end stages, then "loop" and "graph"
   std::size_t dropped_nonfinite = 0;  // points dropped while reading
   double processing_s = 0;            // first scan read to last pose
   double peak_rss_mb = 0;
 
   Trajectory trajectory() const;           // every scan, frame 0 = identity, with stamps
-  Trajectory keyframe_trajectory() const;  // the keyframes, same frame
+  Trajectory keyframe_trajectory() const;  // the keyframes, same frame, optimised
+  std::vector<Eigen::Isometry3d> keyframe_poses;  // optimised, by keyframe index
 };
 
 // Reads the dataset scan by scan and runs the front end on it (threaded unless config.run.threaded is

@@ -6,6 +6,7 @@
 
 #include "core/filter/prefilter.hpp"
 #include "core/loop/loop_detector.hpp"
+#include "core/pipeline/backend.hpp"
 #include "core/util/geometry.hpp"
 #include "tools/sim/lidar_model.hpp"
 #include "tools/sim/simulate.hpp"
@@ -17,6 +18,7 @@ namespace {
 struct LoopRun {
   std::vector<LoopClosure> loops;
   std::vector<Eigen::Isometry3d> truth;  // per keyframe
+  std::vector<KeyframeConstPtr> keyframes;
 };
 
 // Keyframes every second of a simulated drive, their odometry drifting 1° of yaw per 100 m; the loop
@@ -52,6 +54,7 @@ LoopRun detect_loops(sim::Scenario scenario, std::size_t frames, std::uint64_t s
     const Eigen::Isometry3d drift(Eigen::AngleAxisd(travelled * 0.01 * M_PI / 180, Eigen::Vector3d::UnitZ()));
     kf->odom = drift * truth;
     if (auto loop = detector.add(kf, kf->odom)) run.loops.push_back(*loop);
+    run.keyframes.push_back(kf);
   }
   return run;
 }
@@ -78,4 +81,19 @@ TEST(LoopSim, ClosesTheLoopsOfALoopDriveWithTheRightTransform) {
 TEST(LoopSim, AcceptsNoLoopOnADriveThatNeverRevisits) {
   const LoopRun run = detect_loops(sim::Scenario::kNoLoop, 600, 2);
   EXPECT_TRUE(run.loops.empty()) << run.loops.size() << " false loops";
+}
+
+TEST(LoopSim, TheBackEndPullsTheDriftedKeyframesOntoTheTruth) {
+  const LoopRun run = detect_loops(sim::Scenario::kLoop, 600, 1);
+  BackEnd backend{SlamConfig{}};
+  for (const auto& kf : run.keyframes) backend.add(kf);
+  backend.finish();
+  EXPECT_GE(backend.loops().size(), 2u);
+  double before = 0, after = 0;
+  for (std::size_t i = 0; i < run.keyframes.size(); ++i) {
+    before = std::max(before, (run.keyframes[i]->odom.translation() - run.truth[i].translation()).norm());
+    after = std::max(after, (backend.pose(run.keyframes[i]->id).translation() - run.truth[i].translation()).norm());
+  }
+  EXPECT_GT(before, 2.0);  // 1°/100 m of yaw drift over the drive
+  EXPECT_LT(after, 0.5 * before) << before;
 }

@@ -43,6 +43,14 @@ void write_outputs(const fs::path& out, const OfflineRun& run) {
   write_kitti_trajectory(out / "poses_kitti.txt", frames);
   write_tum_trajectory(out / "poses_tum.txt", frames);
   write_kitti_trajectory(out / "keyframes_kitti.txt", run.keyframe_trajectory());
+  Trajectory odometry;
+  for (const auto& f : run.odometry) odometry.poses.push_back(f.pose);
+  write_kitti_trajectory(out / "odometry_kitti.txt", odometry);  // front end only, before the back end
+  std::ofstream loops(out / "loops.txt");
+  loops << "# from_keyframe to_keyframe fitness_m2 yaw_guess_rad tx ty tz  (pose of `to` in the frame of `from`)\n";
+  for (const auto& l : run.loops)
+    loops << l.from << ' ' << l.to << ' ' << l.fitness << ' ' << l.yaw_guess << ' ' << l.relative.translation().x()
+          << ' ' << l.relative.translation().y() << ' ' << l.relative.translation().z() << '\n';
   std::ofstream index(out / "keyframes_index.txt");
   for (const auto& kf : run.keyframes) index << kf->scan_seq << '\n';
   std::ofstream floors(out / "floor_coeffs.txt");
@@ -96,6 +104,7 @@ void add_run_command(CLI::App& app) {
         {"keyframes", run.keyframes.size()},
         {"matched_frames", matched},
         {"floors", run.floors.size()},
+        {"loops", run.loops.size()},
         {"wall_s", run.processing_s},
         {"scans_per_s", run.processing_s > 0 ? static_cast<double>(run.frames.size()) / run.processing_s : 0.0},
         {"peak_rss_mb", run.peak_rss_mb},
@@ -130,7 +139,8 @@ void add_run_command(CLI::App& app) {
       std::cout << evaluation_table(ev);
     }
     std::ofstream(out / "report.json") << report.dump(2) << '\n';
-    std::cout << "run: " << run.frames.size() << " scans, " << run.keyframes.size() << " keyframes, " << degraded
+    std::cout << "run: " << run.frames.size() << " scans, " << run.keyframes.size() << " keyframes, "
+              << run.loops.size() << " loops, " << degraded
               << " degraded, " << std::fixed << std::setprecision(2) << report["scans_per_s"].get<double>()
               << " scans/s, peak RSS " << std::setprecision(0) << run.peak_rss_mb << " MB -> " << out.string() << '\n';
   });

@@ -1,0 +1,41 @@
+#pragma once
+#include <Eigen/Geometry>
+#include <map>
+#include <memory>
+#include <vector>
+
+#include "core/config/slam_config.hpp"
+#include "core/graph/pose_graph.hpp"
+#include "core/loop/loop_detector.hpp"
+#include "core/types/keyframe.hpp"
+
+namespace artslam {
+
+// The back end as far as it goes today (issue 5 adds floor, GPS and IMU constraints): keyframes become
+// pose-graph nodes chained by odometry edges; each new keyframe is searched for loops against the current
+// estimate; the graph is optimised on every loop and every optimize_every_keyframes keyframes.
+class BackEnd {
+ public:
+  explicit BackEnd(const SlamConfig& config);
+
+  void add(const KeyframeConstPtr& keyframe);
+  void finish();  // the final optimisation
+
+  Eigen::Isometry3d pose(std::uint64_t keyframe_id) const { return graph_.pose(keyframe_id); }
+  const std::vector<LoopClosure>& loops() const { return loops_; }
+  const std::vector<double>& loop_ms() const { return loop_ms_; }    // per keyframe searched
+  const std::vector<double>& graph_ms() const { return graph_ms_; }  // per optimisation
+
+ private:
+  void optimize();
+
+  SlamConfig config_;
+  PoseGraph graph_;
+  LoopDetector loop_detector_;
+  std::vector<KeyframeConstPtr> keyframes_;
+  std::vector<LoopClosure> loops_;
+  std::vector<double> loop_ms_, graph_ms_;
+  std::size_t since_optimization_ = 0;
+};
+
+}  // namespace artslam
