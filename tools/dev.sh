@@ -36,7 +36,7 @@ demo() {
   local run="$BUILD_DIR/demo/run_loop"
   echo "== artslam run: ART-SLAM front end on the drive, evaluated against its ground truth -> $run"
   "$artslam" run "$drive" -o "$run"
-  echo "== trajectories: $run/poses_kitti.txt, $run/poses_tum.txt; report: $run/report.json;"
+  echo "== trajectories: $run/poses_kitti.txt, $run/poses_tum.txt; map: $run/map.pcd; report: $run/report.json;"
   echo "   plots: $run/trajectory.svg, $run/error_over_distance.svg"
 }
 

@@ -12,6 +12,7 @@
 #include "core/io/io_error.hpp"
 #include "core/io/kitti_calib.hpp"
 #include "core/io/trajectory_format.hpp"
+#include "core/map/voxel_map.hpp"
 #include "core/pipeline/offline_run.hpp"
 #include "tools/cli/commands.hpp"
 #include "tools/cli/progress_bar.hpp"
@@ -37,7 +38,7 @@ nlohmann::json module_stats(const std::vector<StageStats>& stages) {
   return modules;
 }
 
-void write_outputs(const fs::path& out, const OfflineRun& run) {
+void write_outputs(const fs::path& out, const OfflineRun& run, const SlamConfig& config) {
   fs::create_directories(out);
   const Trajectory frames = run.trajectory();
   write_kitti_trajectory(out / "poses_kitti.txt", frames);
@@ -46,6 +47,11 @@ void write_outputs(const fs::path& out, const OfflineRun& run) {
   Trajectory odometry;
   for (const auto& f : run.odometry) odometry.poses.push_back(f.pose);
   write_kitti_trajectory(out / "odometry_kitti.txt", odometry);  // front end only, before the back end
+  // The merged map in the map frame: every keyframe cloud at its optimised pose, voxel-downsampled on
+  // the fly (memory follows the occupied voxels, not the keyframes).
+  VoxelMap map(config.map.voxel_resolution);
+  for (std::size_t i = 0; i < run.keyframes.size(); ++i) map.add(*run.keyframes[i]->cloud, run.keyframe_poses[i]);
+  write_pcd(out / "map.pcd", *map.cloud(), PcdEncoding::kBinaryCompressed);
   std::ofstream loops(out / "loops.txt");
   loops << "# from_keyframe to_keyframe fitness_m2 yaw_guess_rad tx ty tz  (pose of `to` in the frame of `from`)\n";
   for (const auto& l : run.loops)
@@ -85,7 +91,7 @@ void add_run_command(CLI::App& app) {
     ProgressBar bar("run", dataset.size());
     const OfflineRun run = run_offline(dataset, config, [&](std::size_t d, std::size_t) { bar.update(d); });
     bar.finish();
-    write_outputs(out, run);
+    write_outputs(out, run, config);
 
     // What the keyframes keep: their filtered clouds (points and intensities).
     std::size_t keyframe_bytes = 0;

@@ -1,0 +1,37 @@
+#include "core/map/voxel_map.hpp"
+
+#include <stdexcept>
+
+namespace artslam {
+
+VoxelMap::VoxelMap(double resolution) : resolution_(resolution), inv_resolution_(1.0 / resolution), index_(1 << 16) {
+  if (!(resolution > 0)) throw std::invalid_argument("voxel map resolution must be positive");
+}
+
+void VoxelMap::add(const PointCloud& cloud, const Eigen::Isometry3d& pose) {
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    const Eigen::Vector3d p = pose * cloud.points[i].cast<double>();
+    if (!p.allFinite()) continue;
+    // Keys from doubles: map coordinates may be far from the origin, where float would blur voxels.
+    const VoxelKey key{floor_to_int32(p.x() * inv_resolution_), floor_to_int32(p.y() * inv_resolution_),
+                       floor_to_int32(p.z() * inv_resolution_)};
+    const std::uint32_t id = index_.insert(key);
+    if (id >= sums_.size()) sums_.resize(id + 1);
+    Sum& s = sums_[id];
+    s.xyz += p;
+    s.intensity += cloud.has_intensity() ? cloud.intensity[i] : 0.0;
+    ++s.count;
+  }
+}
+
+PointCloudPtr VoxelMap::cloud() const {
+  auto out = std::make_shared<PointCloud>();
+  out->reserve(sums_.size());
+  for (const Sum& s : sums_) {
+    out->points.push_back((s.xyz / s.count).cast<float>());
+    out->intensity.push_back(static_cast<float>(s.intensity / s.count));
+  }
+  return out;
+}
+
+}  // namespace artslam
