@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include "eval_helpers.hpp"
+
 #include <cmath>
 #include <random>
 
@@ -7,14 +9,9 @@
 #include "core/util/geometry.hpp"
 
 using namespace artslam;
+using artslam::test::pose_xyz_yaw;
 
 namespace {
-Eigen::Isometry3d pose_xyz_yaw(double x, double y, double z, double yaw) {
-  Eigen::Isometry3d p = Eigen::Isometry3d::Identity();
-  p.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  p.translation() << x, y, z;
-  return p;
-}
 }  // namespace
 
 // A closed square drive whose odometry turns 1° too much at every step: the loop edge back to the start

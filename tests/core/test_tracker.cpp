@@ -1,6 +1,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "eval_helpers.hpp"
+
 #include <cmath>
 #include <limits>
 #include <random>
@@ -12,15 +14,10 @@
 #include "core/util/geometry.hpp"
 
 using namespace artslam;
+using artslam::test::pose_xyz_yaw;
 
 namespace {
 
-Eigen::Isometry3d pose_xyz_yaw(double x, double y, double z, double yaw) {
-  Eigen::Isometry3d p = Eigen::Isometry3d::Identity();
-  p.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  p.translation() << x, y, z;
-  return p;
-}
 
 // A structured scene in the world frame: ground, walls of two streets, boxes and poles.
 std::vector<Eigen::Vector3d> world_scene(std::mt19937& rng) {
