@@ -37,6 +37,24 @@ struct RelativePoseError {
   Matrix6d sqrt_information;
 };
 
+// Residual of a position prior: where the node puts the measured point, minus the measurement, whitened.
+struct PositionPriorError {
+  PositionPriorError(const Eigen::Vector3d& position, const Eigen::Matrix3d& information, const Eigen::Vector3d& lever)
+      : measured(position), lever_arm(lever) {
+    sqrt_information = information.llt().matrixU();
+  }
+  template <typename T>
+  bool operator()(const T* t_ptr, const T* q_ptr, T* residual) const {
+    const Eigen::Map<const Eigen::Matrix<T, 3, 1>> t(t_ptr);
+    const Eigen::Map<const Eigen::Quaternion<T>> q(q_ptr);
+    Eigen::Map<Eigen::Matrix<T, 3, 1>> r(residual);
+    r = sqrt_information.template cast<T>() * (t + q * lever_arm.template cast<T>() - measured.template cast<T>());
+    return true;
+  }
+  Eigen::Vector3d measured, lever_arm;
+  Eigen::Matrix3d sqrt_information;
+};
+
 ceres::LossFunction* make_loss(RobustKernel kernel, double width) {
   switch (kernel) {
     case RobustKernel::kHuber: return new ceres::HuberLoss(width);
@@ -97,6 +115,20 @@ void PoseGraph::add_relative(std::uint64_t from, std::uint64_t to, const Eigen::
   auto* cost = new ceres::AutoDiffCostFunction<RelativePoseError, 6, 3, 4, 3, 4>(new RelativePoseError(measurement, info));
   impl_->problem.AddResidualBlock(cost, make_loss(kernel, width), a.t.data(), a.q.coeffs().data(), b.t.data(),
                                   b.q.coeffs().data());
+  ++impl_->edges;
+}
+
+void PoseGraph::add_position_prior(std::uint64_t id, const Eigen::Vector3d& position,
+                                   const Eigen::Matrix3d& covariance, const Eigen::Vector3d& lever_arm,
+                                   RobustKernel kernel, double width) {
+  if (!position.allFinite() || !covariance.allFinite() || !lever_arm.allFinite())
+    throw std::invalid_argument("pose graph: position prior is not finite");
+  Eigen::LLT<Eigen::Matrix3d> llt(covariance);
+  if (llt.info() != Eigen::Success) throw std::invalid_argument("pose graph: prior covariance not positive definite");
+  auto& n = impl_->node(id);
+  auto* cost = new ceres::AutoDiffCostFunction<PositionPriorError, 3, 3, 4>(
+      new PositionPriorError(position, covariance.inverse(), lever_arm));
+  impl_->problem.AddResidualBlock(cost, make_loss(kernel, width), n.t.data(), n.q.coeffs().data());
   ++impl_->edges;
 }
 

@@ -33,6 +33,12 @@ class PoseGraph {
   void add_relative(std::uint64_t from, std::uint64_t to, const Eigen::Isometry3d& measurement,
                     const Matrix6d& information, RobustKernel kernel = RobustKernel::kNone, double width = 1.0);
 
+  // An absolute position measured at `lever_arm` (in the node's frame, e.g. the GPS antenna's offset from
+  // the LiDAR) of node `id`: GPS in the map's ENU frame. `covariance` in m².
+  void add_position_prior(std::uint64_t id, const Eigen::Vector3d& position, const Eigen::Matrix3d& covariance,
+                          const Eigen::Vector3d& lever_arm = Eigen::Vector3d::Zero(),
+                          RobustKernel kernel = RobustKernel::kNone, double width = 1.0);
+
   GraphSummary optimize(int max_iterations);
   Eigen::Isometry3d pose(std::uint64_t id) const;
   std::size_t nodes() const;

@@ -85,3 +85,44 @@ TEST(PoseGraph, UnknownNodesAndBadInformationAreRefused) {
   nan(2, 2) = std::nan("");
   EXPECT_THROW(graph.add_relative(0, 1, Eigen::Isometry3d::Identity(), nan), std::invalid_argument);
 }
+
+// GPS anchors a drifting chain in ENU, measured at the antenna 1.2 m from the LiDAR; one fix 80 m off
+// behind a Huber kernel does not bend it.
+TEST(PoseGraph, PositionPriorsAtALeverArmAnchorTheChainAndABadFixIsDownweighted) {
+  const int n = 30;
+  const Eigen::Vector3d lever(-0.81, 0.32, -0.80);  // KITTI-like
+  std::vector<Eigen::Isometry3d> truth;
+  // A curve (on a straight line, roll about the line would be unobservable from positions alone).
+  for (int i = 0; i < n; ++i) {
+    const double a = 0.08 * i;
+    truth.push_back(pose_xyz_yaw(100 + 40 * std::sin(a), 50 + 40 * (1 - std::cos(a)), 2.0 + 0.05 * i, a));
+  }
+  PoseGraph graph;
+  Matrix6d info = 400 * Matrix6d::Identity();  // odometry: 0.05 m and 0.05 rad between nodes
+
+  // Odometry starts in its own frame; the back end first aligns it to ENU from the first fixes (here:
+  // roughly, 1 m and 3° off), so the optimiser starts close.
+  Eigen::Isometry3d odom = truth[0] * pose_xyz_yaw(1.0, -0.5, 0.2, 0.05);
+  for (int i = 0; i < n; ++i) {
+    const auto id = static_cast<std::uint64_t>(i);
+    if (i > 0) {
+      const Eigen::Isometry3d measured = (truth[id - 1].inverse() * truth[id]) * pose_xyz_yaw(0.005, 0, 0, 0.0005);  // odometry a little off
+      odom = odom * measured;
+      graph.add_node(id, odom);
+      graph.add_relative(id - 1, id, measured, info);
+    } else {
+      graph.add_node(0, odom);
+    }
+    Eigen::Vector3d fix = truth[id] * lever;  // where the antenna was
+    if (i == 17) fix += Eigen::Vector3d(80, -30, 0);
+    graph.add_position_prior(id, fix, 0.04 * Eigen::Matrix3d::Identity(), lever, RobustKernel::kHuber, 1.0);
+  }
+  graph.optimize(100);
+  double worst = 0;
+  for (int i = 0; i < n; ++i)
+    worst = std::max(worst, (graph.pose(static_cast<std::uint64_t>(i)).translation() - truth[static_cast<std::size_t>(i)].translation()).norm());
+  EXPECT_LT(worst, 0.3);
+  EXPECT_THROW(graph.add_position_prior(0, Eigen::Vector3d::Constant(std::nan("")), Eigen::Matrix3d::Identity()),
+               std::invalid_argument);
+  EXPECT_THROW(graph.add_position_prior(0, Eigen::Vector3d::Zero(), Eigen::Matrix3d::Zero()), std::invalid_argument);
+}
