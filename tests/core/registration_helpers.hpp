@@ -1,4 +1,5 @@
 #pragma once
+#include "core/filter/voxel_grid.hpp"
 // Test data for the registration suites: the shipped HDL-32E pair, downsampling, known transforms.
 #include <Eigen/Geometry>
 #include <cmath>
@@ -40,20 +41,9 @@ inline Eigen::Isometry3d hdl32_relative() {
 }
 
 // Centroid voxel grid (the prefilter's job in the pipeline; a local copy keeps the tests standalone).
+// The project's own voxel grid (centroids), as a shared cloud.
 inline PointCloudPtr voxel_downsample(const PointCloud& cloud, double resolution) {
-  std::map<std::tuple<int, int, int>, std::pair<Eigen::Vector3d, int>> cells;
-  for (const auto& p : cloud.points) {
-    const auto key = std::make_tuple(static_cast<int>(std::floor(p.x() / resolution)),
-                                     static_cast<int>(std::floor(p.y() / resolution)),
-                                     static_cast<int>(std::floor(p.z() / resolution)));
-    auto& cell = cells[key];
-    if (cell.second == 0) cell.first.setZero();
-    cell.first += p.cast<double>();
-    ++cell.second;
-  }
-  auto out = std::make_shared<PointCloud>();
-  for (const auto& [key, cell] : cells) out->points.push_back((cell.first / cell.second).cast<float>());
-  return out;
+  return std::make_shared<PointCloud>(voxel_grid(cloud, resolution));
 }
 
 // Each point kept with probability `fraction`.

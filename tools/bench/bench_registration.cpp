@@ -11,6 +11,8 @@
 // Run: artslam_bench_registration --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
+#include "core/filter/voxel_grid.hpp"
+
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -32,17 +34,7 @@ using namespace artslam;
 
 // Centroid voxel grid (the prefilter's job in the pipeline; kept local so the benchmark stands alone).
 PointCloudPtr voxel_downsample(const PointCloud& cloud, double resolution) {
-  std::map<std::tuple<int, int, int>, std::pair<Eigen::Vector3d, int>> cells;
-  for (const auto& p : cloud.points) {
-    auto& cell = cells[{static_cast<int>(std::floor(p.x() / resolution)), static_cast<int>(std::floor(p.y() / resolution)),
-                        static_cast<int>(std::floor(p.z() / resolution))}];
-    if (cell.second == 0) cell.first.setZero();
-    cell.first += p.cast<double>();
-    ++cell.second;
-  }
-  auto out = std::make_shared<PointCloud>();
-  for (const auto& [key, cell] : cells) out->points.push_back((cell.first / cell.second).cast<float>());
-  return out;
+  return std::make_shared<PointCloud>(voxel_grid(cloud, resolution));  // the project's voxel grid
 }
 
 Eigen::Isometry3d isometry(const Eigen::Matrix4d& m) {
