@@ -6,6 +6,7 @@
 #include <map>
 #include <mutex>
 
+#include "core/io/io_error.hpp"
 #include "core/pipeline/frontend.hpp"
 #include "core/util/memory.hpp"
 
@@ -48,7 +49,14 @@ OfflineRun run_offline(const Dataset& dataset, const SlamConfig& config,
     });
     for (std::size_t i = 0; i < dataset.size(); ++i) {
       CloudReadReport report;
-      frontend.push(std::make_shared<const Scan>(dataset.load_scan(i, &report)));
+      Scan scan;
+      try {
+        scan = dataset.load_scan(i, &report);
+      } catch (const IoError& e) {
+        run.unreadable.emplace_back(i, e.what());
+        scan = Scan{i, dataset.stamps[i], std::make_shared<const PointCloud>()};
+      }
+      frontend.push(std::make_shared<const Scan>(std::move(scan)));
       run.dropped_nonfinite += report.dropped_nonfinite;
       if (mode == ExecutionMode::kSequential) frontend.run_until_idle();
       if (progress) progress(done, dataset.size());

@@ -21,6 +21,8 @@ struct OfflineRun {
   std::vector<LoopClosure> loops;
   std::vector<StageStats> stages;  // front-end stages, then "loop" and "graph"
   std::size_t dropped_nonfinite = 0;  // points dropped while reading
+  // Scans that could not be read (the run goes on: each enters as an empty scan, so its frame is degraded).
+  std::vector<std::pair<std::uint64_t, std::string>> unreadable;
   double processing_s = 0;            // first scan read to last pose
   double peak_rss_mb = 0;
 

@@ -8,7 +8,11 @@
 #include <random>
 
 #include "core/filter/vertical_correction.hpp"
+#include "core/io/cloud_io.hpp"
+#include "core/io/dataset.hpp"
 #include "core/pipeline/frontend.hpp"
+#include "core/pipeline/offline_run.hpp"
+#include "temp_dir.hpp"
 #include "core/tracking/keyframe_rules.hpp"
 #include "core/tracking/tracker.hpp"
 #include "core/util/geometry.hpp"
@@ -252,4 +256,28 @@ TEST(Tracker, WithATrustedGuessScansThatCannotBecomeKeyframesAreSkipped) {
     EXPECT_EQ(matched[i], i == 5 || i == 10) << i;
     EXPECT_EQ(keyframe[i], i == 5 || i == 10) << i;
   }
+}
+
+TEST(OfflineRun, AnUnreadableScanIsReportedAndTheRunGoesOn) {
+  artslam::test::TempDir dir;
+  std::mt19937 rng(23);
+  const auto world = world_scene(rng);
+  Eigen::Isometry3d truth = Eigen::Isometry3d::Identity();
+  for (int i = 0; i < 6; ++i) {
+    if (i > 0) truth = truth * pose_xyz_yaw(0.8, 0, 0, 0);
+    write_pcd(dir / ("scan" + std::to_string(i) + ".pcd"), *observe(world, truth, rng), PcdEncoding::kBinary);
+  }
+  std::filesystem::resize_file(dir / "scan3.pcd", 500);  // truncated upload
+  const Dataset dataset = open_dataset(dir.path());
+  SlamConfig config;
+  config.run.threaded = false;
+  config.floor.enabled = false;
+  const OfflineRun run = run_offline(dataset, config);
+  ASSERT_EQ(run.frames.size(), 6u);
+  ASSERT_EQ(run.unreadable.size(), 1u);
+  EXPECT_EQ(run.unreadable[0].first, 3u);
+  EXPECT_NE(run.unreadable[0].second.find("scan3.pcd"), std::string::npos);
+  EXPECT_TRUE(run.frames[3].degraded);
+  for (const auto& f : run.frames) EXPECT_TRUE(is_finite(f.pose));
+  EXPECT_LT((run.frames[5].pose.translation() - truth.translation()).norm(), 0.3);
 }

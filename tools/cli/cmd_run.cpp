@@ -98,6 +98,11 @@ void add_run_command(CLI::App& app) {
     for (const auto& kf : run.keyframes)
       keyframe_bytes += kf->cloud->points.size() * sizeof(Eigen::Vector3f) + kf->cloud->intensity.size() * sizeof(float);
     const double keyframe_mb = static_cast<double>(keyframe_bytes) / (1024.0 * 1024.0);
+    nlohmann::json unreadable = nlohmann::json::array();
+    for (const auto& [seq, error] : run.unreadable) {
+      unreadable.push_back({{"seq", seq}, {"error", error}});
+      std::cerr << "warning: scan " << seq << " unreadable, processed as empty: " << error << '\n';
+    }
     std::size_t degraded = 0, matched = 0;
     nlohmann::json degraded_list = nlohmann::json::array();
     for (const auto& f : run.frames) {
@@ -120,6 +125,7 @@ void add_run_command(CLI::App& app) {
         {"degraded_frames", degraded},
         {"degraded", degraded_list},
         {"dropped_nonfinite_points", run.dropped_nonfinite},
+        {"unreadable_scans", unreadable},
         {"mode", config.run.threaded ? "threaded" : "sequential"},
         {"modules", module_stats(run.stages)},
         {"config", nlohmann::json::parse(to_json(config))},
