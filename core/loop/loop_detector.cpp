@@ -18,9 +18,8 @@ const PreparedCloud& LoopDetector::prepared(const Entry& e) const {
   return *e.prepared;
 }
 
-void LoopDetector::update_pose(std::uint64_t keyframe_id, const Eigen::Isometry3d& pose) {
-  for (auto& e : entries_)
-    if (e.keyframe->id == keyframe_id) e.pose = pose;
+void LoopDetector::update_poses(const std::function<Eigen::Isometry3d(std::uint64_t)>& pose_of) {
+  for (auto& e : entries_) e.pose = pose_of(e.keyframe->id);
 }
 
 std::optional<LoopClosure> LoopDetector::add(const KeyframeConstPtr& kf, const Eigen::Isometry3d& pose) {

@@ -1,5 +1,6 @@
 #pragma once
 #include <Eigen/Geometry>
+#include <functional>
 #include <memory>
 #include <vector>
 
@@ -27,8 +28,8 @@ class LoopDetector {
   // Adds `kf` (pose = its current estimate in the map) and searches a loop between it and older keyframes.
   // Returns the accepted closure, if any (from = older keyframe).
   std::optional<LoopClosure> add(const KeyframeConstPtr& kf, const Eigen::Isometry3d& pose);
-  // Keyframe poses move when the graph is optimised; phase 1 uses the latest.
-  void update_pose(std::uint64_t keyframe_id, const Eigen::Isometry3d& pose);
+  // Keyframe poses move when the graph is optimised; phase 1 uses the latest. One pass over all keyframes.
+  void update_poses(const std::function<Eigen::Isometry3d(std::uint64_t keyframe_id)>& pose_of);
 
   const Stats& last_stats() const { return stats_; }
   std::size_t size() const { return entries_.size(); }

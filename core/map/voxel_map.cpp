@@ -12,10 +12,7 @@ void VoxelMap::add(const PointCloud& cloud, const Eigen::Isometry3d& pose) {
   for (std::size_t i = 0; i < cloud.size(); ++i) {
     const Eigen::Vector3d p = pose * cloud.points[i].cast<double>();
     if (!p.allFinite()) continue;
-    // Keys from doubles: map coordinates may be far from the origin, where float would blur voxels.
-    const VoxelKey key{floor_to_int32(p.x() * inv_resolution_), floor_to_int32(p.y() * inv_resolution_),
-                       floor_to_int32(p.z() * inv_resolution_)};
-    const std::uint32_t id = index_.insert(key);
+    const std::uint32_t id = index_.insert(voxel_key(p, inv_resolution_));  // double keys: far from the origin too
     if (id >= sums_.size()) sums_.resize(id + 1);
     Sum& s = sums_[id];
     s.xyz += p;

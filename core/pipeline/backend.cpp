@@ -62,7 +62,7 @@ void BackEnd::optimize() {
   const auto begin = std::chrono::steady_clock::now();
   graph_.optimize(config_.graph.max_iterations);
   graph_ms_.push_back(ms_since(begin));
-  for (const auto& kf : keyframes_) loop_detector_.update_pose(kf->id, graph_.pose(kf->id));
+  loop_detector_.update_poses([this](std::uint64_t id) { return graph_.pose(id); });
 }
 
 }  // namespace artslam

@@ -33,6 +33,11 @@ inline VoxelKey voxel_key(const Eigen::Vector3f& p, double inv_edge) {
           floor_to_int32(static_cast<double>(p.z()) * inv_edge)};
 }
 
+// The same from double coordinates (map frames far from the origin, where float would blur cells).
+inline VoxelKey voxel_key(const Eigen::Vector3d& p, double inv_edge) {
+  return {floor_to_int32(p.x() * inv_edge), floor_to_int32(p.y() * inv_edge), floor_to_int32(p.z() * inv_edge)};
+}
+
 inline std::uint64_t hash_voxel(const VoxelKey& k) {
   // The column (x, y) is mixed (splitmix64's finaliser) to a random place in the table and z is added
   // on: the cells above and below one another are adjacent slots, so a look-up of the 3×3×3 cells

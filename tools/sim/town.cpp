@@ -21,6 +21,12 @@ double hash01(std::uint64_t seed, std::uint64_t a, std::int64_t b) {
   return static_cast<double>(x >> 11) * 0x1.0p-53;
 }
 
+// The town is built axis-aligned and turned by theta about the origin.
+Vec2 rotate(const Vec2& p, double theta) {
+  const double c = std::cos(theta), s = std::sin(theta);
+  return {c * p.x() - s * p.y(), s * p.x() + c * p.y()};
+}
+
 class Grid {
  public:
   Grid(std::uint64_t seed, double block) : seed_(seed), block_(block) {}
@@ -97,10 +103,7 @@ struct Builder {
   double uni(double a, double b) { return std::uniform_real_distribution<double>(a, b)(rng); }
   bool chance(double p) { return uni(0, 1) < p; }
 
-  Vec2 rot(const Vec2& p) const {
-    const double c = std::cos(theta), s = std::sin(theta);
-    return {c * p.x() - s * p.y(), s * p.x() + c * p.y()};
-  }
+  Vec2 rot(const Vec2& p) const { return rotate(p, theta); }
   double ground(const Vec2& town_xy) const {
     const Vec2 w = rot(town_xy);
     return terrain.height(w.x(), w.y());
@@ -200,10 +203,7 @@ Town generate_town(const SimConfig& config) {
   std::vector<Vec2> center_line;
   for (const auto& p : pattern) center_line.push_back(grid.at(p));
   const Vec2 town_lo = grid.at(lo), town_hi = grid.at(hi);
-  auto rotv = [&](const Vec2& p) {
-    const double c = std::cos(theta), s = std::sin(theta);
-    return Vec2(c * p.x() - s * p.y(), s * p.x() + c * p.y());
-  };
+  auto rotv = [&](const Vec2& p) { return rotate(p, theta); };
   std::vector<Hill> hill_list;
   const int n_hills = hills ? 7 : 5;
   for (int k = 0; k < n_hills; ++k) {
