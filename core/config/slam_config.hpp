@@ -294,6 +294,10 @@ struct GraphConfig {
   RobustKernel gps_robust_kernel = RobustKernel::kHuber;
   double gps_robust_width = 1.0;  // normalised residual (standard deviations)
   double gps_max_jump = 100.0;    // m from the predicted position; farther fixes are dropped
+  double gps_max_time_gap = 0.5;  // s; a keyframe takes a GPS position only between fixes this close in time
+  double gps_bias_stddev = 0.5;   // m; slowly drifting receiver error (Gauss-Markov), 0 = fixes independent
+  double gps_bias_tau = 60.0;     // s; its correlation time
+  double gps_align_min_distance = 20.0;  // m of travel spanned by fixes before the odometry is turned into ENU
   bool use_imu = true;
   double imu_orientation_stddev = 0.1;  // rad
 
@@ -314,6 +318,11 @@ struct GraphConfig {
     v("gps_robust_kernel", gps_robust_kernel, "robust kernel on GPS edges");
     v("gps_robust_width", gps_robust_width, "GPS robust kernel width, in standard deviations", positive());
     v("gps_max_jump", gps_max_jump, "m from the predicted position; farther fixes are dropped", positive());
+    v("gps_max_time_gap", gps_max_time_gap, "s; fixes around a keyframe must be closer than this", positive());
+    v("gps_bias_stddev", gps_bias_stddev, "m; slowly drifting GPS error, 0 = fixes independent", at_least(0.0));
+    v("gps_bias_tau", gps_bias_tau, "s; correlation time of the GPS bias", positive());
+    v("gps_align_min_distance", gps_align_min_distance, "m of travel before odometry is aligned to ENU",
+      positive());
     v("use_imu", use_imu, "add IMU orientation constraints");
     v("imu_orientation_stddev", imu_orientation_stddev, "rad; IMU orientation constraint", positive());
   }

@@ -3,6 +3,7 @@
 #include <ceres/ceres.h>
 
 #include <chrono>
+#include <cmath>
 #include <stdexcept>
 
 namespace artslam {
@@ -37,22 +38,63 @@ struct RelativePoseError {
   Matrix6d sqrt_information;
 };
 
-// Residual of a position prior: where the node puts the measured point, minus the measurement, whitened.
+// Residual of a position prior: where the node puts the measured point (plus the sensor's bias, when it has
+// one), minus the measurement, whitened.
 struct PositionPriorError {
   PositionPriorError(const Eigen::Vector3d& position, const Eigen::Matrix3d& information, const Eigen::Vector3d& lever)
       : measured(position), lever_arm(lever) {
     sqrt_information = information.llt().matrixU();
   }
   template <typename T>
-  bool operator()(const T* t_ptr, const T* q_ptr, T* residual) const {
+  Eigen::Matrix<T, 3, 1> error(const T* t_ptr, const T* q_ptr) const {
     const Eigen::Map<const Eigen::Matrix<T, 3, 1>> t(t_ptr);
     const Eigen::Map<const Eigen::Quaternion<T>> q(q_ptr);
+    return t + q * lever_arm.template cast<T>() - measured.template cast<T>();
+  }
+  template <typename T>
+  bool operator()(const T* t_ptr, const T* q_ptr, T* residual) const {
     Eigen::Map<Eigen::Matrix<T, 3, 1>> r(residual);
-    r = sqrt_information.template cast<T>() * (t + q * lever_arm.template cast<T>() - measured.template cast<T>());
+    r = sqrt_information.template cast<T>() * error(t_ptr, q_ptr);
+    return true;
+  }
+  template <typename T>
+  bool operator()(const T* t_ptr, const T* q_ptr, const T* b_ptr, T* residual) const {
+    const Eigen::Map<const Eigen::Matrix<T, 3, 1>> b(b_ptr);
+    Eigen::Map<Eigen::Matrix<T, 3, 1>> r(residual);
+    r = sqrt_information.template cast<T>() * (error(t_ptr, q_ptr) + b);
     return true;
   }
   Eigen::Vector3d measured, lever_arm;
   Eigen::Matrix3d sqrt_information;
+};
+
+// First-order Gauss-Markov bias: b ~ N(0, σ²) alone, b - φ·b_prev ~ N(0, σ²(1-φ²)) linked.
+struct BiasError {
+  double phi, inv_sigma;
+  template <typename T>
+  bool operator()(const T* b_ptr, T* residual) const {
+    for (int i = 0; i < 3; ++i) residual[i] = b_ptr[i] * T(inv_sigma);
+    return true;
+  }
+  template <typename T>
+  bool operator()(const T* prev_ptr, const T* b_ptr, T* residual) const {
+    for (int i = 0; i < 3; ++i) residual[i] = (b_ptr[i] - T(phi) * prev_ptr[i]) * T(inv_sigma);
+    return true;
+  }
+};
+
+// Orientation prior: the rotation error R·R_meas⁻¹ in the map frame, so x/y are tilt and z is heading.
+struct OrientationPriorError {
+  Eigen::Quaterniond q_meas_inv;
+  Eigen::Vector3d inv_sigma;
+  template <typename T>
+  bool operator()(const T* q_ptr, T* residual) const {
+    const Eigen::Map<const Eigen::Quaternion<T>> q(q_ptr);
+    Eigen::Quaternion<T> q_err = q * q_meas_inv.template cast<T>();
+    if (q_err.w() < T(0)) q_err.coeffs() = -q_err.coeffs();
+    for (int i = 0; i < 3; ++i) residual[i] = T(2.0) * q_err.vec()[i] * T(inv_sigma[i]);
+    return true;
+  }
 };
 
 ceres::LossFunction* make_loss(RobustKernel kernel, double width) {
@@ -72,12 +114,18 @@ struct PoseGraph::Impl {
     Eigen::Quaterniond q;
   };
   std::map<std::uint64_t, Node> nodes;  // std::map: node addresses stay put for Ceres
+  std::map<std::uint64_t, Eigen::Vector3d> biases;
   ceres::Problem problem;
   std::size_t edges = 0;
 
   Node& node(std::uint64_t id) {
     const auto it = nodes.find(id);
     if (it == nodes.end()) throw std::invalid_argument("pose graph: no node " + std::to_string(id));
+    return it->second;
+  }
+  Eigen::Vector3d& bias(std::uint64_t id) {
+    const auto it = biases.find(id);
+    if (it == biases.end()) throw std::invalid_argument("pose graph: no bias node " + std::to_string(id));
     return it->second;
   }
 };
@@ -120,16 +168,73 @@ void PoseGraph::add_relative(std::uint64_t from, std::uint64_t to, const Eigen::
 
 void PoseGraph::add_position_prior(std::uint64_t id, const Eigen::Vector3d& position,
                                    const Eigen::Matrix3d& covariance, const Eigen::Vector3d& lever_arm,
-                                   RobustKernel kernel, double width) {
+                                   RobustKernel kernel, double width, std::optional<std::uint64_t> bias) {
   if (!position.allFinite() || !covariance.allFinite() || !lever_arm.allFinite())
     throw std::invalid_argument("pose graph: position prior is not finite");
   Eigen::LLT<Eigen::Matrix3d> llt(covariance);
   if (llt.info() != Eigen::Success) throw std::invalid_argument("pose graph: prior covariance not positive definite");
   auto& n = impl_->node(id);
-  auto* cost = new ceres::AutoDiffCostFunction<PositionPriorError, 3, 3, 4>(
-      new PositionPriorError(position, covariance.inverse(), lever_arm));
-  impl_->problem.AddResidualBlock(cost, make_loss(kernel, width), n.t.data(), n.q.coeffs().data());
+  auto* error = new PositionPriorError(position, covariance.inverse(), lever_arm);
+  if (bias) {
+    auto* cost = new ceres::AutoDiffCostFunction<PositionPriorError, 3, 3, 4, 3>(error);
+    impl_->problem.AddResidualBlock(cost, make_loss(kernel, width), n.t.data(), n.q.coeffs().data(),
+                                    impl_->bias(*bias).data());
+  } else {
+    auto* cost = new ceres::AutoDiffCostFunction<PositionPriorError, 3, 3, 4>(error);
+    impl_->problem.AddResidualBlock(cost, make_loss(kernel, width), n.t.data(), n.q.coeffs().data());
+  }
   ++impl_->edges;
+}
+
+void PoseGraph::add_bias(std::uint64_t bias_id, double sigma, double tau, std::optional<std::uint64_t> previous,
+                         double dt) {
+  if (!(sigma > 0) || !(tau > 0) || !(dt >= 0)) throw std::invalid_argument("pose graph: bias needs sigma, tau > 0");
+  auto [it, inserted] = impl_->biases.emplace(bias_id, previous ? impl_->bias(*previous) : Eigen::Vector3d::Zero());
+  if (!inserted) throw std::invalid_argument("pose graph: bias node " + std::to_string(bias_id) + " exists");
+  double* b = it->second.data();
+  impl_->problem.AddParameterBlock(b, 3);
+  if (!previous) {
+    impl_->problem.AddResidualBlock(new ceres::AutoDiffCostFunction<BiasError, 3, 3>(new BiasError{0.0, 1.0 / sigma}),
+                                    nullptr, b);
+  } else {
+    const double phi = std::exp(-dt / tau);
+    // A floor on the step's variance keeps two fixes at the same instant from locking the chain solid.
+    const double step_sigma = sigma * std::sqrt(std::max(1.0 - phi * phi, 1e-6));
+    impl_->problem.AddResidualBlock(
+        new ceres::AutoDiffCostFunction<BiasError, 3, 3, 3>(new BiasError{phi, 1.0 / step_sigma}), nullptr,
+        impl_->bias(*previous).data(), b);
+  }
+  ++impl_->edges;
+}
+
+Eigen::Vector3d PoseGraph::bias(std::uint64_t bias_id) const {
+  const auto it = impl_->biases.find(bias_id);
+  if (it == impl_->biases.end()) throw std::invalid_argument("pose graph: no bias node " + std::to_string(bias_id));
+  return it->second;
+}
+
+void PoseGraph::add_orientation_prior(std::uint64_t id, const Eigen::Quaterniond& rotation, double sigma_tilt,
+                                      double sigma_yaw, RobustKernel kernel, double width) {
+  if (!rotation.coeffs().allFinite() || !(sigma_tilt > 0) || !(sigma_yaw > 0))
+    throw std::invalid_argument("pose graph: orientation prior is not finite or its sigmas are not positive");
+  auto& n = impl_->node(id);
+  auto* error = new OrientationPriorError{rotation.normalized().conjugate(),
+                                          Eigen::Vector3d(1.0 / sigma_tilt, 1.0 / sigma_tilt, 1.0 / sigma_yaw)};
+  impl_->problem.AddResidualBlock(new ceres::AutoDiffCostFunction<OrientationPriorError, 3, 4>(error),
+                                  make_loss(kernel, width), n.q.coeffs().data());
+  ++impl_->edges;
+}
+
+void PoseGraph::set_pose(std::uint64_t id, const Eigen::Isometry3d& pose) {
+  auto& n = impl_->node(id);
+  n.t = pose.translation();
+  n.q = Eigen::Quaterniond(pose.linear()).normalized();
+}
+
+bool PoseGraph::is_fixed(std::uint64_t id) const {
+  const auto it = impl_->nodes.find(id);
+  if (it == impl_->nodes.end()) throw std::invalid_argument("pose graph: no node " + std::to_string(id));
+  return impl_->problem.IsParameterBlockConstant(it->second.t.data());
 }
 
 GraphSummary PoseGraph::optimize(int max_iterations) {

@@ -3,6 +3,7 @@
 #include <cstdint>
 #include <map>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "core/config/slam_config.hpp"
@@ -20,7 +21,8 @@ struct GraphSummary {
 // A pose graph over SE(3) keyframe nodes (paper §II-H), solved with Ceres in place of g2o: each node a
 // translation and a unit quaternion (EigenQuaternionManifold), relative-pose edges weighted by their
 // information matrices ([rotation, translation] order, as registration gives them), optionally robust.
-// Further constraint kinds (floor, GPS, IMU) are added by the back end in issue 5.
+// Absolute constraints: GPS positions (optionally through a Gauss-Markov bias chain, so the slowly wandering
+// error of a GNSS receiver is not mistaken for motion) and IMU orientations.
 class PoseGraph {
  public:
   PoseGraph();
@@ -35,9 +37,27 @@ class PoseGraph {
 
   // An absolute position measured at `lever_arm` (in the node's frame, e.g. the GPS antenna's offset from
   // the LiDAR) of node `id`: GPS in the map's ENU frame. `covariance` in m².
+  // With `bias`, the measurement is position + b for the bias node b (see add_bias).
   void add_position_prior(std::uint64_t id, const Eigen::Vector3d& position, const Eigen::Matrix3d& covariance,
                           const Eigen::Vector3d& lever_arm = Eigen::Vector3d::Zero(),
-                          RobustKernel kernel = RobustKernel::kNone, double width = 1.0);
+                          RobustKernel kernel = RobustKernel::kNone, double width = 1.0,
+                          std::optional<std::uint64_t> bias = std::nullopt);
+
+  // A 3-vector node (m) for the error of a positioning sensor that drifts slowly, first-order Gauss-Markov:
+  // b ~ N(0, sigma²) on its own; linked to `previous` after dt seconds with correlation time tau:
+  // b = exp(-dt/tau)·b_prev + w, w ~ N(0, sigma²(1 - exp(-2dt/tau))).
+  void add_bias(std::uint64_t bias_id, double sigma, double tau, std::optional<std::uint64_t> previous = std::nullopt,
+                double dt = 0.0);
+  Eigen::Vector3d bias(std::uint64_t bias_id) const;
+
+  // An absolute orientation measured by an IMU/INS: the node's rotation (map frame) should be `rotation`;
+  // `sigma_tilt` for roll/pitch (gravity), `sigma_yaw` for heading, radians.
+  void add_orientation_prior(std::uint64_t id, const Eigen::Quaterniond& rotation, double sigma_tilt,
+                             double sigma_yaw, RobustKernel kernel = RobustKernel::kNone, double width = 1.0);
+
+  // Moves a node (e.g. when the odometry frame is aligned to ENU); edges keep their measurements.
+  void set_pose(std::uint64_t id, const Eigen::Isometry3d& pose);
+  bool is_fixed(std::uint64_t id) const;
 
   GraphSummary optimize(int max_iterations);
   Eigen::Isometry3d pose(std::uint64_t id) const;

@@ -1,6 +1,11 @@
 #include "core/pipeline/backend.hpp"
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
+
+#include "core/geo/enu_alignment.hpp"
+#include "core/geo/gps_interpolation.hpp"
 
 namespace artslam {
 
@@ -20,10 +25,38 @@ double ms_since(std::chrono::steady_clock::time_point begin) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - begin).count();
 }
 
+// An INS orientation this far in time from the keyframe is not used: at a brisk 0.5 rad/s turn it is then
+// off by 0.025 rad, well inside its prior.
+constexpr double kImuMaxTimeGap = 0.05;  // s
+
 }  // namespace
 
-BackEnd::BackEnd(const SlamConfig& config)
-    : config_(config), loop_detector_(config.loop, config.registration, config.floor.sensor_height) {}
+BackEnd::BackEnd(const SlamConfig& config, const Eigen::Isometry3d& T_lidar_imu, std::optional<GeoPoint> map_origin)
+    : config_(config),
+      T_lidar_imu_(T_lidar_imu),
+      map_origin_(map_origin),
+      loop_detector_(config.loop, config.registration, config.floor.sensor_height) {
+  if (map_origin_) enu_.emplace(*map_origin_);
+}
+
+void BackEnd::add_gps(const std::vector<GpsFix>& fixes) {
+  if (!config_.graph.use_gps || fixes.empty()) return;
+  const std::size_t old = fixes_.size();
+  fixes_.insert(fixes_.end(), fixes.begin(), fixes.end());
+  const auto by_stamp = [](const GpsFix& a, const GpsFix& b) { return a.stamp < b.stamp; };
+  std::stable_sort(fixes_.begin() + static_cast<std::ptrdiff_t>(old), fixes_.end(), by_stamp);
+  std::inplace_merge(fixes_.begin(), fixes_.begin() + static_cast<std::ptrdiff_t>(old), fixes_.end(), by_stamp);
+  if (!enu_) enu_.emplace(GeoPoint{fixes_.front().latitude, fixes_.front().longitude, fixes_.front().altitude});
+  associate_pending(false);
+  if (since_alignment_optimization_) optimize();
+}
+
+void BackEnd::add_imu(const std::vector<ImuSample>& samples) {
+  if (!config_.graph.use_imu) return;
+  for (const auto& s : samples)
+    if (s.orientation) imu_.push_back(s);
+  std::stable_sort(imu_.begin(), imu_.end(), [](const auto& a, const auto& b) { return a.stamp < b.stamp; });
+}
 
 void BackEnd::add(const KeyframeConstPtr& kf) {
   if (keyframes_.empty()) {
@@ -38,6 +71,8 @@ void BackEnd::add(const KeyframeConstPtr& kf) {
                         config_.graph.odometry_information_scale * information(0.005, 0.05));
   }
   keyframes_.push_back(kf);
+  pending_.push_back(Pending{kf, std::nullopt});
+  associate_pending(false);
 
   const auto begin = std::chrono::steady_clock::now();
   const auto loop = loop_detector_.add(kf, graph_.pose(kf->id));
@@ -46,19 +81,122 @@ void BackEnd::add(const KeyframeConstPtr& kf) {
     loops_.push_back(*loop);
     graph_.add_relative(loop->from, loop->to, loop->relative, information(0.01, 0.1), config_.loop.robust_kernel,
                         config_.loop.robust_kernel_width);
+    constrained_ = true;
     optimize();
-  } else if (++since_optimization_ >= static_cast<std::size_t>(config_.graph.optimize_every_keyframes)) {
+  } else if (since_alignment_optimization_ ||
+             ++since_optimization_ >= static_cast<std::size_t>(config_.graph.optimize_every_keyframes)) {
     optimize();
   }
 }
 
 void BackEnd::finish() {
-  if (!loops_.empty()) optimize();
+  associate_pending(true);
+  if (constrained_) optimize();
+}
+
+void BackEnd::associate_pending(bool final) {
+  if (!config_.graph.use_gps) {
+    pending_.clear();
+    return;
+  }
+  // Decide each keyframe's fix once the fixes reach past it (more may still come, unless final).
+  for (auto& p : pending_) {
+    if (p.decided) continue;
+    if (!final && (fixes_.empty() || p.keyframe->stamp > fixes_.back().stamp)) break;
+    p.fix = interpolate_gps(fixes_, p.keyframe->stamp, config_.graph.gps_max_time_gap);
+    p.decided = true;
+    if (!p.fix) ++gps_usage_.no_fix;
+  }
+  if (!gps_usage_.aligned) try_align();
+  if (!gps_usage_.aligned) {
+    if (final) pending_.clear();  // never placed on the Earth: the map stays in the odometry frame
+    return;
+  }
+  std::size_t done = 0;
+  for (; done < pending_.size() && pending_[done].decided; ++done) {
+    if (pending_[done].fix) add_gps_prior(pending_[done].keyframe, *pending_[done].fix);
+    add_imu_prior(pending_[done].keyframe);
+  }
+  pending_.erase(pending_.begin(), pending_.begin() + static_cast<std::ptrdiff_t>(done));
+}
+
+void BackEnd::try_align() {
+  const Eigen::Vector3d lever = T_lidar_imu_.translation();
+  std::vector<Eigen::Vector3d> odom, enu;
+  std::optional<Eigen::Isometry3d> T_enu_odom;
+  for (const auto& p : pending_) {
+    if (!p.fix) continue;
+    const Eigen::Isometry3d pose = graph_.pose(p.keyframe->id);
+    const Eigen::Vector3d antenna = enu_->to_enu(GeoPoint{p.fix->latitude, p.fix->longitude, p.fix->altitude});
+    // An INS orientation places the odometry frame at once, from a single fix.
+    const auto imu = std::min_element(imu_.begin(), imu_.end(), [&](const ImuSample& a, const ImuSample& b) {
+      return std::abs(a.stamp - p.keyframe->stamp) < std::abs(b.stamp - p.keyframe->stamp);
+    });
+    if (imu != imu_.end() && std::abs(imu->stamp - p.keyframe->stamp) <= kImuMaxTimeGap) {
+      Eigen::Isometry3d T_enu_lidar = Eigen::Isometry3d::Identity();
+      T_enu_lidar.linear() = imu->orientation->normalized().toRotationMatrix() * T_lidar_imu_.linear().transpose();
+      T_enu_lidar.translation() = antenna - T_enu_lidar.linear() * lever;
+      T_enu_odom = T_enu_lidar * pose.inverse();
+      break;
+    }
+    odom.push_back(pose * lever);
+    enu.push_back(antenna);
+  }
+  if (!T_enu_odom) T_enu_odom = align_yaw_translation(odom, enu, config_.graph.gps_align_min_distance);
+  if (!T_enu_odom) return;
+  for (const auto& kf : keyframes_) graph_.set_pose(kf->id, *T_enu_odom * graph_.pose(kf->id));
+  graph_.set_fixed(keyframes_.front()->id, false);  // GPS holds the map now
+  loop_detector_.update_poses([this](std::uint64_t id) { return graph_.pose(id); });
+  gps_usage_.aligned = true;
+  gps_usage_.aligned_at = keyframes_.back()->id;
+  constrained_ = true;
+  since_alignment_optimization_ = true;
+}
+
+void BackEnd::add_gps_prior(const KeyframeConstPtr& kf, const GpsFix& fix) {
+  const Eigen::Vector3d lever = T_lidar_imu_.translation();
+  const Eigen::Vector3d position = enu_->to_enu(GeoPoint{fix.latitude, fix.longitude, fix.altitude});
+  Eigen::Matrix3d covariance = fix.covariance;
+  if (!covariance.allFinite() || covariance.llt().info() != Eigen::Success) {
+    const double xy = config_.graph.gps_stddev_xy, z = config_.graph.gps_stddev_z;
+    covariance = Eigen::Vector3d(xy * xy, xy * xy, z * z).asDiagonal();
+  }
+  if ((graph_.pose(kf->id) * lever - position).norm() > config_.graph.gps_max_jump) {
+    ++gps_usage_.gated;
+    return;
+  }
+  std::optional<std::uint64_t> bias;
+  if (config_.graph.gps_bias_stddev > 0) {
+    const double sigma = config_.graph.gps_bias_stddev, tau = config_.graph.gps_bias_tau;
+    if (last_bias_)
+      graph_.add_bias(kf->id, sigma, tau, last_bias_->first, std::max(0.0, kf->stamp - last_bias_->second));
+    else
+      graph_.add_bias(kf->id, sigma, tau);
+    last_bias_ = std::make_pair(kf->id, kf->stamp);
+    bias = kf->id;
+  }
+  graph_.add_position_prior(kf->id, position, covariance, lever, config_.graph.gps_robust_kernel,
+                            config_.graph.gps_robust_width, bias);
+  ++gps_usage_.priors;
+}
+
+void BackEnd::add_imu_prior(const KeyframeConstPtr& kf) {
+  const auto imu = std::min_element(imu_.begin(), imu_.end(), [&](const ImuSample& a, const ImuSample& b) {
+    return std::abs(a.stamp - kf->stamp) < std::abs(b.stamp - kf->stamp);
+  });
+  if (imu == imu_.end() || std::abs(imu->stamp - kf->stamp) > kImuMaxTimeGap) return;
+  const Eigen::Quaterniond R_enu_lidar(imu->orientation->normalized().toRotationMatrix() *
+                                       T_lidar_imu_.linear().transpose());
+  const double sigma = config_.graph.imu_orientation_stddev;
+  // Robust: an INS heading can be off after a long stop or before its filter has settled.
+  graph_.add_orientation_prior(kf->id, R_enu_lidar, sigma, sigma, RobustKernel::kHuber, 1.0);
+  ++gps_usage_.imu_priors;
 }
 
 void BackEnd::optimize() {
   since_optimization_ = 0;
-  if (loops_.empty()) return;  // an odometry chain alone is already at its optimum
+  since_alignment_optimization_ = false;
+  if (!constrained_) return;  // an odometry chain alone is already at its optimum
   const auto begin = std::chrono::steady_clock::now();
   graph_.optimize(config_.graph.max_iterations);
   graph_ms_.push_back(ms_since(begin));

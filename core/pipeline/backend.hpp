@@ -2,40 +2,85 @@
 #include <Eigen/Geometry>
 #include <map>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "core/config/slam_config.hpp"
+#include "core/geo/enu_frame.hpp"
 #include "core/graph/pose_graph.hpp"
 #include "core/loop/loop_detector.hpp"
 #include "core/types/keyframe.hpp"
+#include "core/types/sensors.hpp"
 
 namespace artslam {
 
-// The back end as far as it goes today (issue 5 adds floor, GPS and IMU constraints): keyframes become
-// pose-graph nodes chained by odometry edges; each new keyframe is searched for loops against the current
-// estimate; the graph is optimised on every loop and every optimize_every_keyframes keyframes.
+// How the GPS fixes given to the back end were used.
+struct GpsUsage {
+  std::size_t priors = 0;        // keyframes that took a GPS position
+  std::size_t no_fix = 0;        // keyframes with no fix around them (outage, gap, before the first fix)
+  std::size_t gated = 0;         // fixes farther than gps_max_jump from where the graph put the keyframe
+  std::size_t imu_priors = 0;    // keyframes that took an IMU orientation
+  bool aligned = false;          // the odometry frame was turned into ENU
+  std::optional<std::uint64_t> aligned_at;  // the keyframe at which that happened
+};
+
+// The back end (paper §II-G, §II-H): keyframes become pose-graph nodes chained by odometry edges; each new
+// keyframe is searched for loops against the current estimate. With GPS, the map frame is ENU at the map
+// origin (given, or the first fix): once the fixes span gps_align_min_distance of travel (or at once, when the
+// IMU gives an orientation) the odometry so far is turned into ENU, and every keyframe between two fixes takes
+// a position prior at the antenna (lever arm from the calibration), robust, through a Gauss-Markov bias chain;
+// with an INS orientation, an orientation prior. Without GPS the map frame is the first keyframe's. The graph
+// is optimised on every loop, on alignment, and every optimize_every_keyframes keyframes.
 class BackEnd {
  public:
-  explicit BackEnd(const SlamConfig& config);
+  // gps_lever_arm: the GPS antenna (IMU origin) in the LiDAR frame; T_lidar_imu rotates IMU orientations.
+  explicit BackEnd(const SlamConfig& config, const Eigen::Isometry3d& T_lidar_imu = Eigen::Isometry3d::Identity(),
+                   std::optional<GeoPoint> map_origin = std::nullopt);
 
+  // Screened fixes (core/geo/gps_screen.hpp), appended in stamp order; may come before or after the keyframes
+  // they bracket.
+  void add_gps(const std::vector<GpsFix>& fixes);
+  void add_imu(const std::vector<ImuSample>& samples);  // those with an orientation are used
   void add(const KeyframeConstPtr& keyframe);
-  void finish();  // the final optimisation
+  void finish();  // associates what is left, the final optimisation
 
   Eigen::Isometry3d pose(std::uint64_t keyframe_id) const { return graph_.pose(keyframe_id); }
   const std::vector<LoopClosure>& loops() const { return loops_; }
   const std::vector<double>& loop_ms() const { return loop_ms_; }    // per keyframe searched
   const std::vector<double>& graph_ms() const { return graph_ms_; }  // per optimisation
+  const GpsUsage& gps_usage() const { return gps_usage_; }
+  // The ENU frame of the map, once GPS placed it; otherwise the map frame is the first keyframe's.
+  const std::optional<EnuFrame>& enu() const { return enu_; }
 
  private:
+  struct Pending {
+    KeyframeConstPtr keyframe;
+    std::optional<GpsFix> fix;  // associated, waiting for the alignment
+    bool decided = false;       // whether it has a fix is known (the fixes reach past it)
+  };
+  void associate_pending(bool final);
+  void try_align();
+  void add_gps_prior(const KeyframeConstPtr& kf, const GpsFix& fix);
+  void add_imu_prior(const KeyframeConstPtr& kf);
   void optimize();
 
   SlamConfig config_;
+  Eigen::Isometry3d T_lidar_imu_;
+  std::optional<GeoPoint> map_origin_;
+  std::optional<EnuFrame> enu_;
   PoseGraph graph_;
   LoopDetector loop_detector_;
   std::vector<KeyframeConstPtr> keyframes_;
+  std::vector<GpsFix> fixes_;
+  std::vector<ImuSample> imu_;
+  std::vector<Pending> pending_;  // keyframes not yet associated with GPS, or associated before the alignment
+  std::optional<std::pair<std::uint64_t, double>> last_bias_;  // bias node id (= keyframe id) and its stamp
   std::vector<LoopClosure> loops_;
   std::vector<double> loop_ms_, graph_ms_;
   std::size_t since_optimization_ = 0;
+  bool since_alignment_optimization_ = false;  // aligned, not optimised since
+  bool constrained_ = false;  // anything beyond the odometry chain: then optimising changes something
+  GpsUsage gps_usage_;
 };
 
 }  // namespace artslam

@@ -12,16 +12,28 @@
 
 namespace artslam {
 
-Trajectory OfflineRun::trajectory() const {
+Eigen::Isometry3d OfflineRun::T_map_first() const {
+  return frames.empty() ? Eigen::Isometry3d::Identity() : frames.front().pose;
+}
+
+Trajectory OfflineRun::map_trajectory() const {
   Trajectory t;
   for (const auto& f : frames) t.stamps.push_back(f.stamp), t.poses.push_back(f.pose);
   return t;
 }
 
+Trajectory OfflineRun::trajectory() const {
+  Trajectory t = map_trajectory();
+  const Eigen::Isometry3d first_inv = T_map_first().inverse();
+  for (auto& p : t.poses) p = first_inv * p;
+  return t;
+}
+
 Trajectory OfflineRun::keyframe_trajectory() const {
   Trajectory t;
+  const Eigen::Isometry3d first_inv = T_map_first().inverse();
   for (std::size_t i = 0; i < keyframes.size(); ++i)
-    t.stamps.push_back(keyframes[i]->stamp), t.poses.push_back(keyframe_poses[i]);
+    t.stamps.push_back(keyframes[i]->stamp), t.poses.push_back(first_inv * keyframe_poses[i]);
   return t;
 }
 
@@ -65,9 +77,19 @@ OfflineRun run_offline(const Dataset& dataset, const SlamConfig& config,
     run.stages = frontend.stats();
   }
   // Back end: loops and the pose graph over the keyframes, then every scan follows its keyframe.
-  BackEnd backend(config);
+  // GPS fixes are screened first (bad ones never reach the graph) and placed at the IMU/GPS unit, whose offset
+  // from the LiDAR the calibration gives.
+  BackEnd backend(config, dataset.T_lidar_imu.value_or(Eigen::Isometry3d::Identity()));
+  if (config.graph.use_gps && !dataset.gps.empty()) {
+    if (!dataset.T_lidar_imu)
+      run.gps_warnings.push_back("no IMU/GPS-to-LiDAR calibration: GPS positions taken at the LiDAR itself");
+    backend.add_gps(screen_gps(dataset.gps, config.graph.gps_max_jump, &run.gps_screen, &run.gps_warnings));
+  }
+  backend.add_imu(dataset.imu);
   for (const auto& kf : run.keyframes) backend.add(kf);
   backend.finish();
+  run.gps_usage = backend.gps_usage();
+  if (run.gps_usage.aligned) run.enu = backend.enu();
   run.loops = backend.loops();
   run.stages.push_back(StageStats{"loop", run.keyframes.size(), 0, 0, backend.loop_ms()});
   run.stages.push_back(StageStats{"graph", backend.graph_ms().size(), 0, 0, backend.graph_ms()});

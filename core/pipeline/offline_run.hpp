@@ -4,6 +4,7 @@
 
 #include "core/config/slam_config.hpp"
 #include "core/dispatch/stage_stats.hpp"
+#include "core/geo/gps_screen.hpp"
 #include "core/io/dataset.hpp"
 #include "core/io/trajectory_io.hpp"
 #include "core/tracking/frame_pose.hpp"
@@ -14,7 +15,7 @@ namespace artslam {
 
 // What one pass of the pipeline over a dataset produced.
 struct OfflineRun {
-  std::vector<FramePose> frames;  // one per scan, in order; poses optimised by the back end
+  std::vector<FramePose> frames;  // one per scan, in order; poses optimised by the back end, map frame
   std::vector<FramePose> odometry;  // the same, as the front end gave them
   std::vector<KeyframeConstPtr> keyframes;
   std::vector<FloorCoeffs> floors;
@@ -26,9 +27,18 @@ struct OfflineRun {
   double processing_s = 0;            // first scan read to last pose
   double peak_rss_mb = 0;
 
+  // GPS: what screening rejected (with reasons) and how the back end used the rest. The map frame is ENU at
+  // `enu`'s origin when GPS placed the map, else the first keyframe's frame.
+  GpsScreenStats gps_screen;
+  std::vector<std::string> gps_warnings;
+  GpsUsage gps_usage;
+  std::optional<EnuFrame> enu;
+
   Trajectory trajectory() const;           // every scan, frame 0 = identity, with stamps
-  Trajectory keyframe_trajectory() const;  // the keyframes, same frame, optimised
-  std::vector<Eigen::Isometry3d> keyframe_poses;  // optimised, by keyframe index
+  Trajectory map_trajectory() const;       // every scan in the map frame
+  Trajectory keyframe_trajectory() const;  // the keyframes, frame 0 = identity, optimised
+  Eigen::Isometry3d T_map_first() const;   // the first scan's pose in the map frame
+  std::vector<Eigen::Isometry3d> keyframe_poses;  // optimised, by keyframe index, map frame
 };
 
 // Reads the dataset scan by scan and runs the front end on it (threaded unless config.run.threaded is

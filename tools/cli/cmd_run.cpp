@@ -7,6 +7,7 @@
 #include "artslam/version.hpp"
 #include "core/config/config.hpp"
 #include "core/eval/evaluation.hpp"
+#include "core/eval/georef_eval.hpp"
 #include "core/eval/report.hpp"
 #include "core/io/dataset.hpp"
 #include "core/io/io_error.hpp"
@@ -44,6 +45,7 @@ void write_outputs(const fs::path& out, const OfflineRun& run, const SlamConfig&
   write_kitti_trajectory(out / "poses_kitti.txt", frames);
   write_tum_trajectory(out / "poses_tum.txt", frames);
   write_kitti_trajectory(out / "keyframes_kitti.txt", run.keyframe_trajectory());
+  write_kitti_trajectory(out / "poses_map_kitti.txt", run.map_trajectory());  // ENU when GPS placed the map
   Trajectory odometry;
   for (const auto& f : run.odometry) odometry.poses.push_back(f.pose);
   write_kitti_trajectory(out / "odometry_kitti.txt", odometry);  // front end only, before the back end
@@ -66,6 +68,27 @@ void write_outputs(const fs::path& out, const OfflineRun& run, const SlamConfig&
            << std::setprecision(9) << ' ' << f.coeffs[0] << ' ' << f.coeffs[1] << ' ' << f.coeffs[2] << ' '
            << f.coeffs[3] << '\n';
   if (!index || !floors) throw IoError(out, "cannot write the run's outputs");
+}
+
+nlohmann::json gps_report(const OfflineRun& run, const Dataset& dataset) {
+  const auto& s = run.gps_screen;
+  const auto& u = run.gps_usage;
+  nlohmann::json j = {{"fixes", dataset.gps.size()},
+                      {"accepted", s.accepted},
+                      {"rejected", {{"nonfinite", s.nonfinite}, {"zero", s.zero}, {"bad_status", s.bad_status},
+                                    {"jumps", s.jumps}, {"gated", u.gated}}},
+                      {"warnings", run.gps_warnings.size()},
+                      {"keyframe_priors", u.priors},
+                      {"keyframes_without_fix", u.no_fix},
+                      {"imu_orientation_priors", u.imu_priors},
+                      {"aligned_to_enu", u.aligned}};
+  if (u.aligned_at) j["aligned_at_keyframe"] = *u.aligned_at;
+  if (run.enu) {
+    const GeoPoint& o = run.enu->origin();
+    j["map_origin"] = {{"latitude", o.latitude}, {"longitude", o.longitude}, {"height", o.altitude},
+                       {"datum", "WGS84 ellipsoid"}};
+  }
+  return j;
 }
 
 }  // namespace
@@ -116,6 +139,8 @@ void add_run_command(CLI::App& app) {
         {"matched_frames", matched},
         {"floors", run.floors.size()},
         {"loops", run.loops.size()},
+        {"gps_fixes_used", run.gps_usage.priors},
+        {"gps", gps_report(run, dataset)},
         {"wall_s", run.processing_s},
         {"scans_per_s", run.processing_s > 0 ? static_cast<double>(run.frames.size()) / run.processing_s : 0.0},
         {"peak_rss_mb", run.peak_rss_mb},
@@ -150,6 +175,23 @@ void add_run_command(CLI::App& app) {
       write_eval_plots(ev, out);
       std::cout << evaluation_table(ev);
     }
+    if (run.enu && !o->no_eval) {
+      if (const auto geo_truth = load_geo_truth(dataset)) {
+        std::vector<double> stamps;
+        std::vector<Eigen::Isometry3d> poses;
+        for (const auto& f : run.frames) stamps.push_back(f.stamp), poses.push_back(f.pose);
+        const Eigen::Vector3d lever = dataset.T_lidar_imu.value_or(Eigen::Isometry3d::Identity()).translation();
+        const GeorefEvaluation geo = evaluate_georef(*geo_truth, poses, *run.enu, stamps, dataset.gps,
+                                                     screen_gps(dataset.gps, config.graph.gps_max_jump), lever);
+        report["georef_eval"] = nlohmann::json::parse(georef_evaluation_json(geo));
+        std::cout << "georeferenced: RMSE " << geo.rmse_m << " m against the " << geo.truth_kind
+                  << " truth (GPS fixes " << geo.gps_rmse_m << " m; their drive mean " << geo.gps_mean_error.norm()
+                  << " m; about it " << geo.rmse_about_gps_mean_m << " m)\n";
+      }
+    }
+    for (std::size_t i = 0; i < run.gps_warnings.size() && i < 5; ++i) std::cerr << "warning: " << run.gps_warnings[i] << '\n';
+    if (run.gps_warnings.size() > 5)
+      std::cerr << "warning: " << run.gps_warnings.size() - 5 << " more GPS warnings (see report.json gps)\n";
     std::ofstream(out / "report.json") << report.dump(2) << '\n';
     std::cout << "run: " << run.frames.size() << " scans, " << run.keyframes.size() << " keyframes, "
               << run.loops.size() << " loops, " << degraded

@@ -38,6 +38,12 @@ void add_sim_command(CLI::App& app) {
   cmd->add_option("--lidar", o->lidar, "hdl64 | vlp16 | os128")->capture_default_str();
   cmd->add_flag("--motion-distortion", o->config.motion_distortion, "Take each column at its own time in the sweep");
   cmd->add_option("--origin", o->origin, "Geodetic origin 'lat,lon,alt' (default 45.478,9.227,130)");
+  cmd->add_option("--gps-white-sigma", o->config.gps_white_sigma, "GPS white noise, m 1-sigma horizontal")
+      ->capture_default_str()->check(CLI::Range(0.0, 100.0));
+  cmd->add_option("--gps-bias-sigma", o->config.gps_bias_sigma, "GPS Gauss-Markov bias, m 1-sigma")
+      ->capture_default_str()->check(CLI::Range(0.0, 100.0));
+  cmd->add_option("--gps-bias-tau", o->config.gps_bias_tau, "GPS bias correlation time, s")
+      ->capture_default_str()->check(CLI::Range(0.1, 1e6));
   cmd->add_flag("!--no-gps-outage", o->config.gps_outage, "Leave out the stretch of degraded GPS fixes");
   cmd->add_option("--threads", o->config.threads, "Threads (0 = all cores)");
   cmd->add_option("-o,--output", o->output, "Output folder (a KITTI raw drive)")->required();
