@@ -44,7 +44,10 @@ Statement& Statement::bind(int index, std::string_view text) {
   return *this;
 }
 Statement& Statement::bind_blob(int index, const void* data, std::size_t bytes) {
-  if (sqlite3_bind_blob64(stmt_, index, data, bytes, SQLITE_TRANSIENT) != SQLITE_OK) fail("bind");
+  // A null pointer would bind NULL; an empty blob is a blob of zero bytes.
+  const int rc = bytes == 0 ? sqlite3_bind_zeroblob(stmt_, index, 0)
+                            : sqlite3_bind_blob64(stmt_, index, data, bytes, SQLITE_TRANSIENT);
+  if (rc != SQLITE_OK) fail("bind");
   return *this;
 }
 Statement& Statement::bind_null(int index) {
@@ -57,6 +60,11 @@ bool Statement::step() {
   if (rc == SQLITE_ROW) return true;
   if (rc == SQLITE_DONE) return false;
   fail("step");
+}
+
+void Statement::run() {
+  while (step()) {
+  }
 }
 
 void Statement::reset() {
@@ -76,20 +84,39 @@ std::vector<std::uint8_t> Statement::column_blob(int index) const {
   const auto bytes = static_cast<std::size_t>(sqlite3_column_bytes(stmt_, index));
   return data ? std::vector<std::uint8_t>(data, data + bytes) : std::vector<std::uint8_t>();
 }
+std::span<const std::uint8_t> Statement::column_blob_view(int index) const {
+  const auto* data = static_cast<const std::uint8_t*>(sqlite3_column_blob(stmt_, index));
+  const auto bytes = static_cast<std::size_t>(sqlite3_column_bytes(stmt_, index));
+  return data ? std::span<const std::uint8_t>(data, bytes) : std::span<const std::uint8_t>();
+}
 bool Statement::column_is_null(int index) const { return sqlite3_column_type(stmt_, index) == SQLITE_NULL; }
 
-Database::Database(const std::string& path) : path_(path) {
-  if (sqlite3_open_v2(path.c_str(), &db_, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_FULLMUTEX,
-                      nullptr) != SQLITE_OK) {
+Database::Database(const std::string& path, OpenMode mode, int busy_timeout_ms) : path_(path) {
+  int flags = SQLITE_OPEN_FULLMUTEX;
+  if (mode == OpenMode::kReadOnly) flags |= SQLITE_OPEN_READONLY;
+  else flags |= SQLITE_OPEN_READWRITE;
+  if (mode == OpenMode::kCreate) flags |= SQLITE_OPEN_CREATE;
+  if (sqlite3_open_v2(path.c_str(), &db_, flags, nullptr) != SQLITE_OK) {
     const std::string message = db_ ? sqlite3_errmsg(db_) : "out of memory";
     sqlite3_close(db_);
     throw StoreError("cannot open store '" + path + "': " + message);
   }
-  sqlite3_busy_timeout(db_, 5000);
-  exec_script("PRAGMA journal_mode=WAL; PRAGMA synchronous=FULL; PRAGMA foreign_keys=ON;");
+  sqlite3_busy_timeout(db_, busy_timeout_ms);
+  sqlite3_extended_result_codes(db_, 1);
+  if (mode != OpenMode::kReadOnly)
+    exec_script("PRAGMA journal_mode=WAL; PRAGMA synchronous=FULL; PRAGMA foreign_keys=ON;");
 }
 
-Database::~Database() { sqlite3_close_v2(db_); }
+Database::~Database() {
+  cache_.clear();  // statements first: close_v2 would otherwise defer the close
+  sqlite3_close_v2(db_);
+}
+
+CachedStatement Database::cached(std::string_view sql) {
+  auto it = cache_.find(std::string(sql));
+  if (it == cache_.end()) it = cache_.emplace(std::string(sql), std::make_unique<Statement>(db_, sql)).first;
+  return CachedStatement(*it->second);
+}
 
 void Database::exec_script(std::string_view sql) {
   char* error = nullptr;
@@ -101,7 +128,13 @@ void Database::exec_script(std::string_view sql) {
   }
 }
 
+std::int64_t Database::query_int(std::string_view sql) {
+  Statement s(db_, sql);
+  return s.step() ? s.column_int(0) : 0;
+}
+
 std::int64_t Database::last_insert_rowid() const { return sqlite3_last_insert_rowid(db_); }
+int Database::changes() const { return sqlite3_changes(db_); }
 
 Transaction::Transaction(Database& db) : db_(db) { db_.exec_script("BEGIN IMMEDIATE"); }
 
@@ -118,6 +151,16 @@ Transaction::~Transaction() {
 void Transaction::commit() {
   db_.exec_script("COMMIT");
   open_ = false;
+}
+
+ReadTransaction::ReadTransaction(Database& db) : db_(db) { db_.exec_script("BEGIN DEFERRED"); }
+
+ReadTransaction::~ReadTransaction() {
+  try {
+    db_.exec_script("COMMIT");  // nothing was written; this only ends the snapshot
+  } catch (...) {
+    // Ending a read transaction cannot lose data; the connection ends it when closed.
+  }
 }
 
 }  // namespace artslam::storage

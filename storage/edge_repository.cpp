@@ -1,0 +1,55 @@
+#include "storage/edge_repository.hpp"
+
+#include "storage/blob_codec.hpp"
+
+namespace artslam::storage {
+
+void upsert_edges(Database& db, SessionId session, std::span<const EdgeRecord> edges) {
+  for (const EdgeRecord& e : edges) {
+    const std::string name = std::string(to_string(e.type)) + " edge from keyframe " + std::to_string(e.from);
+    if (e.information.rows() != e.information.cols() || e.information.size() == 0)
+      throw StoreError(name + ": the information matrix must be square", StoreErrc::kInvalid);
+    if (!e.information.allFinite()) throw StoreError(name + ": the information is not finite", StoreErrc::kInvalid);
+    // A REPLACE would delete and re-insert; the upsert keeps the row (and its id, so the order of insertion).
+    auto q = db.cached(
+        "INSERT INTO edges (session_id, type, from_keyframe, to_keyframe, measurement, information, fitness) "
+        "VALUES (?, ?, ?, ?, ?, ?, ?) ON CONFLICT (session_id, type, from_keyframe, ifnull(to_keyframe, -1)) "
+        "DO UPDATE SET measurement = excluded.measurement, information = excluded.information, "
+        "fitness = excluded.fitness");
+    q->bind(1, session).bind(2, to_string(e.type)).bind(3, static_cast<std::int64_t>(e.from));
+    if (e.to) q->bind(4, static_cast<std::int64_t>(*e.to));
+    q->bind_blob(5, doubles_blob(e.measurement)).bind_blob(6, matrix_blob(e.information));
+    if (e.fitness) q->bind(7, *e.fitness);
+    try {
+      q->run();
+    } catch (const StoreError& err) {
+      // The foreign keys: both endpoints must be stored keyframes of the session.
+      if (std::string(err.what()).find("FOREIGN KEY") != std::string::npos)
+        throw StoreError(name + (e.to ? " to " + std::to_string(*e.to) : std::string()) +
+                             ": an endpoint is not a stored keyframe of session " + std::to_string(session),
+                         StoreErrc::kNotFound);
+      throw;
+    }
+  }
+}
+
+std::vector<EdgeRecord> select_edges(Database& db, SessionId session) {
+  auto q = db.cached(
+      "SELECT type, from_keyframe, to_keyframe, measurement, information, fitness FROM edges WHERE session_id = ? "
+      "ORDER BY id");
+  q->bind(1, session);
+  std::vector<EdgeRecord> out;
+  while (q->step()) {
+    EdgeRecord e;
+    e.type = parse_edge_type(q->column_text(0));
+    e.from = static_cast<std::uint64_t>(q->column_int(1));
+    if (!q->column_is_null(2)) e.to = static_cast<std::uint64_t>(q->column_int(2));
+    e.measurement = doubles_from_blob(q->column_blob_view(3), "edge measurement");
+    e.information = matrix_from_blob(q->column_blob_view(4), "edge information");
+    if (!q->column_is_null(5)) e.fitness = q->column_double(5);
+    out.push_back(std::move(e));
+  }
+  return out;
+}
+
+}  // namespace artslam::storage

@@ -1,0 +1,22 @@
+#pragma once
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "storage/records.hpp"
+#include "storage/sqlite.hpp"
+
+// The maps table. Functions on one connection; the caller holds the lease and any transaction.
+
+namespace artslam::storage {
+
+MapId insert_map(Database& db, const std::string& name, const std::optional<GeoPoint>& origin);
+std::optional<MapInfo> select_map(Database& db, MapId map);
+std::optional<MapInfo> select_map(Database& db, const std::string& name);
+std::vector<MapInfo> select_maps(Database& db);
+// kNotFound naming the map id.
+MapInfo require_map(Database& db, MapId map);
+bool update_map_origin(Database& db, MapId map, const GeoPoint& origin);
+void delete_map_row(Database& db, MapId map);
+
+}  // namespace artslam::storage

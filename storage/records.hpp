@@ -1,0 +1,130 @@
+#pragma once
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "core/geo/enu_frame.hpp"
+#include "core/loop/scan_context.hpp"
+#include "core/tracking/frame_pose.hpp"
+#include "core/types/keyframe.hpp"
+#include "storage/bbox.hpp"
+#include "storage/session_state.hpp"
+
+// The values the store takes and gives (storage/map_store.hpp). Core types where core has one (Scan,
+// GpsFix, ImuSample, Keyframe, FramePose); these add what only the store knows.
+
+namespace artslam::storage {
+
+using MapId = std::int64_t;
+using SessionId = std::int64_t;
+
+struct MapInfo {
+  MapId id = 0;
+  std::string name;
+  std::optional<GeoPoint> origin;  // of the map's ENU frame; none until set (first good GPS fix)
+  double created_at = 0;           // Unix seconds
+  std::size_t sessions = 0;
+};
+
+struct SessionSpec {
+  std::string name;
+  std::string config;   // the effective SlamConfig as YAML (to_yaml), so a resume or a reprocess uses it
+  std::string dataset;  // what the caller says about the drive (JSON text; the store does not read it)
+  std::optional<bool> keep_raw;               // keep raw scans once done; default StoreOptions::keep_raw
+  std::optional<std::uint64_t> expected_scans;  // when the caller knows the drive's length
+};
+
+struct SessionInfo {
+  SessionId id = 0;
+  MapId map_id = 0;
+  std::string name;
+  SessionState state = SessionState::kReceiving;
+  bool keep_raw = false;
+  std::string config, dataset, error;
+  std::optional<std::uint64_t> expected_scans;
+  std::uint64_t scans_received = 0;  // distinct seqs ever stored
+  std::uint64_t scans_in_inbox = 0;  // raw scans held now
+  std::uint64_t frames = 0;          // scans with a stored pose
+  std::uint64_t keyframes = 0, edges = 0, loops = 0, gps_fixes = 0, imu_samples = 0;
+  double created_at = 0, updated_at = 0;
+};
+
+// A keyframe as the pipeline gives it, with what the back end adds.
+struct KeyframeRecord {
+  KeyframeConstPtr keyframe;  // id, scan_seq, stamp, accum_distance, odom, cloud (sensor frame), floor, imu
+  Eigen::Isometry3d optimized = Eigen::Isometry3d::Identity();  // map frame
+  ScanContextConstPtr scan_context;  // may be null
+};
+
+// A keyframe without its cloud: what lists and region queries return.
+struct KeyframeSummary {
+  SessionId session_id = 0;
+  std::uint64_t id = 0, scan_seq = 0;
+  double stamp = 0, accum_distance = 0;
+  Eigen::Isometry3d odom = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d optimized = Eigen::Isometry3d::Identity();
+  std::optional<Eigen::Vector4d> floor;
+  std::size_t points = 0;
+  BBox local_bounds;  // of the cloud, sensor frame
+  BBox bounds;        // map frame, under `optimized` (transformed_bounds)
+};
+
+struct KeyframePose {
+  std::uint64_t id = 0;
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+};
+
+enum class EdgeType { kOdometry, kLoop, kFloor, kGps, kImu, kPrior };
+std::string_view to_string(EdgeType type);
+EdgeType parse_edge_type(std::string_view text);  // StoreError(kInvalid) naming the text
+
+// A pose-graph constraint. Relative edges (odometry, loop) hold the pose of `to` in the frame of `from`
+// as 12 doubles (pose_blob layout) and a 6×6 information ([rotation, translation]); unary ones (GPS,
+// floor, IMU, prior) have no `to` and their own measured vector and square information.
+struct EdgeRecord {
+  EdgeType type = EdgeType::kOdometry;
+  std::uint64_t from = 0;
+  std::optional<std::uint64_t> to;
+  std::vector<double> measurement;
+  Eigen::MatrixXd information;
+  std::optional<double> fitness;  // registration fitness (m²), loops
+};
+EdgeRecord relative_edge(EdgeType type, std::uint64_t from, std::uint64_t to, const Eigen::Isometry3d& relative,
+                         const Matrix6d& information, std::optional<double> fitness = {});
+EdgeRecord loop_edge(const LoopClosure& loop);
+// The pose of a relative edge; StoreError(kInvalid) if it is not one.
+Eigen::Isometry3d relative_pose(const EdgeRecord& edge);
+
+// Opaque bytes the pipeline saves to resume, with the last scan they account for.
+struct FrontEndState {
+  std::optional<std::uint64_t> last_seq;
+  std::vector<std::uint8_t> bytes;
+  double saved_at = 0;  // set by the store
+};
+
+// Everything one step of the pipeline produced, written in one transaction (so a resume never sees a
+// keyframe without the front-end state that follows it, or the reverse). Parts may be empty.
+struct ResultBatch {
+  std::vector<KeyframeRecord> keyframes;
+  std::vector<KeyframePose> optimized;  // new optimised poses of stored keyframes
+  std::vector<EdgeRecord> edges;
+  std::vector<FramePose> frames;
+  std::optional<FrontEndState> frontend;
+};
+
+// The merged points of a region query, in the map frame.
+struct RegionPoints {
+  PointCloud cloud;
+  std::size_t keyframes = 0;    // keyframes read
+  std::size_t points_read = 0;  // their points before cropping
+};
+
+struct PointsOptions {
+  std::optional<SessionId> session;  // one session only; default: every session of the map
+  double voxel = 0;                  // m; > 0: downsampled on this grid (core VoxelMap centroids)
+};
+
+}  // namespace artslam::storage

@@ -1,0 +1,163 @@
+#include "storage/schema.hpp"
+
+#include <array>
+
+namespace artslam::storage {
+
+namespace {
+
+// Schema v1 (docs/storage.md explains each table). Poses are 12 little-endian doubles (the 3×4 [R|t],
+// row-major: exact round trip); matrices are row-major doubles; clouds use storage/cloud_codec.
+constexpr std::string_view kSchemaV1 = R"sql(
+CREATE TABLE maps (
+  id INTEGER PRIMARY KEY,
+  name TEXT NOT NULL UNIQUE CHECK (length(name) > 0),
+  origin_latitude REAL,   -- geodetic origin of the map's ENU frame; NULL until the first good GPS fix
+  origin_longitude REAL,
+  origin_altitude REAL,
+  created_at REAL NOT NULL,  -- Unix seconds
+  CHECK ((origin_latitude IS NULL) = (origin_longitude IS NULL)
+         AND (origin_latitude IS NULL) = (origin_altitude IS NULL))
+);
+
+CREATE TABLE sessions (
+  id INTEGER PRIMARY KEY,
+  map_id INTEGER NOT NULL REFERENCES maps(id) ON DELETE CASCADE,
+  name TEXT NOT NULL CHECK (length(name) > 0),
+  state TEXT NOT NULL DEFAULT 'receiving'
+    CHECK (state IN ('receiving', 'processing', 'done', 'failed')),
+  keep_raw INTEGER NOT NULL DEFAULT 0 CHECK (keep_raw IN (0, 1)),  -- keep the inbox once done
+  config TEXT NOT NULL DEFAULT '',   -- the effective SlamConfig, as YAML (to_yaml)
+  dataset TEXT NOT NULL DEFAULT '',  -- what the caller says about the drive (JSON text)
+  error TEXT NOT NULL DEFAULT '',
+  expected_scans INTEGER CHECK (expected_scans >= 0),
+  scans_received INTEGER NOT NULL DEFAULT 0,  -- distinct seqs ever stored (the inbox is emptied when done)
+  created_at REAL NOT NULL,
+  updated_at REAL NOT NULL,
+  UNIQUE (map_id, name)
+);
+
+-- The state machine also lives in the schema, so no writer (a bug, another tool) can skip a step.
+CREATE TRIGGER sessions_state_machine BEFORE UPDATE OF state ON sessions
+WHEN NEW.state <> OLD.state AND NOT (
+  (OLD.state = 'receiving' AND NEW.state IN ('processing', 'failed')) OR
+  (OLD.state = 'processing' AND NEW.state IN ('done', 'failed')) OR
+  (OLD.state IN ('done', 'failed') AND NEW.state = 'processing'))
+BEGIN
+  SELECT RAISE(ABORT, 'illegal session state transition');
+END;
+
+-- The scan inbox: raw uploads, kept until their session is done (or for good with keep_raw).
+CREATE TABLE scans (
+  id INTEGER PRIMARY KEY,
+  session_id INTEGER NOT NULL REFERENCES sessions(id) ON DELETE CASCADE,
+  seq INTEGER NOT NULL CHECK (seq >= 0),
+  stamp REAL NOT NULL,
+  points INTEGER NOT NULL,
+  cloud BLOB NOT NULL,
+  received_at REAL NOT NULL,
+  UNIQUE (session_id, seq)
+);
+
+CREATE TABLE gps_fixes (
+  session_id INTEGER NOT NULL REFERENCES sessions(id) ON DELETE CASCADE,
+  stamp REAL NOT NULL,
+  latitude REAL NOT NULL,
+  longitude REAL NOT NULL,
+  altitude REAL NOT NULL,
+  covariance BLOB NOT NULL,  -- 3×3, ENU, m²
+  status INTEGER NOT NULL,
+  satellites INTEGER NOT NULL,
+  PRIMARY KEY (session_id, stamp)
+) WITHOUT ROWID;
+
+CREATE TABLE imu_samples (
+  session_id INTEGER NOT NULL REFERENCES sessions(id) ON DELETE CASCADE,
+  stamp REAL NOT NULL,
+  ax REAL NOT NULL, ay REAL NOT NULL, az REAL NOT NULL,  -- m/s², IMU frame
+  wx REAL NOT NULL, wy REAL NOT NULL, wz REAL NOT NULL,  -- rad/s
+  qw REAL, qx REAL, qy REAL, qz REAL,                    -- orientation, when the unit gives it
+  PRIMARY KEY (session_id, stamp)
+) WITHOUT ROWID;
+
+-- Keyframes: the small columns here (listed and scanned), the blobs in keyframe_data.
+CREATE TABLE keyframes (
+  kf INTEGER PRIMARY KEY,  -- store-wide key; the R*Tree row of the keyframe has the same id
+  session_id INTEGER NOT NULL REFERENCES sessions(id) ON DELETE CASCADE,
+  keyframe_id INTEGER NOT NULL CHECK (keyframe_id >= 0),  -- index in its session
+  scan_seq INTEGER NOT NULL,
+  stamp REAL NOT NULL,
+  accum_distance REAL NOT NULL,
+  odom BLOB NOT NULL,       -- tracker pose, odometry frame
+  optimized BLOB NOT NULL,  -- pose-graph pose, map frame
+  floor BLOB,               -- plane a, b, c, d in the sensor frame, or NULL
+  imu BLOB,                 -- the IMU sample attached to the keyframe, or NULL
+  points INTEGER NOT NULL,
+  -- bounds of the cloud in its sensor frame; the map-frame box in keyframe_bounds follows from the pose
+  min_x REAL NOT NULL, min_y REAL NOT NULL, min_z REAL NOT NULL,
+  max_x REAL NOT NULL, max_y REAL NOT NULL, max_z REAL NOT NULL,
+  UNIQUE (session_id, keyframe_id)
+);
+
+CREATE TABLE keyframe_data (
+  kf INTEGER PRIMARY KEY REFERENCES keyframes(kf) ON DELETE CASCADE,
+  cloud BLOB NOT NULL,  -- filtered cloud with intensity, sensor frame (cloud_codec)
+  scan_context BLOB     -- the Scan Context descriptor, or NULL
+);
+
+-- Map-frame (ENU) bounds of each keyframe's cloud under its optimised pose. The map id is a degenerate
+-- first dimension, so the maps of one store (all near their own origin) do not share index pages.
+CREATE VIRTUAL TABLE keyframe_bounds USING rtree(kf, min_map, max_map, min_x, max_x, min_y, max_y, min_z, max_z);
+
+-- Virtual tables take no foreign keys: the R*Tree row goes with its keyframe (cascades included).
+CREATE TRIGGER keyframes_drop_bounds AFTER DELETE ON keyframes
+BEGIN
+  DELETE FROM keyframe_bounds WHERE kf = OLD.kf;
+END;
+
+CREATE TABLE edges (
+  id INTEGER PRIMARY KEY,
+  session_id INTEGER NOT NULL REFERENCES sessions(id) ON DELETE CASCADE,
+  type TEXT NOT NULL CHECK (type IN ('odometry', 'loop', 'floor', 'gps', 'imu', 'prior')),
+  from_keyframe INTEGER NOT NULL,
+  to_keyframe INTEGER,       -- NULL for unary constraints (GPS, floor, IMU, prior)
+  measurement BLOB NOT NULL,  -- doubles: a pose (12) for relative edges, else the measured vector
+  information BLOB NOT NULL,  -- n×n doubles (6×6 for relative edges, [rotation, translation])
+  fitness REAL,
+  FOREIGN KEY (session_id, from_keyframe) REFERENCES keyframes(session_id, keyframe_id) ON DELETE CASCADE,
+  FOREIGN KEY (session_id, to_keyframe) REFERENCES keyframes(session_id, keyframe_id) ON DELETE CASCADE
+);
+CREATE UNIQUE INDEX edges_by_endpoints ON edges(session_id, type, from_keyframe, ifnull(to_keyframe, -1));
+CREATE INDEX edges_by_from ON edges(session_id, from_keyframe);
+CREATE INDEX edges_by_to ON edges(session_id, to_keyframe);
+
+-- The tracker's pose of every scan (odometry frame) and the keyframe it follows.
+CREATE TABLE frame_poses (
+  session_id INTEGER NOT NULL REFERENCES sessions(id) ON DELETE CASCADE,
+  seq INTEGER NOT NULL,
+  stamp REAL NOT NULL,
+  pose BLOB NOT NULL,
+  keyframe_id INTEGER NOT NULL,
+  flags INTEGER NOT NULL,  -- 1 keyframe, 2 matched, 4 degraded
+  fitness REAL,
+  degraded_reason TEXT NOT NULL DEFAULT '',
+  PRIMARY KEY (session_id, seq)
+) WITHOUT ROWID;
+
+-- Opaque bytes the pipeline saves to resume a session, with the last scan they include.
+CREATE TABLE frontend_state (
+  session_id INTEGER PRIMARY KEY REFERENCES sessions(id) ON DELETE CASCADE,
+  last_seq INTEGER,
+  state BLOB NOT NULL,
+  saved_at REAL NOT NULL
+);
+)sql";
+
+constexpr std::array<Migration, 1> kMigrations{{{1, kSchemaV1}}};
+
+}  // namespace
+
+std::span<const Migration> schema_migrations() { return kMigrations; }
+int current_schema_version() { return kMigrations.back().version; }
+
+}  // namespace artslam::storage

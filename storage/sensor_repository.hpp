@@ -1,0 +1,18 @@
+#pragma once
+#include <span>
+#include <vector>
+
+#include "core/types/sensors.hpp"
+#include "storage/records.hpp"
+#include "storage/sqlite.hpp"
+
+// GPS fixes and IMU samples of a session, keyed by stamp (a re-sent batch stores nothing twice).
+
+namespace artslam::storage {
+
+std::size_t insert_gps(Database& db, SessionId session, std::span<const GpsFix> fixes);  // how many were new
+std::vector<GpsFix> select_gps(Database& db, SessionId session);
+std::size_t insert_imu(Database& db, SessionId session, std::span<const ImuSample> samples);
+std::vector<ImuSample> select_imu(Database& db, SessionId session);
+
+}  // namespace artslam::storage
