@@ -60,6 +60,12 @@ inline void write_bytes(const std::filesystem::path& path, const std::vector<cha
   std::ofstream(path, std::ios::binary).write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
 }
 
+inline storage::SessionSpec session_named(std::string name) {
+  storage::SessionSpec spec;
+  spec.name = std::move(name);
+  return spec;
+}
+
 struct Failure {
   bool thrown = false;
   storage::StoreErrc code = storage::StoreErrc::kSqlite;

@@ -1,0 +1,139 @@
+#include <gtest/gtest.h>
+
+#include "core/temp_dir.hpp"
+#include "storage/map_store.hpp"
+#include "store_helpers.hpp"
+
+using artslam::GpsFix;
+using artslam::ImuSample;
+using artslam::Scan;
+using artslam::storage::MapStore;
+using artslam::storage::SessionState;
+using artslam::storage::StoreErrc;
+using artslam::test::failure_of;
+using artslam::test::random_cloud;
+using artslam::test::session_named;
+using artslam::test::TempDir;
+
+namespace {
+
+struct Fixture {
+  TempDir dir;
+  MapStore store{dir / "i.db"};
+  artslam::storage::SessionId session = 0;
+  Fixture() { session = store.create_session(store.create_map("m").id, session_named("s")).id; }
+};
+
+}  // namespace
+
+TEST(ScanInbox, PutIsIdempotentAndTheFirstCopyStands) {
+  Fixture f;
+  const auto first = random_cloud(500, 1);
+  EXPECT_TRUE(f.store.put_scan(f.session, Scan{7, 0.7, first}));
+  EXPECT_FALSE(f.store.put_scan(f.session, Scan{7, 0.7, first}));            // a retried upload
+  EXPECT_FALSE(f.store.put_scan(f.session, Scan{7, 9.9, random_cloud(10, 2)}));  // a different body: not stored
+  const auto s = f.store.get_session(f.session);
+  EXPECT_EQ(s.scans_received, 1u);
+  EXPECT_EQ(s.scans_in_inbox, 1u);
+  const auto back = f.store.get_scan(f.session, 7);
+  ASSERT_TRUE(back);
+  EXPECT_EQ(back->seq, 7u);
+  EXPECT_DOUBLE_EQ(back->stamp, 0.7);
+  EXPECT_EQ(back->cloud->size(), 500u);
+  EXPECT_FALSE(f.store.get_scan(f.session, 8));
+}
+
+TEST(ScanInbox, RawCloudsComeBackWithinHalfAMillimetre) {
+  Fixture f;
+  const auto cloud = random_cloud(300, 3, 60.0);
+  f.store.put_scan(f.session, Scan{0, 0.0, cloud});
+  const auto back = f.store.get_scan(f.session, 0)->cloud;
+  ASSERT_EQ(back->size(), cloud->size());
+  // Every original point has its decoded twin (the codec reorders).
+  for (const auto& p : cloud->points) {
+    float best = 1e9f;
+    for (const auto& q : back->points) best = std::min(best, (p - q).cwiseAbs().maxCoeff());
+    ASSERT_LE(best, 0.0005f + 1e-5f);
+  }
+}
+
+TEST(ScanInbox, MissingSeqsAreTheGapsUpToTheExpectedCount) {
+  Fixture f;
+  for (std::uint64_t seq : {0, 1, 3, 6}) f.store.put_scan(f.session, Scan{seq, 0.1 * static_cast<double>(seq), random_cloud(10, seq)});
+  EXPECT_EQ(f.store.missing_scans(f.session), (std::vector<std::uint64_t>{2, 4, 5}));
+  f.store.set_expected_scans(f.session, 9);
+  EXPECT_EQ(f.store.missing_scans(f.session), (std::vector<std::uint64_t>{2, 4, 5, 7, 8}));
+}
+
+TEST(ScanInbox, PendingScansAreThoseWithoutAPoseInOrder) {
+  Fixture f;
+  for (std::uint64_t seq : {4, 0, 2, 1, 3}) f.store.put_scan(f.session, Scan{seq, 0.1 * static_cast<double>(seq), random_cloud(10, seq)});
+  std::vector<artslam::FramePose> done(2);
+  done[0].seq = 0;
+  done[1].seq = 1;
+  f.store.put_frame_poses(f.session, done);
+  const auto pending = f.store.pending_scans(f.session, 2);
+  ASSERT_EQ(pending.size(), 2u);
+  EXPECT_EQ(pending[0].seq, 2u);
+  EXPECT_EQ(pending[1].seq, 3u);
+  EXPECT_EQ(f.store.pending_scans(f.session, 100).size(), 3u);
+  // Processed scans are received: not missing even once the inbox is emptied.
+  f.store.transition(f.session, SessionState::kProcessing);
+  EXPECT_TRUE(f.store.missing_scans(f.session).empty());
+}
+
+TEST(ScanInbox, NewScansOnlyWhileReceiving) {
+  Fixture f;
+  f.store.put_scan(f.session, Scan{0, 0.0, random_cloud(10, 1)});
+  f.store.transition(f.session, SessionState::kProcessing);
+  EXPECT_FALSE(f.store.put_scan(f.session, Scan{0, 0.0, random_cloud(10, 1)})) << "a late retry is still fine";
+  const auto late = failure_of([&] { f.store.put_scan(f.session, Scan{1, 0.1, random_cloud(10, 1)}); });
+  EXPECT_EQ(late.code, StoreErrc::kConflict);
+  EXPECT_NE(late.message.find("processing"), std::string::npos) << late.message;
+  EXPECT_EQ(failure_of([&] { f.store.put_scan(999, Scan{0, 0.0, random_cloud(10, 1)}); }).code, StoreErrc::kNotFound);
+}
+
+TEST(ScanInbox, AnEmptyScanIsStoredToo) {
+  Fixture f;
+  EXPECT_TRUE(f.store.put_scan(f.session, Scan{0, 0.0, nullptr}));
+  EXPECT_TRUE(f.store.get_scan(f.session, 0)->cloud->empty());
+}
+
+TEST(SensorRecords, GpsAndImuBatchesAreIdempotentPerStamp) {
+  Fixture f;
+  std::vector<GpsFix> fixes(3);
+  for (int i = 0; i < 3; ++i) {
+    fixes[i].stamp = i;
+    fixes[i].latitude = 45.0 + 1e-5 * i;
+    fixes[i].longitude = 9.0;
+    fixes[i].altitude = 120.0;
+    fixes[i].covariance = Eigen::Matrix3d::Identity() * (i + 1);
+    fixes[i].status = artslam::GpsStatus::kRtkFixed;
+    fixes[i].satellites = 10 + i;
+  }
+  EXPECT_EQ(f.store.put_gps(f.session, fixes), 3u);
+  EXPECT_EQ(f.store.put_gps(f.session, fixes), 0u);  // re-sent
+  const auto gps = f.store.get_gps(f.session);
+  ASSERT_EQ(gps.size(), 3u);
+  EXPECT_DOUBLE_EQ(gps[2].latitude, 45.00002);
+  EXPECT_EQ(gps[2].covariance, Eigen::Matrix3d::Identity() * 3);
+  EXPECT_EQ(gps[2].status, artslam::GpsStatus::kRtkFixed);
+  EXPECT_EQ(gps[1].satellites, 11);
+
+  std::vector<ImuSample> imu(2);
+  imu[0].stamp = 0.01;
+  imu[0].linear_acceleration = {0.1, 0.2, 9.8};
+  imu[1].stamp = 0.02;
+  imu[1].angular_velocity = {0.0, 0.0, 0.5};
+  imu[1].orientation = Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()));
+  EXPECT_EQ(f.store.put_imu(f.session, imu), 2u);
+  EXPECT_EQ(f.store.put_imu(f.session, imu), 0u);
+  const auto back = f.store.get_imu(f.session);
+  ASSERT_EQ(back.size(), 2u);
+  EXPECT_EQ(back[0].linear_acceleration, imu[0].linear_acceleration);
+  EXPECT_FALSE(back[0].orientation);
+  ASSERT_TRUE(back[1].orientation);
+  EXPECT_TRUE(back[1].orientation->isApprox(*imu[1].orientation));
+  EXPECT_EQ(f.store.get_session(f.session).gps_fixes, 3u);
+  EXPECT_EQ(f.store.get_session(f.session).imu_samples, 2u);
+}

@@ -1,0 +1,171 @@
+#include <gtest/gtest.h>
+#include <sqlite3.h>
+
+#include <filesystem>
+
+#include "core/temp_dir.hpp"
+#include "storage/map_store.hpp"
+#include "storage/schema.hpp"
+#include "storage/store_open.hpp"
+#include "store_helpers.hpp"
+
+using artslam::storage::current_schema_version;
+using artslam::storage::Database;
+using artslam::storage::kApplicationId;
+using artslam::storage::MapStore;
+using artslam::storage::Migration;
+using artslam::storage::open_store;
+using artslam::storage::OpenMode;
+using artslam::storage::StoreErrc;
+using artslam::storage::StoreOptions;
+using artslam::test::failure_of;
+using artslam::test::file_bytes;
+using artslam::test::TempDir;
+using artslam::test::write_bytes;
+
+namespace {
+
+// Runs SQL on a file with plain SQLite, as another application would.
+void raw_sql(const std::filesystem::path& path, const char* sql) {
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
+  char* error = nullptr;
+  ASSERT_EQ(sqlite3_exec(db, sql, nullptr, nullptr, &error), SQLITE_OK) << (error ? error : "");
+  sqlite3_close(db);
+}
+
+// Opening `path` as a store fails with kBadFile, names the file and says `why`, and leaves its bytes alone.
+void expect_refused_untouched(const std::filesystem::path& path, const std::string& why) {
+  const auto before = file_bytes(path);
+  const auto f = failure_of([&] { MapStore store(path); });
+  EXPECT_TRUE(f.thrown);
+  EXPECT_EQ(f.code, StoreErrc::kBadFile) << f.message;
+  EXPECT_NE(f.message.find(path.string()), std::string::npos) << f.message;
+  EXPECT_NE(f.message.find(why), std::string::npos) << f.message;
+  EXPECT_EQ(file_bytes(path), before) << "the refused file was written to";
+}
+
+void make_store_with_data(const std::filesystem::path& path) {
+  MapStore store(path);
+  const auto map = store.create_map("m");
+  const auto session = store.create_session(map.id, artslam::test::session_named("s"));
+  for (std::uint64_t i = 0; i < 20; ++i)
+    store.put_scan(session.id, artslam::Scan{i, 0.1 * static_cast<double>(i), artslam::test::random_cloud(2000, i)});
+}
+
+}  // namespace
+
+TEST(StoreOpen, CreatesANewStoreInOneStep) {
+  TempDir dir;
+  const auto path = dir / "new.db";
+  { MapStore store(path); }
+  ASSERT_TRUE(std::filesystem::exists(path));
+  Database db(path.string(), OpenMode::kReadOnly);
+  EXPECT_EQ(static_cast<std::uint32_t>(db.query_int("PRAGMA application_id")), kApplicationId);
+  EXPECT_EQ(db.query_int("PRAGMA user_version"), current_schema_version());
+  for (const auto& entry : std::filesystem::directory_iterator(dir.path()))
+    EXPECT_EQ(entry.path().filename().string().find(".creating"), std::string::npos) << "left over: " << entry.path();
+}
+
+TEST(StoreOpen, ReopensAndKeepsData) {
+  TempDir dir;
+  make_store_with_data(dir / "a.db");
+  MapStore store(dir / "a.db");
+  ASSERT_TRUE(store.find_map("m"));
+  EXPECT_EQ(store.find_session(store.find_map("m")->id, "s")->scans_received, 20u);
+}
+
+TEST(StoreOpen, MissingFileWithoutCreateIsNotFound) {
+  TempDir dir;
+  StoreOptions options;
+  options.create_if_missing = false;
+  const auto f = failure_of([&] { MapStore store(dir / "missing.db", options); });
+  EXPECT_EQ(f.code, StoreErrc::kNotFound);
+  EXPECT_FALSE(std::filesystem::exists(dir / "missing.db"));
+}
+
+TEST(StoreOpen, RefusesATextFileAndLeavesItAlone) {
+  TempDir dir;
+  const auto path = dir / "notes.db";
+  artslam::test::write_text(path, std::string(5000, 'x') + "\nnot a database\n");
+  expect_refused_untouched(path, "not an SQLite database");
+  EXPECT_FALSE(std::filesystem::exists(path.string() + "-wal"));
+}
+
+TEST(StoreOpen, RefusesEmptyAndShortFiles) {
+  TempDir dir;
+  write_bytes(dir / "empty.db", {});
+  expect_refused_untouched(dir / "empty.db", "empty");
+  write_bytes(dir / "short.db", std::vector<char>(40, 'S'));
+  expect_refused_untouched(dir / "short.db", "too short");
+}
+
+TEST(StoreOpen, RefusesATruncatedStoreAndLeavesItAlone) {
+  TempDir dir;
+  const auto path = dir / "cut.db";
+  make_store_with_data(path);
+  ASSERT_FALSE(std::filesystem::exists(path.string() + "-wal")) << "closing checkpoints and removes the WAL";
+  auto bytes = file_bytes(path);
+  ASSERT_GT(bytes.size(), 16u * 4096u);
+  // Cut at a page boundary: the header's page count gives it away.
+  write_bytes(path, std::vector<char>(bytes.begin(), bytes.begin() + 8 * 4096));
+  expect_refused_untouched(path, "truncated");
+  // Cut mid-page.
+  write_bytes(path, std::vector<char>(bytes.begin(), bytes.begin() + 8 * 4096 + 1000));
+  expect_refused_untouched(path, "truncated");
+}
+
+TEST(StoreOpen, RefusesAnotherApplicationsDatabaseAndLeavesItAlone) {
+  TempDir dir;
+  const auto path = dir / "other.db";
+  raw_sql(path, "CREATE TABLE invoices (id INTEGER PRIMARY KEY, total REAL); INSERT INTO invoices VALUES (1, 9.5);");
+  expect_refused_untouched(path, "another application");
+  expect_refused_untouched(path, "invoices");
+  // An empty SQLite database is not a store either.
+  const auto blank = dir / "blank.db";
+  raw_sql(blank, "PRAGMA user_version = 0; CREATE TABLE t (x); DROP TABLE t;");
+  expect_refused_untouched(blank, "another application");
+}
+
+TEST(StoreOpen, RefusesANewerSchemaAndLeavesItAlone) {
+  TempDir dir;
+  const auto path = dir / "future.db";
+  { MapStore store(path); }
+  raw_sql(path, "PRAGMA user_version = 99;");
+  expect_refused_untouched(path, "newer than this build");
+}
+
+TEST(StoreOpen, MigratesForwardKeepingData) {
+  TempDir dir;
+  const auto path = dir / "old.db";
+  { MapStore store(path); store.create_map("kept"); }
+  // A future build's migrations: v1 as today, then a v2 that adds a column.
+  const std::vector<Migration> future{artslam::storage::schema_migrations()[0],
+                                      {2, "ALTER TABLE maps ADD COLUMN note TEXT NOT NULL DEFAULT 'v2';"}};
+  {
+    auto db = open_store(path, false, 1000, future);
+    EXPECT_EQ(db->query_int("PRAGMA user_version"), 2);
+    auto q = db->prepare("SELECT name, note FROM maps");
+    ASSERT_TRUE(q.step());
+    EXPECT_EQ(q.column_text(0), "kept");
+    EXPECT_EQ(q.column_text(1), "v2");
+  }
+  // Today's build now meets a newer file.
+  expect_refused_untouched(path, "newer than this build");
+}
+
+TEST(StoreOpen, AFailedMigrationChangesNothing) {
+  TempDir dir;
+  const auto path = dir / "old.db";
+  { MapStore store(path); store.create_map("kept"); }
+  const std::vector<Migration> broken{artslam::storage::schema_migrations()[0],
+                                      {2, "ALTER TABLE maps ADD COLUMN note TEXT; ALTER TABLE no_such ADD COLUMN x;"}};
+  const auto f = failure_of([&] { open_store(path, false, 1000, broken); });
+  EXPECT_TRUE(f.thrown);
+  EXPECT_NE(f.message.find("migration to schema version 2"), std::string::npos) << f.message;
+  MapStore store(path);  // still a valid v1 store, without the half-added column
+  EXPECT_TRUE(store.find_map("kept"));
+  Database db(path.string(), OpenMode::kReadOnly);
+  EXPECT_EQ(db.query_int("PRAGMA user_version"), 1);
+  EXPECT_THROW(db.prepare("SELECT note FROM maps"), artslam::storage::StoreError);
+}
