@@ -2,8 +2,10 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # One test program per library keeps link time low; every .cpp in the folder is a test file.
+# Helper programs (tests/<dir>/*_writer.cpp, with their own main) are not test files.
 function(artslam_test_suite name dir)
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*.cpp)
+  list(FILTER sources EXCLUDE REGEX "_writer\\.cpp$")
   add_executable(${name} ${sources})
   target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest_main GTest::gmock artslam_warnings)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
@@ -14,6 +16,13 @@ endfunction()
 
 artslam_test_suite(artslam_core_tests core artslam_core nlohmann_json::nlohmann_json)
 artslam_test_suite(artslam_storage_tests storage artslam_storage)
+
+# The durability test SIGKILLs this writer at random moments (tests/storage/test_durability.cpp).
+add_executable(artslam_crash_writer storage/crash_writer.cpp)
+target_link_libraries(artslam_crash_writer PRIVATE artslam_storage artslam_warnings)
+target_include_directories(artslam_crash_writer PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+add_dependencies(artslam_storage_tests artslam_crash_writer)
+target_compile_definitions(artslam_storage_tests PRIVATE ARTSLAM_CRASH_WRITER="$<TARGET_FILE:artslam_crash_writer>")
 artslam_test_suite(artslam_api_tests api artslam_api)
 artslam_test_suite(artslam_sim_tests sim artslam_sim)
 
