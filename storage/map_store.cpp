@@ -211,6 +211,10 @@ void MapStore::put_results(SessionId session, const ResultBatch& batch) {
   auto w = pool_.writer();
   Transaction tx(w.db());
   const SessionHead s = require_session_head(w.db(), session);
+  if (s.state == SessionState::kDone || s.state == SessionState::kFailed)
+    throw StoreError(describe(s) + " is " + std::string(to_string(s.state)) +
+                         ": its results are final (reprocess it to start over)",
+                     StoreErrc::kConflict);
   upsert_keyframes(w.db(), s, encoded);
   update_optimized(w.db(), s, batch.optimized);
   upsert_edges(w.db(), session, batch.edges);
@@ -353,6 +357,11 @@ RegionPoints MapStore::points_in_box(MapId map, const BBoxWgs84& box, const Poin
 void MapStore::backup(const std::filesystem::path& target) const {
   auto r = pool_.reader();
   backup_database(r.db(), target);
+}
+
+void MapStore::reclaim_space() {
+  auto w = pool_.writer();
+  w->exec_script("PRAGMA incremental_vacuum");
 }
 
 std::string MapStore::integrity_check() const {

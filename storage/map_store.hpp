@@ -86,6 +86,8 @@ class MapStore {
   std::vector<ImuSample> get_imu(SessionId session) const;
 
   // --- Pipeline results (each call one transaction; re-putting the same item overwrites it) ----------
+  // Accepted while the session is receiving or processing; a done or failed session's results are final
+  // (kConflict).
   void put_results(SessionId session, const ResultBatch& batch);
   void put_keyframes(SessionId session, std::span<const KeyframeRecord> keyframes);
   void update_optimized_poses(SessionId session, std::span<const KeyframePose> poses);  // kNotFound for unknown ids
@@ -121,6 +123,9 @@ class MapStore {
   // A consistent copy of the whole store at `target` while it stays in use (SQLite's online backup API),
   // written to a temporary file beside it and renamed into place. kConflict if `target` exists.
   void backup(const std::filesystem::path& target) const;
+  // Gives the pages freed by deletes (sessions, maps, the inbox of done sessions) back to the file system;
+  // without it they are reused by later writes but the file does not shrink. Writes every moved page.
+  void reclaim_space();
   // PRAGMA integrity_check: "ok", or SQLite's findings.
   std::string integrity_check() const;
 

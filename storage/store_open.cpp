@@ -45,6 +45,9 @@ void create_store(const std::filesystem::path& path, int busy_timeout_ms, std::s
   remove_with_sidecars(temp);
   try {
     Database db(temp.string(), OpenMode::kCreate, busy_timeout_ms);
+    // While the file is empty (VACUUM makes it take; on a full store it would rewrite everything): freed
+    // pages can be given back to the file system (MapStore::reclaim_space).
+    db.exec_script("PRAGMA auto_vacuum = INCREMENTAL; VACUUM;");
     db.exec_script("PRAGMA application_id = " + std::to_string(kApplicationId));  // a constant of ours
     migrate(db, migrations);
     db.exec_script("PRAGMA wal_checkpoint(TRUNCATE)");  // everything in the main file before it is linked

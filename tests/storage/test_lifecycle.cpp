@@ -132,3 +132,23 @@ TEST(Lifecycle, BackupOpensAndMatchesWhileTheStoreIsInUse) {
   for (const auto& e : std::filesystem::directory_iterator(dir.path()))
     EXPECT_EQ(e.path().filename().string().find(".partial"), std::string::npos);
 }
+
+TEST(Lifecycle, ReclaimingSpaceShrinksTheFileAfterDeletes) {
+  TempDir dir;
+  const auto path = dir / "v.db";
+  artslam::storage::SessionId s = 0;
+  {
+    MapStore store(path);
+    s = store.create_session(store.create_map("m").id, session_named("big")).id;
+    for (std::uint64_t i = 0; i < 40; ++i) store.put_scan(s, Scan{i, 0.0, random_cloud(5000, i)});
+  }
+  const auto full = std::filesystem::file_size(path);
+  {
+    MapStore store(path);
+    store.delete_session(s);
+    store.reclaim_space();
+  }
+  const auto after = std::filesystem::file_size(path);
+  EXPECT_LT(after * 4, full) << full << " -> " << after;
+  EXPECT_EQ(MapStore(path).integrity_check(), "ok");
+}

@@ -242,3 +242,16 @@ TEST(Results, ScansFollowTheirKeyframeIntoTheMapFrame) {
   const Eigen::Isometry3d expected = kf.optimized * pose_xyz_yaw(2, 0, 0, 0);
   EXPECT_TRUE(optimized[1].pose.isApprox(expected, 1e-12));
 }
+
+TEST(Results, ADoneSessionsResultsAreFinal) {
+  Fixture f;
+  f.store.transition(f.session, artslam::storage::SessionState::kProcessing);
+  f.store.put_keyframes(f.session, std::vector{keyframe_record(0, pose_xyz_yaw(0, 0, 0, 0), random_cloud(10, 1))});
+  f.store.transition(f.session, artslam::storage::SessionState::kDone);
+  const auto late = failure_of([&] {
+    f.store.put_keyframes(f.session, std::vector{keyframe_record(1, pose_xyz_yaw(0, 0, 0, 0), random_cloud(10, 1))});
+  });
+  EXPECT_EQ(late.code, StoreErrc::kConflict);
+  EXPECT_NE(late.message.find("final"), std::string::npos) << late.message;
+  EXPECT_EQ(f.store.get_session(f.session).keyframes, 1u);
+}
