@@ -71,3 +71,30 @@ TEST(Sqlite, ErrorsNameTheStatement) {
 TEST(Sqlite, UnopenablePathIsAClearError) {
   EXPECT_THROW(Database("/nonexistent-dir/x/y.db"), StoreError);
 }
+
+TEST(Sqlite, CachedStatementsArePreparedOnceAndResetAfterUse) {
+  Database db(temp_db("cache"));
+  db.exec_script("CREATE TABLE t (v INTEGER); INSERT INTO t VALUES (1), (2), (3)");
+  const artslam::storage::Statement* first = nullptr;
+  {
+    auto q = db.cached("SELECT v FROM t ORDER BY v");
+    first = &*q;
+    ASSERT_TRUE(q->step());
+    ASSERT_TRUE(q->step());  // left half-read
+  }
+  auto q = db.cached("SELECT v FROM t ORDER BY v");
+  EXPECT_EQ(&*q, first);
+  ASSERT_TRUE(q->step());
+  EXPECT_EQ(q->column_int(0), 1) << "the cached statement starts over";
+}
+
+TEST(Sqlite, AnEmptyBlobIsABlobNotNull) {
+  Database db(temp_db("blob"));
+  db.exec_script("CREATE TABLE t (b BLOB NOT NULL)");
+  const std::vector<std::uint8_t> empty;
+  db.prepare("INSERT INTO t VALUES (?)").bind_blob(1, empty).run();
+  auto q = db.prepare("SELECT typeof(b), length(b) FROM t");
+  ASSERT_TRUE(q.step());
+  EXPECT_EQ(q.column_text(0), "blob");
+  EXPECT_EQ(q.column_int(1), 0);
+}
