@@ -79,6 +79,8 @@ TEST(RegionQuery, KnownAnswersOnCubes) {
   EXPECT_EQ(ids(f.store.keyframes_in_box(f.map, BBox::xy(1.2, -0.1, 1.3, 0.1))), (V{{f.a, 0}})) << "the turned cube's box";
   EXPECT_EQ(ids(f.store.keyframes_in_box(f.map, BBox::xy(1.5, -5, 8.9, 5))), V{});
   EXPECT_EQ(ids(f.store.keyframes_in_box(f.map, BBox::xy(-100, -100, 100, 100))), (V{{f.a, 0}, {f.a, 1}, {f.a, 2}}));
+  EXPECT_EQ(ids(f.store.keyframes_in_box(f.map, BBox{})), (V{{f.a, 0}, {f.a, 1}, {f.a, 2}})) << "the default box is everything";
+  EXPECT_EQ(f.store.points_in_box(f.map, BBox{}).cloud.size(), 24u);
   EXPECT_EQ(ids(f.store.keyframes_in_box(f.map, BBox::xyz(-100, -100, 2, 100, 100, 3))), V{}) << "above the cubes";
   EXPECT_EQ(ids(f.store.keyframes_in_box(f.map, BBox::xyz(9.5, -1, 0.9, 30, 1, 3))), (V{{f.a, 1}, {f.a, 2}}));
   EXPECT_EQ(failure_of([&] { f.store.keyframes_in_box(f.map, BBox::xy(5, 0, 1, 1)); }).code, StoreErrc::kInvalid);

@@ -14,10 +14,12 @@
 // a random walk on a street grid, one keyframe every 5 m, clouds thinned to 1/20.
 #include <benchmark/benchmark.h>
 #include <fcntl.h>
+#include <tbb/global_control.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -67,6 +69,13 @@ fs::path scratch(const std::string& name) {
 }
 
 double mb(double bytes) { return bytes / 1e6; }
+
+// CPU time of the whole process (all threads), ms: steadier than wall time on a loaded machine.
+double process_cpu_ms() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return 1e3 * static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_nsec);
+}
 
 double percentile(std::vector<double> v, double q) {
   if (v.empty()) return 0;
@@ -469,7 +478,7 @@ void BM_QueryFullScan(benchmark::State& state) {
 void query_benchmark(benchmark::State& state, std::size_t n, bool cold, bool points) {
   const QueryMap& q = query_map(n);
   const auto boxes = query_boxes(q, cold ? 60 : (points ? 60 : 300));
-  std::vector<double> ms, open_ms;
+  std::vector<double> ms, cpu_ms, open_ms;
   double hits = 0, out_points = 0;
   StoreOptions options;
   options.create_if_missing = false;
@@ -487,6 +496,7 @@ void query_benchmark(benchmark::State& state, std::size_t n, bool cold, bool poi
         warm.emplace(q.path, options);
       }
       const MapStore& store = cold ? *fresh : *warm;
+      const double c0 = process_cpu_ms();
       const auto t0 = std::chrono::steady_clock::now();
       if (points) {
         const auto r = store.points_in_box(q.map, box);
@@ -496,12 +506,14 @@ void query_benchmark(benchmark::State& state, std::size_t n, bool cold, bool poi
         hits += static_cast<double>(store.keyframes_in_box(q.map, box).size());
       }
       ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+      cpu_ms.push_back(process_cpu_ms() - c0);
     }
   }
   const double queries = static_cast<double>(ms.size() * state.iterations());
   state.counters["map_keyframes"] = static_cast<double>(n);
   state.counters["p50_ms"] = percentile(ms, 0.5);
   state.counters["p95_ms"] = percentile(ms, 0.95);
+  state.counters["cpu_p50_ms"] = percentile(cpu_ms, 0.5);
   state.counters["keyframes_per_answer"] = hits / queries;
   if (points) state.counters["points_per_answer"] = out_points / queries;
   if (cold) state.counters["open_ms_p50"] = percentile(open_ms, 0.5);
@@ -519,6 +531,11 @@ void register_queries() {
             ->Unit(benchmark::kMillisecond)
             ->Iterations(1);
     }
+  // The merged points decode keyframes in parallel: the same on one thread.
+  benchmark::RegisterBenchmark("query/1k/warm/points/threads:1", [](benchmark::State& s) {
+    tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+    query_benchmark(s, 1000, false, true);
+  })->Unit(benchmark::kMillisecond)->Iterations(1);
   benchmark::RegisterBenchmark("query/10k/warm/keyframes_without_index", BM_QueryFullScan)
       ->Unit(benchmark::kMillisecond)
       ->Iterations(1);
