@@ -14,7 +14,6 @@
 // a random walk on a street grid, one keyframe every 5 m, clouds thinned to 1/20.
 #include <benchmark/benchmark.h>
 #include <fcntl.h>
-#include <tbb/global_control.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -531,11 +530,6 @@ void register_queries() {
             ->Unit(benchmark::kMillisecond)
             ->Iterations(1);
     }
-  // The merged points decode keyframes in parallel: the same on one thread.
-  benchmark::RegisterBenchmark("query/1k/warm/points/threads:1", [](benchmark::State& s) {
-    tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
-    query_benchmark(s, 1000, false, true);
-  })->Unit(benchmark::kMillisecond)->Iterations(1);
   benchmark::RegisterBenchmark("query/10k/warm/keyframes_without_index", BM_QueryFullScan)
       ->Unit(benchmark::kMillisecond)
       ->Iterations(1);
