@@ -1,6 +1,8 @@
 #pragma once
 #include <cstddef>
 #include <filesystem>
+#include <string>
+#include <string_view>
 
 #include "core/types/point_cloud.hpp"
 
@@ -26,6 +28,11 @@ enum class PcdEncoding { kAscii, kBinary, kBinaryCompressed };
 void write_pcd(const std::filesystem::path& file, const PointCloud& cloud,
                PcdEncoding encoding = PcdEncoding::kBinaryCompressed);
 void write_ply(const std::filesystem::path& file, const PointCloud& cloud, bool binary = true);
+
+// The same readers on bytes in memory (uploads), validating exactly as the file readers do; `name` is what
+// errors name (e.g. "scan 12"). PCD: any encoding.
+PointCloudPtr parse_kitti_bin(std::string_view bytes, const std::string& name, CloudReadReport* report = nullptr);
+PointCloudPtr parse_pcd(std::string_view bytes, const std::string& name, CloudReadReport* report = nullptr);
 
 // Picks the reader from the extension (.bin, .pcd, .ply). Throws IoError for anything else.
 PointCloudPtr read_cloud(const std::filesystem::path& file, CloudReadReport* report = nullptr);

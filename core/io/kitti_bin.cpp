@@ -2,6 +2,8 @@
 #include <cstdint>
 #include <cstring>
 #include <fstream>
+#include <string>
+#include <string_view>
 #include <vector>
 
 #include "core/io/cloud_io.hpp"
@@ -14,20 +16,10 @@ constexpr std::size_t kBytesPerPoint = 16;
 static_assert(sizeof(float) == 4, "KITTI .bin is float32");
 }  // namespace
 
-PointCloudPtr read_kitti_bin(const std::filesystem::path& file, CloudReadReport* report) {
-  std::error_code ec;
-  const auto bytes = std::filesystem::file_size(file, ec);
-  if (ec) throw IoError(file, "cannot read KITTI scan: " + ec.message());
-  if (bytes % kBytesPerPoint != 0)
-    throw IoError(file, "size " + std::to_string(bytes) + " bytes is not a multiple of 16 (float32 x y z "
-                        "reflectance per point): truncated or not a KITTI .bin");
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw IoError(file, "cannot open KITTI scan");
-  std::vector<float> raw(bytes / sizeof(float));
-  in.read(reinterpret_cast<char*>(raw.data()), static_cast<std::streamsize>(bytes));
-  if (!in) throw IoError(file, "read failed after " + std::to_string(in.gcount()) + " bytes");
+namespace {
 
-  const std::size_t n = bytes / kBytesPerPoint;
+// Float32 records to a cloud; non-finite points dropped and counted.
+PointCloudPtr cloud_from_records(const float* raw, std::size_t n, CloudReadReport* report) {
   auto cloud = std::make_shared<PointCloud>();
   cloud->reserve(n);
   std::size_t dropped = 0;
@@ -42,6 +34,33 @@ PointCloudPtr read_kitti_bin(const std::filesystem::path& file, CloudReadReport*
   }
   if (report) *report = {n, dropped};
   return cloud;
+}
+
+std::string size_error(std::uint64_t bytes) {
+  return "size " + std::to_string(bytes) + " bytes is not a multiple of 16 (float32 x y z reflectance per point): "
+         "truncated or not a KITTI .bin";
+}
+
+}  // namespace
+
+PointCloudPtr read_kitti_bin(const std::filesystem::path& file, CloudReadReport* report) {
+  std::error_code ec;
+  const auto bytes = std::filesystem::file_size(file, ec);
+  if (ec) throw IoError(file, "cannot read KITTI scan: " + ec.message());
+  if (bytes % kBytesPerPoint != 0) throw IoError(file, size_error(bytes));
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw IoError(file, "cannot open KITTI scan");
+  std::vector<float> raw(bytes / sizeof(float));
+  in.read(reinterpret_cast<char*>(raw.data()), static_cast<std::streamsize>(bytes));
+  if (!in) throw IoError(file, "read failed after " + std::to_string(in.gcount()) + " bytes");
+  return cloud_from_records(raw.data(), bytes / kBytesPerPoint, report);
+}
+
+PointCloudPtr parse_kitti_bin(std::string_view bytes, const std::string& name, CloudReadReport* report) {
+  if (bytes.size() % kBytesPerPoint != 0) throw IoError(name, size_error(bytes.size()));
+  std::vector<float> raw(bytes.size() / sizeof(float));  // copied: the body need not be float-aligned
+  if (!bytes.empty()) std::memcpy(raw.data(), bytes.data(), bytes.size());
+  return cloud_from_records(raw.data(), bytes.size() / kBytesPerPoint, report);
 }
 
 void write_kitti_bin(const std::filesystem::path& file, const PointCloud& cloud) {

@@ -41,6 +41,13 @@ std::size_t to_count(const std::filesystem::path& file, std::size_t line, const 
 PcdHeader check_pcd_file(const std::filesystem::path& file) {
   std::ifstream in(file, std::ios::binary);
   if (!in) throw IoError(file, "cannot open PCD file");
+  std::error_code ec;
+  const auto file_bytes = std::filesystem::file_size(file, ec);
+  if (ec) throw IoError(file, ec.message());
+  return check_pcd_stream(in, file_bytes, file);
+}
+
+PcdHeader check_pcd_stream(std::istream& in, std::uint64_t file_bytes, const std::filesystem::path& file) {
   PcdHeader h;
   bool have_fields = false, have_size = false, have_type = false, have_width = false, have_points = false;
   std::string line;
@@ -104,9 +111,15 @@ PcdHeader check_pcd_file(const std::filesystem::path& file) {
     throw IoError(file, "PCD header: WIDTH x HEIGHT (" + std::to_string(h.width * h.height) + ") differs from POINTS (" +
                             std::to_string(h.points) + ")");
 
-  std::error_code ec;
-  const auto file_bytes = std::filesystem::file_size(file, ec);
-  if (ec) throw IoError(file, ec.message());
+  // Bounds before anything is allocated from the header's numbers (uploads are untrusted): every value
+  // takes at least two bytes in ascii, so an honest header never declares more values than body bytes.
+  std::size_t values_per_point = 0;
+  for (int c : h.counts) values_per_point += static_cast<std::size_t>(c);
+  const std::uint64_t body_bytes = file_bytes > h.data_offset ? file_bytes - h.data_offset : 0;
+  if (h.points > 0 && values_per_point > 0 && h.points > body_bytes / values_per_point)
+    throw IoError(file, "truncated: the header declares " + std::to_string(h.points) + " points of " +
+                            std::to_string(values_per_point) + " values, the body has " +
+                            std::to_string(body_bytes) + " bytes");
   const std::size_t body = h.points * h.point_bytes();
   if (h.data == "binary" && file_bytes < h.data_offset + body)
     throw IoError(file, "truncated: the binary body needs " + std::to_string(body) + " bytes, the file has " +

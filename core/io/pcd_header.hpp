@@ -1,6 +1,8 @@
 #pragma once
 #include <cstddef>
+#include <cstdint>
 #include <filesystem>
+#include <istream>
 #include <string>
 #include <vector>
 
@@ -23,5 +25,8 @@ struct PcdHeader {
 // Parses and validates the header and, for binary encodings, that the body is as long as declared.
 // Throws IoError naming the file (and the header line) on anything malformed.
 PcdHeader check_pcd_file(const std::filesystem::path& file);
+// The same on a stream positioned at the header's start, holding `total_bytes` from there on (a PCD in
+// memory, e.g. an upload); `name` is what errors name.
+PcdHeader check_pcd_stream(std::istream& in, std::uint64_t total_bytes, const std::filesystem::path& name);
 
 }  // namespace artslam

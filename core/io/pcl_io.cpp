@@ -7,6 +7,7 @@
 #include <cctype>
 #include <cmath>
 #include <cstring>
+#include <sstream>
 
 #include "core/io/cloud_io.hpp"
 #include "core/io/io_error.hpp"
@@ -135,6 +136,36 @@ PointCloudPtr read_pcd(const std::filesystem::path& file, CloudReadReport* repor
   if (reader.read(file.string(), blob, origin, orientation, version) < 0)
     throw IoError(file, "not a readable PCD file (bad header, or truncated data)");
   return from_blob(file, blob, report);
+}
+
+PointCloudPtr parse_pcd(std::string_view bytes, const std::string& name, CloudReadReport* report) {
+  // Our header check first (PCL trusts the header), then PCL's stream header reader and memory body reader.
+  std::istringstream in{std::string(bytes)};
+  check_pcd_stream(in, bytes.size(), name);
+  in.clear();
+  in.seekg(0);
+  pcl::PCLPointCloud2 blob;
+  Eigen::Vector4f origin;
+  Eigen::Quaternionf orientation;
+  int version = 0, data_type = 0;
+  unsigned int data_idx = 0;
+  pcl::PCDReader reader;
+  if (reader.readHeader(in, blob, origin, orientation, version, data_type, data_idx) < 0)
+    throw IoError(name, "not a readable PCD header");
+  if (data_idx > bytes.size()) throw IoError(name, "truncated: the body starts past the end");
+  int rc = 0;
+  if (data_type == 0) {
+    in.clear();
+    in.seekg(data_idx);
+    rc = reader.readBodyASCII(in, blob, version);
+  } else {
+    const std::size_t needed = data_type == 2 ? 8 : blob.data.size();
+    if (bytes.size() - data_idx < needed) throw IoError(name, "truncated: the binary body is short");
+    rc = reader.readBodyBinary(reinterpret_cast<const unsigned char*>(bytes.data()), blob, version, data_type == 2,
+                               data_idx);
+  }
+  if (rc < 0) throw IoError(name, "not a readable PCD body (bad values, or truncated data)");
+  return from_blob(name, blob, report);
 }
 
 PointCloudPtr read_ply(const std::filesystem::path& file, CloudReadReport* report) {
