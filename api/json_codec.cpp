@@ -3,7 +3,11 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "api/json_fields.hpp"
+
 namespace artslam::api {
+
+namespace jf = json_fields;
 
 nlohmann::json error_body(const std::string& error, const std::string& detail) {
   return {{"error", error}, {"detail", detail}};
@@ -29,14 +33,6 @@ Eigen::Isometry3d pose_from_json(const nlohmann::json& j) {
   return pose;
 }
 
-namespace {
-double required_number(const nlohmann::json& j, const char* key) {
-  if (!j.contains(key)) throw std::invalid_argument(std::string("gps fix: missing field '") + key + "'");
-  if (!j[key].is_number()) throw std::invalid_argument(std::string("gps fix: field '") + key + "' is not a number");
-  return j[key].get<double>();
-}
-}  // namespace
-
 nlohmann::json gps_fix_to_json(const GpsFix& fix) {
   nlohmann::json cov = nlohmann::json::array();
   for (int r = 0; r < 3; ++r)
@@ -47,32 +43,69 @@ nlohmann::json gps_fix_to_json(const GpsFix& fix) {
 }
 
 GpsFix gps_fix_from_json(const nlohmann::json& j) {
-  if (!j.is_object()) throw std::invalid_argument("gps fix: expected a JSON object");
+  const std::string what = "gps fix";
+  jf::require_object(j, what);
   GpsFix fix;
-  fix.stamp = required_number(j, "stamp");
-  fix.latitude = required_number(j, "lat");
-  fix.longitude = required_number(j, "lon");
-  fix.altitude = required_number(j, "alt");
+  fix.stamp = jf::number(j, "stamp", what);
+  fix.latitude = jf::number(j, "lat", what);
+  fix.longitude = jf::number(j, "lon", what);
+  fix.altitude = jf::number(j, "alt", what);
   if (j.contains("covariance_enu")) {
-    const auto& cov = j["covariance_enu"];
-    if (!cov.is_array() || cov.size() != 9)
-      throw std::invalid_argument("gps fix: field 'covariance_enu' must hold 9 numbers");
-    for (std::size_t i = 0; i < 9; ++i) {
-      if (!cov[i].is_number()) throw std::invalid_argument("gps fix: 'covariance_enu' holds a non-number");
-      fix.covariance(static_cast<int>(i / 3), static_cast<int>(i % 3)) = cov[i].get<double>();
-    }
+    const auto cov = jf::numbers(j, "covariance_enu", 9, what);
+    for (std::size_t i = 0; i < 9; ++i) fix.covariance(static_cast<int>(i / 3), static_cast<int>(i % 3)) = cov[i];
   }
   fix.status = GpsStatus::kSingle;
-  if (j.contains("status")) {
-    const std::string s = j["status"].is_string() ? j["status"].get<std::string>() : "";
+  if (const auto s = jf::optional_text(j, "status", what)) {
     bool known = false;
     for (auto st : {GpsStatus::kInvalid, GpsStatus::kNoFix, GpsStatus::kSingle, GpsStatus::kDifferential,
                     GpsStatus::kRtkFloat, GpsStatus::kRtkFixed})
-      if (to_string(st) == s) fix.status = st, known = true;
-    if (!known) throw std::invalid_argument("gps fix: unknown status '" + s + "'");
+      if (to_string(st) == *s) fix.status = st, known = true;
+    if (!known) throw std::invalid_argument("gps fix: unknown status '" + *s + "'");
   }
   if (j.contains("satellites") && j["satellites"].is_number_integer()) fix.satellites = j["satellites"].get<int>();
   return fix;
+}
+
+nlohmann::json imu_sample_to_json(const ImuSample& s) {
+  nlohmann::json j = {{"stamp", s.stamp},
+                      {"acc", {s.linear_acceleration.x(), s.linear_acceleration.y(), s.linear_acceleration.z()}},
+                      {"gyro", {s.angular_velocity.x(), s.angular_velocity.y(), s.angular_velocity.z()}}};
+  if (s.orientation) j["orientation"] = {s.orientation->w(), s.orientation->x(), s.orientation->y(), s.orientation->z()};
+  return j;
+}
+
+ImuSample imu_sample_from_json(const nlohmann::json& j) {
+  const std::string what = "imu sample";
+  jf::require_object(j, what);
+  ImuSample s;
+  s.stamp = jf::number(j, "stamp", what);
+  const auto acc = jf::numbers(j, "acc", 3, what);
+  const auto gyro = jf::numbers(j, "gyro", 3, what);
+  s.linear_acceleration = {acc[0], acc[1], acc[2]};
+  s.angular_velocity = {gyro[0], gyro[1], gyro[2]};
+  if (j.contains("orientation") && !j["orientation"].is_null()) {
+    const auto q = jf::numbers(j, "orientation", 4, what);
+    const Eigen::Quaterniond quat(q[0], q[1], q[2], q[3]);
+    if (std::abs(quat.norm() - 1.0) > 1e-3)
+      throw std::invalid_argument("imu sample: field 'orientation' is not a unit quaternion [w, x, y, z]");
+    s.orientation = quat.normalized();
+  }
+  return s;
+}
+
+nlohmann::json geo_point_to_json(const GeoPoint& p) {
+  return {{"latitude", p.latitude}, {"longitude", p.longitude}, {"altitude", p.altitude}};
+}
+
+GeoPoint geo_point_from_json(const nlohmann::json& j, const std::string& what) {
+  jf::require_object(j, what);
+  GeoPoint p;
+  p.latitude = jf::number(j, "latitude", what);
+  p.longitude = jf::number(j, "longitude", what);
+  p.altitude = jf::optional_number(j, "altitude", what).value_or(0.0);
+  if (std::abs(p.latitude) > 90.0) throw std::invalid_argument(what + ": latitude outside ±90°");
+  if (std::abs(p.longitude) > 180.0) throw std::invalid_argument(what + ": longitude outside ±180°");
+  return p;
 }
 
 }  // namespace artslam::api

@@ -1,0 +1,102 @@
+#include "api/router.hpp"
+
+#include <chrono>
+#include <new>
+#include <stdexcept>
+
+#include "api/json_codec.hpp"
+
+namespace artslam::api {
+
+std::optional<std::string> Exchange::query(const char* key) const {
+  if (!req.has_param(key)) return std::nullopt;
+  return req.get_param_value(key);
+}
+
+void reply_json(httplib::Response& res, int status, const nlohmann::json& body) {
+  res.status = status;
+  res.set_content(body.dump(), "application/json");
+}
+
+void reply_error(httplib::Response& res, const ApiError& error) {
+  res.headers.clear();
+  if (error.retry_after_s() > 0) res.set_header("Retry-After", std::to_string(error.retry_after_s()));
+  reply_json(res, error.status(), error_body(error.code(), error.detail()));
+}
+
+nlohmann::json json_body(const httplib::Request& req, std::size_t limit) {
+  if (req.body.size() > limit)
+    throw payload_too_large("a JSON body may hold at most " + std::to_string(limit) + " bytes, this one has " +
+                            std::to_string(req.body.size()));
+  if (req.body.empty()) return nullptr;
+  try {
+    return nlohmann::json::parse(req.body);
+  } catch (const nlohmann::json::parse_error& e) {
+    throw bad_request(std::string("the body is not valid JSON: ") + e.what());
+  }
+}
+
+namespace {
+
+// "/v1/maps/{map}/scans/{seq}" -> "/v1/maps/([^/]+)/scans/(\d+)" and the names in order.
+std::string template_regex(const std::string& path, std::vector<std::string>& names) {
+  std::string regex;
+  for (std::size_t i = 0; i < path.size(); ++i) {
+    if (path[i] != '{') {
+      if (path[i] == '.') regex += '\\';
+      regex += path[i];
+      continue;
+    }
+    const std::size_t end = path.find('}', i);
+    if (end == std::string::npos) throw std::logic_error("route template without '}': " + path);
+    names.push_back(path.substr(i + 1, end - i - 1));
+    regex += names.back() == "seq" ? R"((\d+))" : "([^/]+)";
+    i = end;
+  }
+  return regex;
+}
+
+}  // namespace
+
+void Router::add(const std::string& method, const std::string& path, Access access,
+                 std::function<void(Exchange&)> handler) {
+  std::vector<std::string> names;
+  const std::string regex = template_regex(path, names);
+  // The router is gone once the routes are bound: capture what the handler needs, not `this`.
+  auto wrapped = [&options = options_, &metrics = metrics_, method, path, access, names,
+                  handler = std::move(handler)](const httplib::Request& req, httplib::Response& res) {
+    const auto start = std::chrono::steady_clock::now();
+    const auto log = [&](const std::string& level, const std::string& what) {
+      if (options.log) options.log(level, method + " " + req.path + ": " + what);
+    };
+    try {
+      authorize(options.tokens, req.get_header_value("Authorization"), access);
+      Exchange ex{req, res, {}};
+      for (std::size_t i = 0; i < names.size() && i + 1 < req.matches.size(); ++i) ex.path[names[i]] = req.matches[i + 1];
+      handler(ex);
+    } catch (const ApiError& e) {
+      if (e.status() >= 500) log("error", e.what());
+      reply_error(res, e);
+    } catch (const std::invalid_argument& e) {
+      reply_error(res, bad_request(e.what()));
+    } catch (const nlohmann::json::exception& e) {
+      reply_error(res, bad_request(e.what()));
+    } catch (const std::bad_alloc&) {
+      log("error", "out of memory");
+      reply_error(res, unavailable("the server is out of memory for this request", 5));
+    } catch (const std::exception& e) {
+      log("error", e.what());
+      reply_error(res, internal_error(e.what()));
+    }
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    metrics.record(path, method, res.status, seconds);
+  };
+  if (method == "GET") server_.Get(regex, wrapped);
+  else if (method == "POST") server_.Post(regex, wrapped);
+  else if (method == "PUT") server_.Put(regex, wrapped);
+  else if (method == "DELETE") server_.Delete(regex, wrapped);
+  else throw std::logic_error("unsupported method " + method);
+  routes_.push_back({method, path, access});
+}
+
+}  // namespace artslam::api

@@ -1,0 +1,50 @@
+#pragma once
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "api/types.hpp"
+#include "core/types/sensors.hpp"
+
+namespace artslam::api {
+
+// What the HTTP routes (api/routes.hpp) call: the server implements it on the store (server/), the
+// route tests on a fake. `map` and `session` are path references: an id (digits) or a name. Every method
+// may be called from many threads at once and reports failures as ApiError (api/errors.hpp): unknown
+// references not_found, state conflicts conflict, bad values bad_request, back-pressure
+// too_many_requests / unavailable with a Retry-After.
+class MapService {
+ public:
+  virtual ~MapService() = default;
+
+  virtual MapView create_map(const CreateMapRequest& request) = 0;  // conflict if the name is taken
+  virtual std::vector<MapView> list_maps() = 0;
+  virtual MapView get_map(const std::string& map) = 0;
+
+  virtual SessionStatus create_session(const std::string& map, const CreateSessionRequest& request) = 0;
+  virtual std::vector<SessionStatus> list_sessions(const std::string& map) = 0;
+  virtual SessionStatus get_session(const std::string& map, const std::string& session) = 0;
+
+  // Idempotent per seq: the same seq twice stores once. Acknowledged only once durable.
+  virtual PutScanResult put_scan(const std::string& map, const std::string& session, const ScanUpload& scan) = 0;
+  virtual ScanInventory scan_inventory(const std::string& map, const std::string& session) = 0;
+  // Idempotent per stamp; return how many were new.
+  virtual std::size_t put_gps(const std::string& map, const std::string& session, const std::vector<GpsFix>& fixes) = 0;
+  virtual std::size_t put_imu(const std::string& map, const std::string& session,
+                              const std::vector<ImuSample>& samples) = 0;
+  // No more uploads: the session goes to processing; its map is built once every scan is processed.
+  virtual SessionStatus finish(const std::string& map, const std::string& session, const FinishRequest& request) = 0;
+
+  // Every scan's pose (a session's, or every session of the map in turn) as a file of `format`.
+  virtual Download trajectory(const std::string& map, const std::optional<std::string>& session,
+                              TrajectoryFormat format) = 0;
+  virtual std::vector<KeyframeView> region_keyframes(const std::string& map, const RegionQuery& query) = 0;
+  virtual RegionPoints region_points(const std::string& map, const RegionQuery& query) = 0;
+  virtual Download export_map(const std::string& map, const ExportRequest& request) = 0;
+
+  virtual Health health() = 0;
+  // Prometheus text exposition lines of the service's own gauges and counters (the routes add HTTP ones).
+  virtual std::string metrics() = 0;
+};
+
+}  // namespace artslam::api

@@ -1,0 +1,138 @@
+#pragma once
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <limits>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/geo/enu_frame.hpp"
+#include "core/types/point_cloud.hpp"
+
+// The values of the wire contract (docs/api.md): what the routes decode from requests, hand to the service
+// (api/service.hpp) and encode from its answers. Plain structs; JSON in api/json_codec.hpp.
+
+namespace artslam::api {
+
+// Maps and sessions are addressed in paths by id (digits) or by name (names are never all digits).
+struct MapView {
+  std::int64_t id = 0;
+  std::string name;
+  std::optional<GeoPoint> origin;  // of the map's ENU frame; none until its first good GPS fix
+  double created_at = 0;           // Unix seconds
+  std::size_t sessions = 0;
+};
+
+struct CreateMapRequest {
+  std::string name;
+  std::optional<GeoPoint> origin;  // a fixed origin; default: the first good GPS fix
+};
+
+struct CreateSessionRequest {
+  std::string name;
+  // SLAM config overlays (YAML text, each a partial config as in configs/), applied in order on the
+  // server's base config; validated when the session is created.
+  std::vector<std::string> config;
+  std::string dataset = "{}";                   // what the client says about the drive (JSON object text)
+  std::optional<bool> keep_raw;                 // keep raw scans once done (default: the server's)
+  std::optional<std::uint64_t> expected_scans;  // the drive's length, when known
+};
+
+// A session and its progress (scans received and processed, keyframes, loops, rate, state, error).
+struct SessionStatus {
+  std::int64_t id = 0, map_id = 0;
+  std::string map, name;
+  std::string state;  // receiving | processing | done | failed
+  std::optional<std::uint64_t> expected_scans;
+  std::uint64_t scans_received = 0, scans_processed = 0, keyframes = 0, loops = 0, gps_fixes = 0,
+                imu_samples = 0;
+  double scans_per_s = 0;  // processing rate (0 when no worker holds the session)
+  std::string error;
+  double created_at = 0, updated_at = 0;
+};
+
+// What an upload must still send (resume): the seqs not received, from 0 up to expected_scans, or up to
+// the highest received when the count is unknown (then highest = received + missing - 1).
+struct ScanInventory {
+  std::uint64_t received = 0;
+  std::optional<std::uint64_t> expected;
+  std::vector<std::uint64_t> missing;
+};
+
+enum class CloudFormat { kKittiBin, kPcd };
+
+struct ScanUpload {
+  std::uint64_t seq = 0;
+  double stamp = 0;
+  PointCloudConstPtr cloud;
+  std::size_t body_bytes = 0;
+  std::size_t dropped_nonfinite = 0;
+};
+
+struct PutScanResult {
+  bool stored = false;  // false: this seq was stored before (the first copy stands)
+  std::uint64_t seq = 0;
+};
+
+struct FinishRequest {
+  std::optional<std::uint64_t> expected_scans;  // refuse to finish while any of these seqs is missing
+};
+
+// Boxes of region queries and exports: ENU metres in the map frame (z unbounded unless given), or
+// WGS84 degrees, longitude first as GeoJSON.
+struct EnuBox {
+  Eigen::Vector3d min = Eigen::Vector3d::Constant(-std::numeric_limits<double>::infinity());
+  Eigen::Vector3d max = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
+};
+struct Wgs84Box {
+  double west = 0, south = 0, east = 0, north = 0;
+};
+
+struct RegionQuery {
+  std::optional<EnuBox> enu;
+  std::optional<Wgs84Box> wgs84;     // exactly one of the two
+  std::optional<std::string> session;  // one session only (id or name); default: every session of the map
+  double voxel = 0;                  // m; > 0: points downsampled on this grid
+};
+
+struct KeyframeView {
+  std::int64_t session_id = 0;
+  std::uint64_t id = 0, scan_seq = 0;
+  double stamp = 0;
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();  // optimised, map frame
+  std::size_t points = 0;
+  EnuBox bounds;  // map frame
+};
+
+struct RegionPoints {
+  PointCloud cloud;  // map frame
+  std::size_t keyframes = 0, points_read = 0;
+};
+
+enum class TrajectoryFormat { kKitti, kTum, kGeoJson };
+
+struct ExportRequest {
+  std::string format = "pcd";  // pcd | ply | bt
+  std::string crs = "enu";     // enu | utm | ecef (pcd, ply); bt is always the map frame
+  std::optional<std::string> session;  // one session; default: the whole map
+  std::optional<EnuBox> enu;
+  std::optional<Wgs84Box> wgs84;
+};
+
+// A file answer (trajectory, export): the bytes, their media type and the file name offered.
+struct Download {
+  std::string content_type = "application/octet-stream";
+  std::string filename;
+  std::string body;
+  std::map<std::string, std::string> headers;  // extra response headers (e.g. a PCD's georeference)
+};
+
+struct Health {
+  std::string status = "ok";  // ok | stopping
+  std::string version;
+  double uptime_s = 0;
+  std::string store;  // "ok" or what is wrong with it
+};
+
+}  // namespace artslam::api

@@ -1,0 +1,248 @@
+#include <stdexcept>
+
+#include "api/json_codec.hpp"
+#include "api/json_fields.hpp"
+
+// JSON of the maps, sessions, uploads and queries (docs/api.md).
+
+namespace artslam::api {
+
+namespace jf = json_fields;
+
+namespace {
+nlohmann::json optional_json(const std::optional<std::uint64_t>& v) { return v ? nlohmann::json(*v) : nlohmann::json(); }
+}  // namespace
+
+nlohmann::json to_json(const MapView& m) {
+  return {{"id", m.id},
+          {"name", m.name},
+          {"origin", m.origin ? geo_point_to_json(*m.origin) : nlohmann::json()},
+          {"created_at", m.created_at},
+          {"sessions", m.sessions}};
+}
+
+MapView map_view_from_json(const nlohmann::json& j) {
+  const std::string what = "map";
+  jf::require_object(j, what);
+  MapView m;
+  m.id = static_cast<std::int64_t>(jf::count(j, "id", what));
+  m.name = jf::text(j, "name", what);
+  if (j.contains("origin") && !j["origin"].is_null()) m.origin = geo_point_from_json(j["origin"], "map origin");
+  m.created_at = jf::optional_number(j, "created_at", what).value_or(0);
+  m.sessions = jf::optional_count(j, "sessions", what).value_or(0);
+  return m;
+}
+
+nlohmann::json to_json(const CreateMapRequest& r) {
+  nlohmann::json j = {{"name", r.name}};
+  if (r.origin) j["origin"] = geo_point_to_json(*r.origin);
+  return j;
+}
+
+CreateMapRequest create_map_from_json(const nlohmann::json& j) {
+  const std::string what = "new map";
+  jf::require_object(j, what);
+  CreateMapRequest r;
+  r.name = jf::text(j, "name", what);
+  if (j.contains("origin") && !j["origin"].is_null()) r.origin = geo_point_from_json(j["origin"], "new map: origin");
+  return r;
+}
+
+nlohmann::json to_json(const SessionStatus& s) {
+  return {{"id", s.id},
+          {"map_id", s.map_id},
+          {"map", s.map},
+          {"name", s.name},
+          {"state", s.state},
+          {"expected_scans", optional_json(s.expected_scans)},
+          {"scans_received", s.scans_received},
+          {"scans_processed", s.scans_processed},
+          {"keyframes", s.keyframes},
+          {"loops", s.loops},
+          {"gps_fixes", s.gps_fixes},
+          {"imu_samples", s.imu_samples},
+          {"scans_per_s", s.scans_per_s},
+          {"error", s.error},
+          {"created_at", s.created_at},
+          {"updated_at", s.updated_at}};
+}
+
+SessionStatus session_status_from_json(const nlohmann::json& j) {
+  const std::string what = "session";
+  jf::require_object(j, what);
+  SessionStatus s;
+  s.id = static_cast<std::int64_t>(jf::count(j, "id", what));
+  s.map_id = static_cast<std::int64_t>(jf::count(j, "map_id", what));
+  s.map = jf::optional_text(j, "map", what).value_or("");
+  s.name = jf::text(j, "name", what);
+  s.state = jf::text(j, "state", what);
+  s.expected_scans = jf::optional_count(j, "expected_scans", what);
+  s.scans_received = jf::optional_count(j, "scans_received", what).value_or(0);
+  s.scans_processed = jf::optional_count(j, "scans_processed", what).value_or(0);
+  s.keyframes = jf::optional_count(j, "keyframes", what).value_or(0);
+  s.loops = jf::optional_count(j, "loops", what).value_or(0);
+  s.gps_fixes = jf::optional_count(j, "gps_fixes", what).value_or(0);
+  s.imu_samples = jf::optional_count(j, "imu_samples", what).value_or(0);
+  s.scans_per_s = jf::optional_number(j, "scans_per_s", what).value_or(0);
+  s.error = jf::optional_text(j, "error", what).value_or("");
+  s.created_at = jf::optional_number(j, "created_at", what).value_or(0);
+  s.updated_at = jf::optional_number(j, "updated_at", what).value_or(0);
+  return s;
+}
+
+nlohmann::json to_json(const CreateSessionRequest& r) {
+  nlohmann::json j = {{"name", r.name}, {"config", r.config}};
+  try {
+    j["dataset"] = nlohmann::json::parse(r.dataset);
+  } catch (const nlohmann::json::exception&) {
+    j["dataset"] = nlohmann::json::object();
+  }
+  if (r.keep_raw) j["keep_raw"] = *r.keep_raw;
+  if (r.expected_scans) j["expected_scans"] = *r.expected_scans;
+  return j;
+}
+
+CreateSessionRequest create_session_from_json(const nlohmann::json& j) {
+  const std::string what = "new session";
+  jf::require_object(j, what);
+  CreateSessionRequest r;
+  r.name = jf::text(j, "name", what);
+  if (j.contains("config") && !j["config"].is_null()) {
+    const auto& c = j["config"];
+    if (c.is_string()) {
+      r.config.push_back(c.get<std::string>());
+    } else if (c.is_array()) {
+      for (const auto& layer : c) {
+        if (!layer.is_string()) throw std::invalid_argument(what + ": field 'config' must hold YAML texts (strings)");
+        r.config.push_back(layer.get<std::string>());
+      }
+    } else {
+      throw std::invalid_argument(what + ": field 'config' must be a YAML text or a list of them");
+    }
+  }
+  if (j.contains("dataset") && !j["dataset"].is_null()) {
+    if (!j["dataset"].is_object()) throw std::invalid_argument(what + ": field 'dataset' must be a JSON object");
+    r.dataset = j["dataset"].dump();
+  }
+  r.keep_raw = jf::optional_flag(j, "keep_raw", what);
+  r.expected_scans = jf::optional_count(j, "expected_scans", what);
+  return r;
+}
+
+nlohmann::json to_json(const FinishRequest& r) {
+  nlohmann::json j = nlohmann::json::object();
+  if (r.expected_scans) j["expected_scans"] = *r.expected_scans;
+  return j;
+}
+
+FinishRequest finish_from_json(const nlohmann::json& j) {
+  FinishRequest r;
+  if (j.is_null()) return r;  // an empty body
+  jf::require_object(j, "finish");
+  r.expected_scans = jf::optional_count(j, "expected_scans", "finish");
+  return r;
+}
+
+nlohmann::json to_json(const ScanInventory& inv) {
+  return {{"received", inv.received}, {"expected", optional_json(inv.expected)}, {"missing", inv.missing}};
+}
+
+ScanInventory scan_inventory_from_json(const nlohmann::json& j) {
+  const std::string what = "scan inventory";
+  jf::require_object(j, what);
+  ScanInventory inv;
+  inv.received = jf::count(j, "received", what);
+  inv.expected = jf::optional_count(j, "expected", what);
+  if (!j.contains("missing") || !j["missing"].is_array())
+    throw std::invalid_argument(what + ": field 'missing' must be an array of seqs");
+  for (const auto& s : j["missing"]) {
+    if (!s.is_number_unsigned()) throw std::invalid_argument(what + ": field 'missing' holds a non-seq");
+    inv.missing.push_back(s.get<std::uint64_t>());
+  }
+  return inv;
+}
+
+nlohmann::json to_json(const PutScanResult& r) { return {{"seq", r.seq}, {"stored", r.stored}}; }
+
+nlohmann::json gps_batch_to_json(const std::vector<GpsFix>& fixes) {
+  nlohmann::json list = nlohmann::json::array();
+  for (const auto& f : fixes) list.push_back(gps_fix_to_json(f));
+  return {{"fixes", list}};
+}
+
+namespace {
+const nlohmann::json& batch_list(const nlohmann::json& j, const char* key, const std::string& what) {
+  jf::require_object(j, what);
+  if (!j.contains(key) || !j[key].is_array())
+    throw std::invalid_argument(what + ": field '" + key + "' must be an array");
+  return j[key];
+}
+}  // namespace
+
+std::vector<GpsFix> gps_batch_from_json(const nlohmann::json& j) {
+  std::vector<GpsFix> out;
+  const auto& list = batch_list(j, "fixes", "gps batch");
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    try {
+      out.push_back(gps_fix_from_json(list[i]));
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument("fixes[" + std::to_string(i) + "]: " + e.what());
+    }
+  }
+  return out;
+}
+
+nlohmann::json imu_batch_to_json(const std::vector<ImuSample>& samples) {
+  nlohmann::json list = nlohmann::json::array();
+  for (const auto& s : samples) list.push_back(imu_sample_to_json(s));
+  return {{"samples", list}};
+}
+
+std::vector<ImuSample> imu_batch_from_json(const nlohmann::json& j) {
+  std::vector<ImuSample> out;
+  const auto& list = batch_list(j, "samples", "imu batch");
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    try {
+      out.push_back(imu_sample_from_json(list[i]));
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument("samples[" + std::to_string(i) + "]: " + e.what());
+    }
+  }
+  return out;
+}
+
+nlohmann::json to_json(const EnuBox& box) {
+  const auto finite_or_null = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
+  nlohmann::json min = nlohmann::json::array(), max = nlohmann::json::array();
+  for (int k = 0; k < 3; ++k) {
+    min.push_back(finite_or_null(box.min[k]));
+    max.push_back(finite_or_null(box.max[k]));
+  }
+  return {{"min", min}, {"max", max}};
+}
+
+nlohmann::json to_json(const KeyframeView& k) {
+  return {{"session_id", k.session_id}, {"id", k.id},         {"scan_seq", k.scan_seq},      {"stamp", k.stamp},
+          {"pose", pose_to_json(k.pose)}, {"points", k.points}, {"bounds", to_json(k.bounds)}};
+}
+
+nlohmann::json to_json(const RegionPoints& p) {
+  nlohmann::json points = nlohmann::json::array();
+  const bool with_i = p.cloud.has_intensity();
+  for (std::size_t i = 0; i < p.cloud.size(); ++i) {
+    const auto& q = p.cloud.points[i];
+    points.push_back({q.x(), q.y(), q.z(), with_i ? p.cloud.intensity[i] : 0.f});
+  }
+  return {{"frame", "map (ENU at the map origin), metres"},
+          {"fields", {"x", "y", "z", "intensity"}},
+          {"points", points},
+          {"count", p.cloud.size()},
+          {"keyframes", p.keyframes},
+          {"points_read", p.points_read}};
+}
+
+nlohmann::json to_json(const Health& h) {
+  return {{"status", h.status}, {"version", h.version}, {"uptime_s", h.uptime_s}, {"store", h.store}};
+}
+
+}  // namespace artslam::api

@@ -1,0 +1,47 @@
+#pragma once
+#include <chrono>
+#include <memory>
+#include <string>
+#include <thread>
+
+#include "api/routes.hpp"
+// After Eigen (api/routes.hpp): httplib's <resolv.h> defines a `_res` macro that breaks Eigen.
+#include <httplib.h>
+
+// The API's routes on a real httplib server on 127.0.0.1 (any free port), serving `service` in a thread.
+
+namespace artslam::test {
+
+class RouteHarness {
+ public:
+  RouteHarness(api::MapService& service, api::RouteOptions options) : options_(std::move(options)) {
+    routes_ = api::bind_routes(server_, service, options_, metrics_);
+    server_.set_tcp_nodelay(true);
+    port_ = server_.bind_to_any_port("127.0.0.1");
+    thread_ = std::thread([this] { server_.listen_after_bind(); });
+    while (!server_.is_running()) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  ~RouteHarness() {
+    server_.stop();
+    thread_.join();
+  }
+  std::string url() const { return "http://127.0.0.1:" + std::to_string(port_); }
+  int port() const { return port_; }
+  const std::vector<api::RouteInfo>& routes() const { return routes_; }
+  // A raw client, for requests the API client would never send.
+  httplib::Client raw() const {
+    httplib::Client c("127.0.0.1", port_);
+    c.set_read_timeout(10);
+    return c;
+  }
+
+ private:
+  api::RouteOptions options_;
+  api::HttpMetrics metrics_;
+  httplib::Server server_;
+  std::vector<api::RouteInfo> routes_;
+  int port_ = 0;
+  std::thread thread_;
+};
+
+}  // namespace artslam::test
