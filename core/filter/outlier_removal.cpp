@@ -113,7 +113,7 @@ std::vector<std::uint8_t> radius_inliers(const PointCloud& cloud, double radius,
 std::vector<std::uint8_t> statistical_inliers(const PointCloud& cloud, int mean_k, double stddev_mul) {
   const std::size_t n = cloud.size();
   if (n < 2) return std::vector<std::uint8_t>(n, 1);
-  const KdTree tree(cloud.points);
+  const NanoflannTree tree(cloud.points);
   const std::size_t k = std::min<std::size_t>(static_cast<std::size_t>(mean_k) + 1, n);  // + the point itself
   std::vector<double> mean_dist(n);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 128), [&](const auto& range) {

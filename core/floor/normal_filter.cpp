@@ -15,7 +15,7 @@ std::vector<Eigen::Vector3f> keep_vertical_normals(const std::vector<Eigen::Vect
                                                    double max_angle_rad, int k) {
   const std::size_t n = points.size();
   if (n < 3) return {};
-  const KdTree tree(points);
+  const NanoflannTree tree(points);
   const std::size_t kk = std::min<std::size_t>(static_cast<std::size_t>(std::max(k, 3)), n);
   const double min_abs_z = std::cos(max_angle_rad);
   std::vector<std::uint8_t> keep(n, 0);

@@ -8,10 +8,12 @@
 namespace artslam {
 
 // A k-d tree (nanoflann) over points the caller keeps alive and unchanged. Exact searches; results
-// come sorted by distance. nanoflann 1.4 indexes with uint32_t.
-class KdTree {
+// come sorted by distance. nanoflann 1.4 indexes with uint32_t. Not named KdTree: that is the
+// registration's tree (core/registration/kdtree.hpp), and two classes of one name in one library
+// break the one-definition rule (at -O0 the linker gave this header's users the other constructor).
+class NanoflannTree {
  public:
-  explicit KdTree(const std::vector<Eigen::Vector3f>& points)
+  explicit NanoflannTree(const std::vector<Eigen::Vector3f>& points)
       : adaptor_{points}, tree_(3, adaptor_, nanoflann::KDTreeSingleIndexAdaptorParams(16)) {}
 
   // The k nearest points to q (q itself among them if it is in the tree): fills indices and squared
