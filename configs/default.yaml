@@ -23,6 +23,9 @@ pretracker:                       # coarse registration giving the tracker its i
   fine_resolution: 0.5            # m; second, finer scale (must be < coarse_resolution)
   large_cloud_points: 60000       # raw points; at or above: coarse scale only (paper: 60K)
   max_iterations: 32              # per scale
+  startup_resolution: 2.0         # m; without a motion history (first pair, after a failed match) the
+                                  #   coarse match is also tried after a wider step at this voxel
+                                  #   (finds ~8 m per scan from standstill, not ~5 m); 0 = off
 
 registration:                     # scan matching, used by the tracker and the loop detector
   method: gicp                    # gicp | vgicp | icp | ndt | pcl_gicp | pcl_icp | pcl_ndt

@@ -104,6 +104,10 @@ struct PretrackerConfig {
   double fine_resolution = 0.5;    // m; second, finer scale, used for small clouds only
   int large_cloud_points = 60000;  // raw points; at or above: coarse scale only (paper: 60K)
   int max_iterations = 32;         // per scale
+  // m; without a motion history (first scan pair, after a failed match) the coarse match is also
+  // tried from a wider first step at this voxel, and the better-fitting result is kept: the coarse
+  // scale alone finds motions up to ~5 m per scan from a standstill guess. 0 = off.
+  double startup_resolution = 2.0;
 
   template <class V>
   void visit(V& v) {
@@ -115,6 +119,9 @@ struct PretrackerConfig {
     v("large_cloud_points", large_cloud_points, "raw points; at or above: coarse scale only (paper: 60K)",
       at_least(0));
     v("max_iterations", max_iterations, "registration iterations per scale", at_least(1));
+    v("startup_resolution", startup_resolution,
+      "m; wider first step tried without a motion history (must exceed coarse_resolution); 0 = off",
+      at_least(0.0));
   }
 };
 

@@ -18,13 +18,20 @@ struct CrossRule {
   const char* statement;
 };
 
-const std::array<CrossRule, 4> kCrossRules{{
+const std::array<CrossRule, 5> kCrossRules{{
     {"prefilter.min_range", "prefilter.max_range",
      [](const SlamConfig& c) { return c.prefilter.min_range < c.prefilter.max_range; },
      "prefilter.min_range must be less than prefilter.max_range (else every point is cropped)"},
     {"pretracker.fine_resolution", "pretracker.coarse_resolution",
      [](const SlamConfig& c) { return c.pretracker.fine_resolution < c.pretracker.coarse_resolution; },
      "pretracker.fine_resolution must be less than pretracker.coarse_resolution (the second scale refines)"},
+    {"pretracker.startup_resolution", "pretracker.coarse_resolution",
+     [](const SlamConfig& c) {
+       return c.pretracker.startup_resolution == 0.0 ||
+              c.pretracker.startup_resolution > c.pretracker.coarse_resolution;
+     },
+     "pretracker.startup_resolution must be 0 (off) or more than pretracker.coarse_resolution (it widens "
+     "the first step)"},
     {"prefilter.radius_search", "prefilter.downsample_resolution",
      [](const SlamConfig& c) {
        const auto& p = c.prefilter;

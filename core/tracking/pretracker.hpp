@@ -12,6 +12,9 @@ namespace artslam {
 // The pre-tracker (paper §II-E): runs beside the pre-filter on the raw scan, heavily downsampled
 // (< 10 % of the points), matched scan to scan against the previous one; raw scans smaller than
 // large_cloud_points get a second, finer scale. Its motion is the tracker's initial guess.
+// Without a motion history (the first pair, or after a failed match) the guess is only the last
+// known motion, possibly none at all; the coarse match is then also tried after a wider first step
+// (startup_resolution) and the better-fitting of the two results is kept.
 class PreTracker {
  public:
   PreTracker(const PretrackerConfig& config, const PrefilterConfig& prefilter, const RegistrationConfig& registration);
@@ -27,13 +30,22 @@ class PreTracker {
     std::unique_ptr<Registration> matcher;
   };
   Scale make_scale(double resolution) const;
+  // The coarse match of `current` onto the previous coarse cloud, from `guess`, and, without a
+  // motion history, also from the wide start-up step's result; nullopt if no attempt converged.
+  std::optional<Eigen::Isometry3d> match_coarse(const PreparedCloud& current, const Eigen::Isometry3d& guess) const;
 
   PretrackerConfig config_;
   PrefilterConfig prefilter_;
   RegistrationConfig registration_;
-  Scale coarse_, fine_;
+  Scale coarse_, fine_, startup_;
   PreparedCloudConstPtr previous_coarse_, previous_fine_;
   Eigen::Isometry3d last_motion_ = Eigen::Isometry3d::Identity();
+  bool have_history_ = false;  // last_motion_ is the previous pair's matched motion
 };
+
+// How well `result` explains the source: the mean over all source points of the squared pair distance,
+// an unpaired point counting as max_distance² (a truncated least-squares cost, m²). Unlike the fitness,
+// which averages over the pairs only, it compares results that pair different numbers of points.
+double truncated_cost(const RegistrationResult& result, std::size_t source_points, double max_distance);
 
 }  // namespace artslam

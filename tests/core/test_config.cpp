@@ -165,6 +165,7 @@ TEST(Config, CrossFieldRulesAreCheckedOnTheFinalLayer) {
     EXPECT_NE(what.find("must be less than prefilter.max_range"), std::string::npos) << what;
   }
   expect_error("pretracker:\n  fine_resolution: 2.0\n", "pretracker.fine_resolution", "must be less than");
+  expect_error("pretracker:\n  startup_resolution: 0.5\n", "pretracker.startup_resolution", "more than");
   expect_error("prefilter:\n  radius_search: 0.2\n", "prefilter.radius_search", "downsample_resolution");
   expect_error("floor:\n  ransac_distance: 2.0\n", "floor.ransac_distance", "height_clip_range");
 }

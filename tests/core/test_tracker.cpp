@@ -14,6 +14,7 @@
 #include "core/pipeline/offline_run.hpp"
 #include "temp_dir.hpp"
 #include "core/tracking/keyframe_rules.hpp"
+#include "core/tracking/pretracker.hpp"
 #include "core/tracking/tracker.hpp"
 #include "core/util/geometry.hpp"
 
@@ -280,4 +281,17 @@ TEST(OfflineRun, AnUnreadableScanIsReportedAndTheRunGoesOn) {
   EXPECT_TRUE(run.frames[3].degraded);
   for (const auto& f : run.frames) EXPECT_TRUE(is_finite(f.pose));
   EXPECT_LT((run.frames[5].pose.translation() - truth.translation()).norm(), 0.3);
+}
+
+TEST(PreTracker, TruncatedCostCountsUnpairedPointsAtTheReach) {
+  RegistrationResult r;
+  r.fitness = 0.04;  // m², over the pairs
+  r.correspondences = 50;
+  // Half the 100 source points paired at 0.04 m², half unpaired at 2 m reach (4 m²).
+  EXPECT_DOUBLE_EQ(truncated_cost(r, 100, 2.0), (50 * 0.04 + 50 * 4.0) / 100);
+  r.correspondences = 100;
+  EXPECT_DOUBLE_EQ(truncated_cost(r, 100, 2.0), 0.04);  // all paired: the fitness
+  // A failed result, or no source, is infinitely bad.
+  EXPECT_TRUE(std::isinf(truncated_cost(RegistrationResult{}, 100, 2.0)));
+  EXPECT_TRUE(std::isinf(truncated_cost(r, 0, 2.0)));
 }
