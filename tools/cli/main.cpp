@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   artslam::cli::add_sim_command(app);
   artslam::cli::add_eval_command(app);
   artslam::cli::add_run_command(app);
+  artslam::cli::add_match_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
