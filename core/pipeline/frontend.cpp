@@ -72,13 +72,31 @@ void FrontEnd::push(ScanConstPtr scan) {
                                   std::to_string(*next_push_) + " was expected");
     ++*next_push_;
   }
-  if (config_.prefilter.vertical_angle_correction_deg != 0.0 && scan->cloud) {
-    auto corrected = std::make_shared<Scan>(*scan);
-    corrected->cloud = correct_vertical_angle(*scan->cloud, config_.prefilter.vertical_angle_correction_deg);
-    scan = std::move(corrected);
-  }
+  scan = corrected(std::move(scan));
   if (config_.pretracker.enabled) pretracker_stage_.push(scan);
   prefilter_stage_.push(std::move(scan));
+}
+
+ScanConstPtr FrontEnd::corrected(ScanConstPtr scan) const {
+  if (config_.prefilter.vertical_angle_correction_deg == 0.0 || !scan->cloud) return scan;
+  auto out = std::make_shared<Scan>(*scan);
+  out->cloud = correct_vertical_angle(*scan->cloud, config_.prefilter.vertical_angle_correction_deg);
+  return out;
+}
+
+FrontEnd::State FrontEnd::state() const {
+  std::lock_guard lock(join_mutex_);
+  return State{tracker_.state(), pretracker_.state(), next_push_};
+}
+
+void FrontEnd::restore(const State& state, const Scan* previous_raw) {
+  std::lock_guard lock(join_mutex_);
+  if (next_push_) throw std::logic_error("front end: restore after the first push");
+  tracker_.restore(state.tracker);
+  const ScanConstPtr previous = previous_raw ? corrected(std::make_shared<const Scan>(*previous_raw)) : nullptr;
+  pretracker_.restore(state.pretracker, previous.get());
+  next_push_ = state.next_seq;
+  if (next_push_) next_release_ = *next_push_;
 }
 
 bool FrontEnd::trusted_guess() const {

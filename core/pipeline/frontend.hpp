@@ -36,6 +36,16 @@ class FrontEnd {
   // run_until_idle(), then stops the threads; final.
   void finish();
 
+  // Stop and resume (storage's session recorder): the state after the last scan processed — call when idle —
+  // and, on a new front end before its first push, the restore of that state with the last scan's raw copy.
+  struct State {
+    Tracker::State tracker;
+    PreTracker::State pretracker;
+    std::optional<std::uint64_t> next_seq;  // the scan expected next
+  };
+  State state() const;
+  void restore(const State& state, const Scan* previous_raw);
+
   Notifier<FramePose> frames;     // one per scan, in scan order
   Notifier<Keyframe> keyframes;   // in order
   Notifier<FloorCoeffs> floors;   // one per keyframe where a floor was found
@@ -56,13 +66,14 @@ class FrontEnd {
   void release_in_order();  // needs join_mutex_
   bool trusted_guess() const;     // the pre-tracker's guess may let the tracker skip scans
   bool match_every_scan() const;  // the tracker will register every scan
+  ScanConstPtr corrected(ScanConstPtr scan) const;  // the vertical-angle correction, when configured
 
   SlamConfig config_;
   Executor executor_;
   Tracker tracker_;
   PreTracker pretracker_;
 
-  std::mutex join_mutex_;
+  mutable std::mutex join_mutex_;
   std::map<std::uint64_t, Filtered> filtered_;
   std::map<std::uint64_t, std::optional<Eigen::Isometry3d>> motions_;
   std::uint64_t next_release_ = 0;

@@ -72,16 +72,30 @@ std::optional<Eigen::Isometry3d> PreTracker::match_coarse(const PreparedCloud& c
   return best;
 }
 
+PreparedCloudConstPtr PreTracker::reduce(const Scale& scale, const PointCloud& raw) const {
+  PointCloudConstPtr reduced = prefilter(raw, scale.downsample);
+  if (reduced->size() < kMinPoints) return nullptr;
+  return prepare_cloud(reduced, scale.registration);
+}
+
+void PreTracker::restore(const State& state, const Scan* previous_raw) {
+  last_motion_ = state.last_motion;
+  have_history_ = state.have_history;
+  previous_coarse_.reset();
+  previous_fine_.reset();
+  if (!previous_raw || !previous_raw->cloud) return;
+  previous_coarse_ = reduce(coarse_, *previous_raw->cloud);
+  if (previous_raw->cloud->size() < static_cast<std::size_t>(config_.large_cloud_points))
+    previous_fine_ = reduce(fine_, *previous_raw->cloud);
+}
+
 std::optional<Eigen::Isometry3d> PreTracker::track(const Scan& raw) {
   if (!raw.cloud) return std::nullopt;
   const bool two_scales = raw.cloud->size() < static_cast<std::size_t>(config_.large_cloud_points);
   auto reduce = [&](Scale& scale, PreparedCloudConstPtr& previous) -> PreparedCloudConstPtr {
-    PointCloudConstPtr reduced = prefilter(*raw.cloud, scale.downsample);
-    if (reduced->size() < kMinPoints) {
-      previous.reset();
-      return nullptr;
-    }
-    return prepare_cloud(reduced, scale.registration);
+    auto reduced = this->reduce(scale, *raw.cloud);
+    if (!reduced) previous.reset();
+    return reduced;
   };
 
   std::optional<Eigen::Isometry3d> motion;

@@ -23,6 +23,15 @@ class PreTracker {
   // coarse match fails (the tracker then falls back to constant motion).
   std::optional<Eigen::Isometry3d> track(const Scan& raw);
 
+  // What carries over between scans, for stopping and resuming a run: the last motion, and the previous raw
+  // scan (its downsampled clouds are rebuilt from it on restore, exactly as track() left them).
+  struct State {
+    Eigen::Isometry3d last_motion = Eigen::Isometry3d::Identity();
+    bool have_history = false;
+  };
+  State state() const { return State{last_motion_, have_history_}; }
+  void restore(const State& state, const Scan* previous_raw);
+
  private:
   struct Scale {
     PrefilterConfig downsample;
@@ -30,6 +39,7 @@ class PreTracker {
     std::unique_ptr<Registration> matcher;
   };
   Scale make_scale(double resolution) const;
+  PreparedCloudConstPtr reduce(const Scale& scale, const PointCloud& raw) const;  // null: too few points
   // The coarse match of `current` onto the previous coarse cloud, from `guess`, and, without a
   // motion history, also from the wide start-up step's result; nullopt if no attempt converged.
   std::optional<Eigen::Isometry3d> match_coarse(const PreparedCloud& current, const Eigen::Isometry3d& guess) const;

@@ -44,6 +44,20 @@ KeyframeConstPtr Tracker::make_keyframe(const Scan& scan, const Eigen::Isometry3
   return kf;
 }
 
+Tracker::State Tracker::state() const {
+  return State{started_, last_pose_, last_motion_, accum_distance_, next_keyframe_id_, keyframe_};
+}
+
+void Tracker::restore(const State& state) {
+  started_ = state.started;
+  last_pose_ = state.last_pose;
+  last_motion_ = state.last_motion;
+  accum_distance_ = state.accum_distance;
+  next_keyframe_id_ = state.next_keyframe_id;
+  keyframe_ = state.keyframe;
+  keyframe_target_ = keyframe_ ? prepare_cloud(keyframe_->cloud, registration_config_) : nullptr;
+}
+
 Tracker::Output Tracker::degrade(FramePose frame, const Eigen::Isometry3d& predicted, const std::string& why) {
   frame.pose = predicted;
   frame.degraded = true;

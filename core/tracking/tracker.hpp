@@ -30,6 +30,19 @@ class Tracker {
   Output track(const Scan& filtered, const std::optional<Eigen::Isometry3d>& motion, bool trusted,
                PreparedCloudConstPtr prepared = nullptr);
 
+  // What the tracker carries from one scan to the next, so a run can stop and resume (storage's session
+  // recorder saves it): the keyframe's cloud is the match target, prepared again on restore.
+  struct State {
+    bool started = false;
+    Eigen::Isometry3d last_pose = Eigen::Isometry3d::Identity();
+    Eigen::Isometry3d last_motion = Eigen::Isometry3d::Identity();
+    double accum_distance = 0.0;
+    std::uint64_t next_keyframe_id = 0;
+    KeyframeConstPtr keyframe;  // null before the first keyframe
+  };
+  State state() const;
+  void restore(const State& state);
+
  private:
   Output degrade(FramePose frame, const Eigen::Isometry3d& predicted, const std::string& why);
   KeyframeConstPtr make_keyframe(const Scan& scan, const Eigen::Isometry3d& pose, PreparedCloudConstPtr prepared);
