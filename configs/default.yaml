@@ -86,9 +86,13 @@ loop:                             # loop closure detection
     max_range: 80.0               # m; descriptor extent
     top_k: 10                     # candidates from the ring-key search
     distance_threshold: 0.4       # accept below this distance (0 same .. 1 unrelated)
+    lateral_shift: 6.0            # m; the query is also described from roots this far left and
+                                  #   right (a revisit driven the other way, lanes aside); 0 = off
   max_heading_disagreement_deg: 30.0  # deg; a loop turning this far from the odometry's relative
                                   #   heading is refused (symmetric streets fool the descriptor)
   fitness_threshold: 0.5          # m²; a loop is accepted below this registration fitness
+  min_overlap: 0.75               # and with this share of the query's points paired within
+                                  #   registration.max_correspondence_distance (a slide along a street fails)
   robust_kernel: cauchy           # none | huber | cauchy, on loop edges (false loops)
   robust_kernel_width: 1.0        # standard deviations
 

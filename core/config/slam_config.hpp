@@ -237,6 +237,9 @@ struct ScanContextConfig {
   double max_range = 80.0;          // m; descriptor extent
   int top_k = 10;                   // candidates taken from the ring-key search
   double distance_threshold = 0.4;  // Scan Context distance (0 = same, 1 = unrelated) to accept
+  // A revisit driven the other way is one or two lanes aside, which the polar grid does not forgive; the
+  // query is also described from roots this far to its left and right (0: only from the sensor).
+  double lateral_shift = 6.0;  // m
 
   template <class V>
   void visit(V& v) {
@@ -246,6 +249,7 @@ struct ScanContextConfig {
     v("top_k", top_k, "candidates taken from the ring-key search", at_least(1));
     v("distance_threshold", distance_threshold, "Scan Context distance to accept (0 same .. 1 unrelated)",
       above_up_to(0.0, 1.0));
+    v("lateral_shift", lateral_shift, "m; the query is also described from roots this far left and right", at_least(0.0));
   }
 };
 
@@ -256,6 +260,9 @@ struct LoopConfig {
   double min_interval = 5.0;         // m travelled between two loop searches
   ScanContextConfig scan_context;
   double fitness_threshold = 0.5;  // m²; a loop is accepted below this registration fitness
+  // ...and when this share of the query's points has a partner within registration.max_correspondence_distance:
+  // a registration slid along a street matches the walls but leaves poles, trees and corners unpaired.
+  double min_overlap = 0.75;
   // A loop whose relative heading disagrees with the odometry's by more than this is refused: symmetric
   // streets fool the descriptor (a 180° flip registers well), while heading drift between revisits is small.
   double max_heading_disagreement_deg = 30.0;
@@ -274,6 +281,8 @@ struct LoopConfig {
       "deg; loops turning this much away from the odometry's relative heading are refused", above_up_to(0.0, 180.0));
     v("fitness_threshold", fitness_threshold, "m²; a loop is accepted below this registration fitness",
       positive());
+    v("min_overlap", min_overlap,
+      "share of the query's points paired within registration.max_correspondence_distance to accept", between(0.0, 1.0));
     v("robust_kernel", robust_kernel, "robust kernel on loop edges, against false loops");
     v("robust_kernel_width", robust_kernel_width, "robust kernel width, in standard deviations", positive());
   }

@@ -2,12 +2,28 @@
 
 #include <algorithm>
 
+#include "core/registration/result.hpp"
 #include "core/util/geometry.hpp"
 
 namespace artslam {
 
+namespace {
+
+// Below this share of all keyframes, phase 1's few are ranked directly: the tree would have to be asked
+// for about m / share neighbours to find m of them.
+constexpr std::size_t kDirectShare = 16;
+
+struct Survivor {
+  std::size_t entry;
+  ScanContextMatch match;
+};
+
+}  // namespace
+
 LoopDetector::LoopDetector(const LoopConfig& loop, const RegistrationConfig& registration, double height_offset)
-    : config_(loop), registration_config_(registration), height_offset_(height_offset) {
+    : config_(loop), registration_config_(registration), pairing_distance_(registration.max_correspondence_distance),
+      height_offset_(height_offset),
+      ring_keys_(loop.scan_context.rings) {
   // A loop is matched from a guess metres off (drift): correspondences must reach that far at first.
   registration_config_.max_correspondence_distance = std::max(registration.max_correspondence_distance, 2.0);
   registration_ = make_registration(registration_config_);
@@ -22,37 +38,63 @@ void LoopDetector::update_poses(const std::function<Eigen::Isometry3d(std::uint6
   for (auto& e : entries_) e.pose = pose_of(e.keyframe->id);
 }
 
+std::vector<std::size_t> LoopDetector::nearest_ring_keys(const Eigen::VectorXf& key, std::size_t m,
+                                                         const std::vector<char>& eligible,
+                                                         std::size_t eligible_count) {
+  std::vector<std::size_t> out;
+  if (eligible_count * kDirectShare <= ring_keys_.size()) {
+    std::vector<std::pair<float, std::size_t>> ranked;
+    for (std::size_t i = 0; i < eligible.size(); ++i)
+      if (eligible[i]) ranked.emplace_back((entries_[i].context.ring_key - key).squaredNorm(), i);
+    const std::size_t n = std::min(m, ranked.size());
+    std::partial_sort(ranked.begin(), ranked.begin() + static_cast<std::ptrdiff_t>(n), ranked.end());
+    for (std::size_t i = 0; i < n; ++i) out.push_back(ranked[i].second);
+    return out;
+  }
+  stats_.ring_key_tree = true;
+  for (const auto& hit : ring_keys_.nearest(key, m, [&](std::size_t i) { return eligible[i] != 0; }))
+    out.push_back(hit.index);
+  return out;
+}
+
 std::optional<LoopClosure> LoopDetector::add(const KeyframeConstPtr& kf, const Eigen::Isometry3d& pose) {
   entries_.push_back({kf, pose, make_scan_context(*kf->cloud, config_.scan_context, height_offset_), nullptr});
+  ring_keys_.add(entries_.back().context.ring_key);
   stats_ = {};
-  const Entry& query = entries_.back();
   if (!config_.enabled || kf->accum_distance - last_search_distance_ < config_.min_interval) return std::nullopt;
 
   // Phase 1: far along the trajectory, near in space.
-  std::vector<const Entry*> candidates;
+  std::vector<char> eligible(entries_.size(), 0);
   for (std::size_t i = 0; i + 1 < entries_.size(); ++i) {
     const Entry& e = entries_[i];
     if (kf->accum_distance - e.keyframe->accum_distance < config_.min_accum_distance) continue;
     if ((e.pose.translation() - pose.translation()).norm() > config_.search_radius) continue;
-    candidates.push_back(&e);
+    eligible[i] = 1;
+    ++stats_.phase1;
   }
-  stats_.phase1 = candidates.size();
-  if (candidates.empty()) return std::nullopt;
+  if (stats_.phase1 == 0) return std::nullopt;
 
-  // Phase 2: Scan Context, the most similar few (ring keys first: cheap, and rotation invariant).
-  const std::size_t k = static_cast<std::size_t>(config_.scan_context.top_k);
-  std::sort(candidates.begin(), candidates.end(), [&](const Entry* a, const Entry* b) {
-    return (a->context.ring_key - query.context.ring_key).squaredNorm() <
-           (b->context.ring_key - query.context.ring_key).squaredNorm();
-  });
-  if (candidates.size() > 3 * k) candidates.resize(3 * k);
-  std::vector<std::pair<const Entry*, ScanContextMatch>> survivors;
-  for (const Entry* e : candidates) {
-    const ScanContextMatch m = compare(query.context, e->context);
-    if (m.distance <= config_.scan_context.distance_threshold) survivors.emplace_back(e, m);
+  // Phase 2: for each query descriptor, the nearest ring keys (cheap, rotation invariant), then the full
+  // column-shift distance on those; each candidate keeps its best match over the query descriptors.
+  const auto& sc = config_.scan_context;
+  std::vector<ScanContext> queries = {entries_.back().context};
+  if (sc.lateral_shift > 0)
+    for (const float side : {1.f, -1.f})
+      queries.push_back(make_scan_context(*kf->cloud, sc, height_offset_,
+                                          Eigen::Vector2f(0.f, side * static_cast<float>(sc.lateral_shift))));
+  const std::size_t k = static_cast<std::size_t>(sc.top_k);
+  std::vector<Survivor> survivors;
+  for (const ScanContext& query : queries) {
+    for (const std::size_t i : nearest_ring_keys(query.ring_key, 3 * k, eligible, stats_.phase1)) {
+      const ScanContextMatch m = compare(query, entries_[i].context);
+      if (!(m.distance <= sc.distance_threshold)) continue;
+      const auto same = std::find_if(survivors.begin(), survivors.end(), [&](const Survivor& s) { return s.entry == i; });
+      if (same == survivors.end()) survivors.push_back({i, m});
+      else if (m.distance < same->match.distance) same->match = m;
+    }
   }
   std::sort(survivors.begin(), survivors.end(),
-            [](const auto& a, const auto& b) { return a.second.distance < b.second.distance; });
+            [](const Survivor& a, const Survivor& b) { return a.match.distance < b.match.distance; });
   if (survivors.size() > k) survivors.resize(k);
   stats_.phase2 = survivors.size();
   if (survivors.empty()) return std::nullopt;
@@ -62,22 +104,26 @@ std::optional<LoopClosure> LoopDetector::add(const KeyframeConstPtr& kf, const E
   const auto source = prepare_cloud(kf->cloud, registration_config_);
   std::optional<LoopClosure> best;
   const double max_disagreement = config_.max_heading_disagreement_deg * M_PI / 180.0;
-  for (const auto& [e, m] : survivors) {
-    const Eigen::Isometry3d odometry = e->pose.inverse() * pose;  // query in the candidate's frame
+  for (const auto& [index, m] : survivors) {
+    const Entry& e = entries_[index];
+    const Eigen::Isometry3d odometry = e.pose.inverse() * pose;  // query in the candidate's frame
     Eigen::Isometry3d guess = odometry;
     guess.linear() = Eigen::AngleAxisd(-m.yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-    const RegistrationResult r = registration_->align(prepared(*e), *source, guess);
+    const RegistrationResult r = registration_->align(prepared(e), *source, guess);
     ++stats_.registered;
     if (!r.converged || !is_finite(r.transform) || !(r.fitness < config_.fitness_threshold)) continue;
+    // Relative headings: a revisit driven the other way has odometry and registration both near 180°.
     if (rotation_angle(odometry.linear().transpose() * r.transform.linear()) > max_disagreement) continue;
     if (best && best->fitness <= r.fitness) continue;
+    const auto paired = score_alignment(prepared(e), *source, r.transform, pairing_distance_).correspondences;
+    if (static_cast<double>(paired) < config_.min_overlap * static_cast<double>(source->size())) continue;
     LoopClosure loop;
-    loop.from = e->keyframe->id;
+    loop.from = e.keyframe->id;
     loop.to = kf->id;
     loop.relative = r.transform;
     loop.information = r.information;
     loop.fitness = r.fitness;
-    loop.yaw_guess = m.yaw;
+    loop.yaw_guess = -m.yaw;
     best = loop;
   }
   return best;

@@ -2,9 +2,11 @@
 #include <Eigen/Geometry>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "core/config/slam_config.hpp"
+#include "core/loop/ring_key_index.hpp"
 #include "core/loop/scan_context.hpp"
 #include "core/registration/registration.hpp"
 #include "core/types/keyframe.hpp"
@@ -14,8 +16,14 @@ namespace artslam {
 // The three-phase loop detector (paper §II-G):
 //   1. odometry: keyframes far back along the trajectory (min_accum_distance) but near in the current
 //      estimate (search_radius);
-//   2. Scan Context: of those, the top_k most similar descriptors under distance_threshold, each with a yaw;
-//   3. registration of each survivor, the yaw in the guess; the best fitness wins if below fitness_threshold.
+//   2. Scan Context: of those, the nearest ring keys (a k-d tree over every keyframe's key, or the few
+//      phase-1 keyframes directly when they are a small share), then the top_k by descriptor distance
+//      under distance_threshold, each with a yaw. The query is described from its own position and from
+//      lateral_shift to either side, so a revisit driven the other way, lanes aside, matches too;
+//   3. registration of each survivor, the descriptor's yaw in the guess; the best fitness wins if below
+//      fitness_threshold, min_overlap of the query's points are paired, and its relative heading agrees
+//      with the odometry's (a relative check: opposite headings pass when odometry says opposite).
+// Descriptors are made once per keyframe (the shifted query ones only when a search runs).
 class LoopDetector {
  public:
   // height_offset: the sensor's height above the ground (Scan Context heights start at the ground).
@@ -23,6 +31,7 @@ class LoopDetector {
 
   struct Stats {
     std::size_t phase1 = 0, phase2 = 0, registered = 0;  // candidates surviving each phase, last search
+    bool ring_key_tree = false;                           // phase 2 ranked through the tree (else directly)
   };
 
   // Adds `kf` (pose = its current estimate in the map) and searches a loop between it and older keyframes.
@@ -42,12 +51,17 @@ class LoopDetector {
     mutable PreparedCloudConstPtr prepared;  // made on first use as a loop target
   };
   const PreparedCloud& prepared(const Entry& e) const;
+  // Up to m phase-1 keyframes (eligible[i]) nearest to `key` in ring-key space, nearest first.
+  std::vector<std::size_t> nearest_ring_keys(const Eigen::VectorXf& key, std::size_t m,
+                                             const std::vector<char>& eligible, std::size_t eligible_count);
 
   LoopConfig config_;
   RegistrationConfig registration_config_;
   std::unique_ptr<Registration> registration_;
+  double pairing_distance_;  // m; the overlap test's, the configured registration's own reach
   double height_offset_;
   std::vector<Entry> entries_;
+  RingKeyIndex ring_keys_;  // entry i's ring key at index i
   double last_search_distance_ = -1e300;
   Stats stats_;
 };

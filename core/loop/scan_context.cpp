@@ -6,14 +6,16 @@
 
 namespace artslam {
 
-ScanContext make_scan_context(const PointCloud& cloud, const ScanContextConfig& config, double height_offset) {
+ScanContext make_scan_context(const PointCloud& cloud, const ScanContextConfig& config, double height_offset,
+                              const Eigen::Vector2f& centre) {
   ScanContext sc;
   sc.rings = config.rings;
   sc.sectors = config.sectors;
   sc.bins = Eigen::MatrixXf::Zero(sc.rings, sc.sectors);
   const double ring_width = config.max_range / sc.rings;
   const double sector_width = 2.0 * M_PI / sc.sectors;
-  for (const auto& p : cloud.points) {
+  for (const auto& point : cloud.points) {
+    const Eigen::Vector3f p(point.x() - centre.x(), point.y() - centre.y(), point.z());
     const double range = std::hypot(p.x(), p.y());
     if (!(range < config.max_range) || !std::isfinite(p.z())) continue;
     const int ring = std::min(sc.rings - 1, static_cast<int>(range / ring_width));

@@ -21,7 +21,10 @@ struct ScanContext {
 using ScanContextConstPtr = std::shared_ptr<const ScanContext>;
 
 // `height_offset` is added to every z (the sensor's height above the ground, so bins hold heights above it).
-ScanContext make_scan_context(const PointCloud& cloud, const ScanContextConfig& config, double height_offset);
+// `centre`: where in the cloud's xy plane the polar grid is rooted (the sensor by default); a shifted root
+// describes the place as a sensor standing there would roughly see it (Scan Context's root shifting).
+ScanContext make_scan_context(const PointCloud& cloud, const ScanContextConfig& config, double height_offset,
+                              const Eigen::Vector2f& centre = Eigen::Vector2f::Zero());
 
 struct ScanContextMatch {
   double distance = 1.0;  // mean cosine distance of the aligned columns: 0 same place, 1 unrelated

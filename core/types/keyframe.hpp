@@ -38,7 +38,7 @@ struct LoopClosure {
   Eigen::Isometry3d relative = Eigen::Isometry3d::Identity();  // pose of `to` in the frame of `from`
   Matrix6d information = Matrix6d::Identity();
   double fitness = 0.0;  // mean squared correspondence distance, m²
-  double yaw_guess = 0.0;  // radians, from the Scan Context column shift
+  double yaw_guess = 0.0;  // rad: heading of `to` in the frame of `from` that registration started from (Scan Context)
 };
 
 using KeyframeConstPtr = std::shared_ptr<const Keyframe>;

@@ -4,6 +4,7 @@
 
 #include <cstdio>
 
+#include "core/eval/loop_check.hpp"
 #include "core/filter/prefilter.hpp"
 #include "core/loop/loop_detector.hpp"
 #include "core/pipeline/backend.hpp"
@@ -61,12 +62,13 @@ LoopRun detect_loops(sim::Scenario scenario, std::size_t frames, std::uint64_t s
 
 }  // namespace
 
-TEST(LoopSim, ClosesTheLoopsOfALoopDriveWithTheRightTransform) {
+// The drive laps a rectangle, drives its first street again the same way, then two of its streets the
+// other way (the old pass two lanes aside): every revisit place gets a loop, none is wrong.
+TEST(LoopSim, ClosesEveryRevisitOfALoopDriveInBothDirectionsWithTheRightTransform) {
   const LoopRun run = detect_loops(sim::Scenario::kLoop, 600, 1);
-  ASSERT_GE(run.loops.size(), 2u);
   std::size_t opposite = 0;
   for (const auto& loop : run.loops) {
-    opposite += rotation_angle(loop.relative.linear()) > 2.5;
+    opposite += rotation_angle(loop.relative.linear()) > 150 * M_PI / 180;
     std::printf("loop %llu-%llu fitness %.3f yaw %.1f deg\n", static_cast<unsigned long long>(loop.from),
                 static_cast<unsigned long long>(loop.to), loop.fitness,
                 std::atan2(loop.relative.linear()(1, 0), loop.relative.linear()(0, 0)) * 180 / M_PI);
@@ -76,6 +78,12 @@ TEST(LoopSim, ClosesTheLoopsOfALoopDriveWithTheRightTransform) {
     EXPECT_LT(rotation_angle(error.linear()), 0.5 * M_PI / 180) << loop.from << "-" << loop.to;
     EXPECT_LT(loop.fitness, 0.5);
   }
+  const LoopCheck check = check_loops(run.truth, run.loops);
+  EXPECT_EQ(check.wrong, 0u);
+  EXPECT_GE(check.revisits, 2u);  // the same-direction and the opposite-direction revisit at least
+  EXPECT_EQ(check.revisits_closed, check.revisits);
+  for (const auto& [a, b] : check.missed) ADD_FAILURE() << "revisit at keyframes " << a << "-" << b << " not closed";
+  EXPECT_GE(opposite, 2u) << "no loop closed driving the other way";
 }
 
 TEST(LoopSim, AcceptsNoLoopOnADriveThatNeverRevisits) {
