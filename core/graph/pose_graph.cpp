@@ -3,6 +3,7 @@
 #include <ceres/ceres.h>
 
 #include <chrono>
+#include <memory>
 #include <stdexcept>
 
 namespace artslam {
@@ -55,6 +56,27 @@ struct PositionPriorError {
   Eigen::Matrix3d sqrt_information;
 };
 
+// Residual of a floor edge: the plane node (map frame) seen from the node, minus the plane the keyframe
+// measured in its sensor frame. With x = R p + t, n·x + d = 0 becomes (Rᵀn)·p + (d + n·t) = 0. Compared in
+// the sensor frame, the offset is the sensor's height over the plane, not a distance to the far-away map
+// origin (which a small tilt would swing by metres).
+struct FloorError {
+  FloorError(const Eigen::Vector4d& plane, double angle_sigma, double height_sigma)
+      : normal(plane.head<3>()), offset(plane.w()), inv_angle(1.0 / angle_sigma), inv_height(1.0 / height_sigma) {}
+  template <typename T>
+  bool operator()(const T* t_ptr, const T* q_ptr, const T* n_ptr, const T* d_ptr, T* residual) const {
+    const Eigen::Map<const Eigen::Matrix<T, 3, 1>> t(t_ptr), n(n_ptr);
+    const Eigen::Map<const Eigen::Quaternion<T>> q(q_ptr);
+    const Eigen::Matrix<T, 3, 1> n_sensor = q.conjugate() * n;
+    Eigen::Map<Eigen::Matrix<T, 4, 1>> r(residual);
+    r.template head<3>() = T(inv_angle) * (n_sensor - normal.template cast<T>());  // small-angle, 2 dof
+    r(3) = T(inv_height) * (d_ptr[0] + n.dot(t) - T(offset));
+    return true;
+  }
+  Eigen::Vector3d normal;
+  double offset, inv_angle, inv_height;
+};
+
 ceres::LossFunction* make_loss(RobustKernel kernel, double width) {
   switch (kernel) {
     case RobustKernel::kHuber: return new ceres::HuberLoss(width);
@@ -71,7 +93,12 @@ struct PoseGraph::Impl {
     Eigen::Vector3d t;
     Eigen::Quaterniond q;
   };
+  struct Plane {
+    Eigen::Vector3d n;  // unit, on SphereManifold<3>
+    double d;
+  };
   std::map<std::uint64_t, Node> nodes;  // std::map: node addresses stay put for Ceres
+  std::vector<std::unique_ptr<Plane>> planes;  // plane id = index; heap cells stay put too
   ceres::Problem problem;
   std::size_t edges = 0;
 
@@ -131,6 +158,41 @@ void PoseGraph::add_position_prior(std::uint64_t id, const Eigen::Vector3d& posi
   impl_->problem.AddResidualBlock(cost, make_loss(kernel, width), n.t.data(), n.q.coeffs().data());
   ++impl_->edges;
 }
+
+std::uint64_t PoseGraph::add_plane(const Eigen::Vector4d& initial) {
+  const Eigen::Vector3d n = initial.head<3>();
+  if (!initial.allFinite() || !(n.norm() > 1e-9)) throw std::invalid_argument("pose graph: plane is not finite or has no normal");
+  auto plane = std::make_unique<Impl::Plane>(Impl::Plane{n.normalized(), initial.w() / n.norm()});
+  impl_->problem.AddParameterBlock(plane->n.data(), 3, new ceres::SphereManifold<3>);
+  impl_->problem.AddParameterBlock(&plane->d, 1);
+  impl_->planes.push_back(std::move(plane));
+  return impl_->planes.size() - 1;
+}
+
+void PoseGraph::add_floor(std::uint64_t id, std::uint64_t plane_id, const Eigen::Vector4d& measured,
+                          double angle_sigma, double height_sigma, RobustKernel kernel, double width) {
+  const Eigen::Vector3d n = measured.head<3>();
+  if (!measured.allFinite() || !(n.norm() > 1e-9)) throw std::invalid_argument("pose graph: floor is not finite");
+  if (!(angle_sigma > 0) || !(height_sigma > 0)) throw std::invalid_argument("pose graph: floor sigmas must be positive");
+  if (plane_id >= impl_->planes.size()) throw std::invalid_argument("pose graph: no plane " + std::to_string(plane_id));
+  auto& node = impl_->node(id);
+  auto& plane = *impl_->planes[plane_id];
+  const Eigen::Vector4d unit = measured / n.norm();
+  auto* cost = new ceres::AutoDiffCostFunction<FloorError, 4, 3, 4, 3, 1>(new FloorError(unit, angle_sigma, height_sigma));
+  impl_->problem.AddResidualBlock(cost, make_loss(kernel, width), node.t.data(), node.q.coeffs().data(), plane.n.data(),
+                                  &plane.d);
+  ++impl_->edges;
+}
+
+Eigen::Vector4d PoseGraph::plane(std::uint64_t plane_id) const {
+  if (plane_id >= impl_->planes.size()) throw std::invalid_argument("pose graph: no plane " + std::to_string(plane_id));
+  const auto& p = *impl_->planes[plane_id];
+  Eigen::Vector4d out;
+  out << p.n.normalized(), p.d;
+  return out;
+}
+
+std::size_t PoseGraph::planes() const { return impl_->planes.size(); }
 
 GraphSummary PoseGraph::optimize(int max_iterations) {
   const auto begin = std::chrono::steady_clock::now();

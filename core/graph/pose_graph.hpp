@@ -20,7 +20,9 @@ struct GraphSummary {
 // A pose graph over SE(3) keyframe nodes (paper §II-H), solved with Ceres in place of g2o: each node a
 // translation and a unit quaternion (EigenQuaternionManifold), relative-pose edges weighted by their
 // information matrices ([rotation, translation] order, as registration gives them), optionally robust.
-// Further constraint kinds (floor, GPS, IMU) are added by the back end in issue 5.
+// Floor planes (paper §II-F) are nodes of their own: a unit normal on the sphere (SphereManifold<3>,
+// two degrees of freedom) and an offset, a·x + b·y + c·z + d = 0 in the map frame. A plane is free: it
+// is where the keyframes that see it (and the fixed first node) agree it is, so a ramp gets its own.
 class PoseGraph {
  public:
   PoseGraph();
@@ -38,6 +40,16 @@ class PoseGraph {
   void add_position_prior(std::uint64_t id, const Eigen::Vector3d& position, const Eigen::Matrix3d& covariance,
                           const Eigen::Vector3d& lever_arm = Eigen::Vector3d::Zero(),
                           RobustKernel kernel = RobustKernel::kNone, double width = 1.0);
+
+  // A floor plane node (a, b, c, d) in the map frame, normalised; returns its id (0, 1, ... in order).
+  std::uint64_t add_plane(const Eigen::Vector4d& initial);
+  // Node `id` saw plane `plane_id` as `measured` (a, b, c, d) in its own frame: the plane seen from the
+  // node's pose must equal it, normal to angle_sigma (rad, each component), offset (the node's height over
+  // the plane) to height_sigma (m).
+  void add_floor(std::uint64_t id, std::uint64_t plane_id, const Eigen::Vector4d& measured, double angle_sigma,
+                 double height_sigma, RobustKernel kernel = RobustKernel::kNone, double width = 1.0);
+  Eigen::Vector4d plane(std::uint64_t plane_id) const;  // current estimate, unit normal
+  std::size_t planes() const;
 
   GraphSummary optimize(int max_iterations);
   Eigen::Isometry3d pose(std::uint64_t id) const;

@@ -1,6 +1,7 @@
 #include "core/pipeline/backend.hpp"
 
 #include <chrono>
+#include <cmath>
 
 namespace artslam {
 
@@ -38,6 +39,7 @@ void BackEnd::add(const KeyframeConstPtr& kf) {
                         config_.graph.odometry_information_scale * information(0.005, 0.05));
   }
   keyframes_.push_back(kf);
+  add_floor_edge(*kf);
 
   const auto begin = std::chrono::steady_clock::now();
   const auto loop = loop_detector_.add(kf, graph_.pose(kf->id));
@@ -53,12 +55,34 @@ void BackEnd::add(const KeyframeConstPtr& kf) {
 }
 
 void BackEnd::finish() {
-  if (!loops_.empty()) optimize();
+  if (!loops_.empty() || floor_edges_ > 0) optimize();
+}
+
+// The keyframe's floor against the current floor plane (paper §II-F). Seen from the map, a floor that turned
+// more than floor.slope_change_deg away from the current plane is a new slope: it starts a plane of its
+// own, so a ramp is not forced into the plane of the street before it.
+void BackEnd::add_floor_edge(const Keyframe& kf) {
+  if (!config_.graph.use_floor || !kf.floor) return;
+  const Eigen::Vector4d& measured = kf.floor->coeffs;
+  const double norm = measured.head<3>().norm();
+  if (!measured.allFinite() || !(norm > 0)) return;
+  const Eigen::Isometry3d pose = graph_.pose(kf.id);
+  const Eigen::Vector3d normal = pose.linear() * measured.head<3>() / norm;
+  const double cos_change = std::cos(config_.floor.slope_change_deg * M_PI / 180.0);
+  if (!floor_plane_ || normal.dot(graph_.plane(*floor_plane_).head<3>()) < cos_change) {
+    Eigen::Vector4d plane;
+    plane << normal, measured.w() / norm - normal.dot(pose.translation());
+    floor_plane_ = graph_.add_plane(plane);
+  }
+  // Huber: a floor fitted to a car roof or a kerb is a few sigma off; it should not bend the chain.
+  graph_.add_floor(kf.id, *floor_plane_, measured, config_.graph.floor_stddev_angle, config_.graph.floor_stddev_height,
+                   RobustKernel::kHuber, 1.0);
+  ++floor_edges_;
 }
 
 void BackEnd::optimize() {
   since_optimization_ = 0;
-  if (loops_.empty()) return;  // an odometry chain alone is already at its optimum
+  if (loops_.empty() && floor_edges_ == 0) return;  // an odometry chain alone is already at its optimum
   const auto begin = std::chrono::steady_clock::now();
   graph_.optimize(config_.graph.max_iterations);
   graph_ms_.push_back(ms_since(begin));

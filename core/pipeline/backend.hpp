@@ -2,6 +2,7 @@
 #include <Eigen/Geometry>
 #include <map>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "core/config/slam_config.hpp"
@@ -25,9 +26,12 @@ class BackEnd {
   const std::vector<LoopClosure>& loops() const { return loops_; }
   const std::vector<double>& loop_ms() const { return loop_ms_; }    // per keyframe searched
   const std::vector<double>& graph_ms() const { return graph_ms_; }  // per optimisation
+  std::size_t floor_edges() const { return floor_edges_; }
+  std::size_t floor_planes() const { return graph_.planes(); }  // slope segments
 
  private:
   void optimize();
+  void add_floor_edge(const Keyframe& kf);
 
   SlamConfig config_;
   PoseGraph graph_;
@@ -36,6 +40,8 @@ class BackEnd {
   std::vector<LoopClosure> loops_;
   std::vector<double> loop_ms_, graph_ms_;
   std::size_t since_optimization_ = 0;
+  std::optional<std::uint64_t> floor_plane_;  // the current floor plane (slope segment) node
+  std::size_t floor_edges_ = 0;
 };
 
 }  // namespace artslam

@@ -64,6 +64,16 @@ OfflineRun run_offline(const Dataset& dataset, const SlamConfig& config,
     frontend.finish();
     run.stages = frontend.stats();
   }
+  // Keyframes carry the floor found in them (the floor stage ran after each keyframe was published).
+  std::map<std::uint64_t, const FloorCoeffs*> floor_of;
+  for (const auto& f : run.floors) floor_of[f.scan_seq] = &f;
+  for (auto& kf : run.keyframes) {
+    const auto it = floor_of.find(kf->scan_seq);
+    if (kf->floor || it == floor_of.end()) continue;
+    auto with_floor = std::make_shared<Keyframe>(*kf);
+    with_floor->floor = *it->second;
+    kf = with_floor;
+  }
   // Back end: loops and the pose graph over the keyframes, then every scan follows its keyframe.
   BackEnd backend(config);
   for (const auto& kf : run.keyframes) backend.add(kf);

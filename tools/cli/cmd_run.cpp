@@ -7,6 +7,7 @@
 #include "artslam/version.hpp"
 #include "core/config/config.hpp"
 #include "core/eval/evaluation.hpp"
+#include "core/eval/loop_check.hpp"
 #include "core/eval/report.hpp"
 #include "core/io/dataset.hpp"
 #include "core/io/io_error.hpp"
@@ -147,6 +148,20 @@ void add_run_command(CLI::App& app) {
       if (truth->stamps.empty()) est.stamps.clear();  // associate by index
       const Evaluation ev = evaluate(*truth, est, options);
       report["eval"] = nlohmann::json::parse(evaluation_json(ev));
+      // Loops against the truth, when it has a pose per scan (the simulator's does).
+      if (truth->poses.size() == run.frames.size()) {
+        std::vector<Eigen::Isometry3d> keyframe_truth;
+        for (const auto& kf : run.keyframes) keyframe_truth.push_back(truth->poses.at(kf->scan_seq));
+        LoopCheckOptions check_options;
+        check_options.min_accum_distance = config.loop.min_accum_distance;
+        const LoopCheck check = check_loops(keyframe_truth, run.loops, check_options);
+        nlohmann::json missed = nlohmann::json::array();
+        for (const auto& [a, b] : check.missed) missed.push_back({a, b});
+        report["loops_checked"] = {{"correct", check.correct},       {"wrong", check.wrong},
+                                   {"revisits", check.revisits},     {"revisits_closed", check.revisits_closed},
+                                   {"missed_keyframes", missed},     {"revisit_radius_m", check_options.revisit_radius},
+                                   {"max_error_m", check_options.max_error_m}, {"max_error_deg", check_options.max_error_deg}};
+      }
       write_eval_plots(ev, out);
       std::cout << evaluation_table(ev);
     }
