@@ -71,3 +71,17 @@ TEST(ScanContext, SamePlaceIsCloserThanAnotherPlace) {
   const auto empty = make_scan_context(PointCloud{}, config, 2.0);
   EXPECT_DOUBLE_EQ(compare(empty, a).distance, 1.0);
 }
+
+// A revisit driven the other way, the old pass one lane pair (6 m) to the left: from the query's own
+// position the grid is a poor match; rooted 6 m to its left it is the old scan turned around.
+TEST(ScanContext, AShiftedRootMatchesAScanTurnedAroundAndSeenFromTheOtherLane) {
+  const auto cloud = fixture("251370668.pcd");
+  const ScanContextConfig config;
+  const auto candidate = make_scan_context(*cloud, config, 2.0);
+  const PointCloud query = transformed(*cloud, M_PI, {0, 6, 0});  // the candidate's sensor at (0, 6)
+  const auto own = compare(make_scan_context(query, config, 2.0), candidate);
+  const auto shifted = compare(make_scan_context(query, config, 2.0, Eigen::Vector2f(0, 6)), candidate);
+  EXPECT_LT(shifted.distance, 0.1);
+  EXPECT_GT(own.distance, shifted.distance + 0.2);
+  EXPECT_LT(std::abs(wrap(shifted.yaw - M_PI)), 2 * M_PI / config.sectors);
+}
