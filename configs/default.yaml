@@ -74,6 +74,8 @@ floor:                            # ground plane detection
   max_floor_tilt_deg: 10.0        # deg; steeper planes rejected (walls, ramps)
   rough_terrain_radius: 5.0       # m; least-squares plane over this radius if RANSAC fails
   slope_change_deg: 3.0           # deg; the graph builder starts a new floor plane beyond this
+  height_change: 0.05             # m; or when a keyframe's height over the plane disagrees by more
+                                  #   than this with its measured floor (curved ground)
 
 loop:                             # loop closure detection
   enabled: true

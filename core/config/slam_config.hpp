@@ -208,6 +208,9 @@ struct FloorConfig {
   double max_floor_tilt_deg = 10.0;   // deg; steeper planes are rejected (walls, ramps)
   double rough_terrain_radius = 5.0;  // m; least-squares plane over this radius when RANSAC fails
   double slope_change_deg = 3.0;      // deg; the graph builder starts a new floor plane beyond this
+  // ...or when a keyframe's height over the current plane differs from the one it measured by more than
+  // this: ground that curves (hills) leaves a plane long before its slope has turned slope_change_deg.
+  double height_change = 0.05;  // m
 
   template <class V>
   void visit(V& v) {
@@ -227,6 +230,8 @@ struct FloorConfig {
       "m; least-squares plane over this radius when RANSAC finds none", positive());
     v("slope_change_deg", slope_change_deg, "deg; the graph builder starts a new floor plane beyond this",
       at_least(0.0));
+    v("height_change", height_change, "m; the graph builder starts a new floor plane when heights disagree by more",
+      positive());
   }
 };
 

@@ -60,7 +60,9 @@ void BackEnd::finish() {
 
 // The keyframe's floor against the current floor plane (paper §II-F). Seen from the map, a floor that turned
 // more than floor.slope_change_deg away from the current plane is a new slope: it starts a plane of its
-// own, so a ramp is not forced into the plane of the street before it.
+// own, so a ramp is not forced into the plane of the street before it. So does a floor whose height under
+// the keyframe disagrees with the plane's by floor.height_change: a hill curves away from any one plane
+// (1e-3/m of curvature is 0.05 m off the tangent plane 10 m on) well before it has turned 3°.
 void BackEnd::add_floor_edge(const Keyframe& kf) {
   if (!config_.graph.use_floor || !kf.floor) return;
   const Eigen::Vector4d& measured = kf.floor->coeffs;
@@ -69,7 +71,12 @@ void BackEnd::add_floor_edge(const Keyframe& kf) {
   const Eigen::Isometry3d pose = graph_.pose(kf.id);
   const Eigen::Vector3d normal = pose.linear() * measured.head<3>() / norm;
   const double cos_change = std::cos(config_.floor.slope_change_deg * M_PI / 180.0);
-  if (!floor_plane_ || normal.dot(graph_.plane(*floor_plane_).head<3>()) < cos_change) {
+  const auto leaves = [&](const Eigen::Vector4d& current) {
+    const double height_over = current.head<3>().dot(pose.translation()) + current.w();
+    return normal.dot(current.head<3>()) < cos_change ||
+           std::abs(height_over - measured.w() / norm) > config_.floor.height_change;
+  };
+  if (!floor_plane_ || leaves(graph_.plane(*floor_plane_))) {
     Eigen::Vector4d plane;
     plane << normal, measured.w() / norm - normal.dot(pose.translation());
     floor_plane_ = graph_.add_plane(plane);
