@@ -79,7 +79,8 @@ floor:                            # ground plane detection
 
 loop:                             # loop closure detection
   enabled: true
-  min_accum_distance: 25.0        # m travelled between the two keyframes of a loop; Table I
+  min_accum_distance: 25.0        # m travelled between a loop's keyframes beyond the straight line
+                                  #   joining them (a detour, not the same street); Table I
   search_radius: 40.0             # m; farther candidates are not tried; Table I
   min_interval: 5.0               # m travelled between two loop searches
   scan_context:                   # Scan Context place recognition

@@ -260,7 +260,7 @@ struct ScanContextConfig {
 
 struct LoopConfig {
   bool enabled = true;
-  double min_accum_distance = 25.0;  // m travelled between the two keyframes of a loop; Table I
+  double min_accum_distance = 25.0;  // m travelled between a loop's keyframes beyond the line joining them; Table I
   double search_radius = 40.0;       // m; candidates farther than this are not tried; Table I
   double min_interval = 5.0;         // m travelled between two loop searches
   ScanContextConfig scan_context;

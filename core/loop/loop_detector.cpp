@@ -67,8 +67,11 @@ std::optional<LoopClosure> LoopDetector::add(const KeyframeConstPtr& kf, const E
   std::vector<char> eligible(entries_.size(), 0);
   for (std::size_t i = 0; i + 1 < entries_.size(); ++i) {
     const Entry& e = entries_[i];
-    if (kf->accum_distance - e.keyframe->accum_distance < config_.min_accum_distance) continue;
-    if ((e.pose.translation() - pose.translation()).norm() > config_.search_radius) continue;
+    // Far along the route also means the route went away: min_accum_distance counts the detour beyond the
+    // straight line, so a keyframe 30 m back up the same street (no revisit) is not a candidate.
+    const double apart = (e.pose.translation() - pose.translation()).norm();
+    if (kf->accum_distance - e.keyframe->accum_distance - apart < config_.min_accum_distance) continue;
+    if (apart > config_.search_radius) continue;
     eligible[i] = 1;
     ++stats_.phase1;
   }

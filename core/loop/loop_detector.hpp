@@ -14,8 +14,8 @@
 namespace artslam {
 
 // The three-phase loop detector (paper §II-G):
-//   1. odometry: keyframes far back along the trajectory (min_accum_distance) but near in the current
-//      estimate (search_radius);
+//   1. odometry: keyframes far back along the trajectory (min_accum_distance more than the straight line
+//      between them: a detour, not the same street further back) but near in the estimate (search_radius);
 //   2. Scan Context: of those, the nearest ring keys (a k-d tree over every keyframe's key, or the few
 //      phase-1 keyframes directly when they are a small share), then the top_k by descriptor distance
 //      under distance_threshold, each with a yaw. The query is described from its own position and from
