@@ -131,8 +131,8 @@ void detector_add(benchmark::State& state, bool revisit) {
     kf->id = id++;
     kf->accum_distance = accum += 10.0;  // past min_interval: every add searches
     // Near the middle of the line (a revisit of keyframe n/2), or 1 km off its end.
-    kf->odom.translation() << (revisit ? 2.5 * static_cast<double>(n) + 1.0 : 5.0 * static_cast<double>(n) + 1000.0),
-        0.5, 0;
+    // (the no-revisit queries move on 10 m each, so they never revisit one another either).
+    kf->odom.translation() << (revisit ? 2.5 * static_cast<double>(n) + 1.0 : 1000.0 + accum), 0.5, 0;
     kf->cloud = filtered_sweep();
     loops += detector->add(kf, kf->odom).has_value();
     state.counters["phase1"] = static_cast<double>(detector->last_stats().phase1);
