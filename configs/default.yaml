@@ -77,10 +77,13 @@ floor:                            # ground plane detection
   max_floor_tilt_deg: 10.0        # deg; steeper planes rejected (walls, ramps)
   rough_terrain_radius: 5.0       # m; least-squares plane over this radius if RANSAC fails
   slope_change_deg: 3.0           # deg; the graph builder starts a new floor plane beyond this
+  height_change: 0.05             # m; or when a keyframe's height over the plane disagrees by more
+                                  #   than this with its measured floor (curved ground)
 
 loop:                             # loop closure detection
   enabled: true
-  min_accum_distance: 25.0        # m travelled between the two keyframes of a loop; Table I
+  min_accum_distance: 25.0        # m travelled between a loop's keyframes beyond the straight line
+                                  #   joining them (a detour, not the same street); Table I
   search_radius: 40.0             # m; farther candidates are not tried; Table I
   min_interval: 5.0               # m travelled between two loop searches
   scan_context:                   # Scan Context place recognition
@@ -89,9 +92,13 @@ loop:                             # loop closure detection
     max_range: 80.0               # m; descriptor extent
     top_k: 10                     # candidates from the ring-key search
     distance_threshold: 0.4       # accept below this distance (0 same .. 1 unrelated)
+    lateral_shift: 6.0            # m; the query is also described from roots this far left and
+                                  #   right (a revisit driven the other way, lanes aside); 0 = off
   max_heading_disagreement_deg: 30.0  # deg; a loop turning this far from the odometry's relative
                                   #   heading is refused (symmetric streets fool the descriptor)
   fitness_threshold: 0.5          # m²; a loop is accepted below this registration fitness
+  min_overlap: 0.75               # and with this share of the query's points paired within
+                                  #   registration.max_correspondence_distance (a slide along a street fails)
   robust_kernel: cauchy           # none | huber | cauchy, on loop edges (false loops)
   robust_kernel_width: 1.0        # standard deviations
 
@@ -100,7 +107,7 @@ graph:                            # pose graph construction and optimisation
   max_iterations: 50              # solver iterations per optimisation
   odometry_information_scale: 1.0  # multiplies the odometry edge information
   fix_first_node: true            # anchor the first keyframe
-  use_floor: true
+  use_floor: false                # floor plane edges; off by default: they cost accuracy on town drives
   floor_stddev_height: 0.1        # m; floor plane distance
   floor_stddev_angle: 0.05        # rad; floor plane normal
   use_gps: true

@@ -215,6 +215,9 @@ struct FloorConfig {
   double max_floor_tilt_deg = 10.0;   // deg; steeper planes are rejected (walls, ramps)
   double rough_terrain_radius = 5.0;  // m; least-squares plane over this radius when RANSAC fails
   double slope_change_deg = 3.0;      // deg; the graph builder starts a new floor plane beyond this
+  // ...or when a keyframe's height over the current plane differs from the one it measured by more than
+  // this: ground that curves (hills) leaves a plane long before its slope has turned slope_change_deg.
+  double height_change = 0.05;  // m
 
   template <class V>
   void visit(V& v) {
@@ -234,6 +237,8 @@ struct FloorConfig {
       "m; least-squares plane over this radius when RANSAC finds none", positive());
     v("slope_change_deg", slope_change_deg, "deg; the graph builder starts a new floor plane beyond this",
       at_least(0.0));
+    v("height_change", height_change, "m; the graph builder starts a new floor plane when heights disagree by more",
+      positive());
   }
 };
 
@@ -244,6 +249,9 @@ struct ScanContextConfig {
   double max_range = 80.0;          // m; descriptor extent
   int top_k = 10;                   // candidates taken from the ring-key search
   double distance_threshold = 0.4;  // Scan Context distance (0 = same, 1 = unrelated) to accept
+  // A revisit driven the other way is one or two lanes aside, which the polar grid does not forgive; the
+  // query is also described from roots this far to its left and right (0: only from the sensor).
+  double lateral_shift = 6.0;  // m
 
   template <class V>
   void visit(V& v) {
@@ -253,16 +261,20 @@ struct ScanContextConfig {
     v("top_k", top_k, "candidates taken from the ring-key search", at_least(1));
     v("distance_threshold", distance_threshold, "Scan Context distance to accept (0 same .. 1 unrelated)",
       above_up_to(0.0, 1.0));
+    v("lateral_shift", lateral_shift, "m; the query is also described from roots this far left and right", at_least(0.0));
   }
 };
 
 struct LoopConfig {
   bool enabled = true;
-  double min_accum_distance = 25.0;  // m travelled between the two keyframes of a loop; Table I
+  double min_accum_distance = 25.0;  // m travelled between a loop's keyframes beyond the line joining them; Table I
   double search_radius = 40.0;       // m; candidates farther than this are not tried; Table I
   double min_interval = 5.0;         // m travelled between two loop searches
   ScanContextConfig scan_context;
   double fitness_threshold = 0.5;  // m²; a loop is accepted below this registration fitness
+  // ...and when this share of the query's points has a partner within registration.max_correspondence_distance:
+  // a registration slid along a street matches the walls but leaves poles, trees and corners unpaired.
+  double min_overlap = 0.75;
   // A loop whose relative heading disagrees with the odometry's by more than this is refused: symmetric
   // streets fool the descriptor (a 180° flip registers well), while heading drift between revisits is small.
   double max_heading_disagreement_deg = 30.0;
@@ -281,6 +293,8 @@ struct LoopConfig {
       "deg; loops turning this much away from the odometry's relative heading are refused", above_up_to(0.0, 180.0));
     v("fitness_threshold", fitness_threshold, "m²; a loop is accepted below this registration fitness",
       positive());
+    v("min_overlap", min_overlap,
+      "share of the query's points paired within registration.max_correspondence_distance to accept", between(0.0, 1.0));
     v("robust_kernel", robust_kernel, "robust kernel on loop edges, against false loops");
     v("robust_kernel_width", robust_kernel_width, "robust kernel width, in standard deviations", positive());
   }
@@ -292,7 +306,7 @@ struct GraphConfig {
   int max_iterations = 50;                  // solver iterations per optimisation
   double odometry_information_scale = 1.0;  // multiplies the information of odometry edges
   bool fix_first_node = true;               // anchor the first keyframe (no GPS: gauge freedom)
-  bool use_floor = true;
+  bool use_floor = false;  // off: on the simulated town drives the floor edges cost accuracy (docs/backend-loops-floor.md)
   double floor_stddev_height = 0.1;  // m; floor plane distance
   double floor_stddev_angle = 0.05;  // rad; floor plane normal
   bool use_gps = true;
