@@ -112,6 +112,7 @@ graph:                            # pose graph construction and optimisation
 map:                              # map export
   voxel_resolution: 0.1           # m; voxel grid of the exported point cloud
   octomap_resolution: 0.2         # m; octomap leaf size
+  octomap_max_range: 50.0         # m; octomap rays cut here (free up to it, no occupied end)
 
 run:                              # execution mode
   threaded: true                  # modules in their own threads; false = sequential

@@ -12,7 +12,8 @@ function(artslam_test_suite name dir)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120 PROPERTIES LABELS ${dir})
 endfunction()
 
-artslam_test_suite(artslam_core_tests core artslam_core nlohmann_json::nlohmann_json)
+# OctoMap too: the octree test reads the .bt back with OctoMap itself.
+artslam_test_suite(artslam_core_tests core artslam_core nlohmann_json::nlohmann_json octomap octomath)
 artslam_test_suite(artslam_storage_tests storage artslam_storage)
 artslam_test_suite(artslam_api_tests api artslam_api)
 artslam_test_suite(artslam_sim_tests sim artslam_sim)

@@ -322,11 +322,14 @@ struct GraphConfig {
 struct MapConfig {
   double voxel_resolution = 0.1;     // m; voxel grid of the exported point cloud map
   double octomap_resolution = 0.2;   // m; octomap leaf size
+  double octomap_max_range = 50.0;   // m; rays are cut here: free up to it, no occupied end beyond
 
   template <class V>
   void visit(V& v) {
     v("voxel_resolution", voxel_resolution, "m; voxel grid of the exported point cloud map", positive());
     v("octomap_resolution", octomap_resolution, "m; octomap leaf size", positive());
+    v("octomap_max_range", octomap_max_range, "m; octomap rays cut here (free up to it, no occupied end)",
+      positive());
   }
 };
 

@@ -31,4 +31,15 @@ PointCloudPtr VoxelMap::cloud() const {
   return out;
 }
 
+MapCloud VoxelMap::centroids() const {
+  MapCloud out;
+  out.points.reserve(sums_.size());
+  out.intensity.reserve(sums_.size());
+  for (const Sum& s : sums_) {
+    out.points.push_back(s.xyz / s.count);
+    out.intensity.push_back(static_cast<float>(s.intensity / s.count));
+  }
+  return out;
+}
+
 }  // namespace artslam

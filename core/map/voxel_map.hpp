@@ -2,6 +2,7 @@
 #include <Eigen/Geometry>
 #include <vector>
 
+#include "core/types/map_cloud.hpp"
 #include "core/types/point_cloud.hpp"
 #include "core/util/voxel_hash.hpp"
 
@@ -18,6 +19,8 @@ class VoxelMap {
   void add(const PointCloud& cloud, const Eigen::Isometry3d& pose);
   // Centroids with mean intensity, in order of first occupation.
   PointCloudPtr cloud() const;
+  // The same in double precision, for georeferenced exports (core/map/georeferenced_export.hpp).
+  MapCloud centroids() const;
   std::size_t size() const { return sums_.size(); }
   double resolution() const { return resolution_; }
 

@@ -1,0 +1,85 @@
+#include <gtest/gtest.h>
+
+#include <octomap/OcTree.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "core/map/octomap_export.hpp"
+#include "temp_dir.hpp"
+
+using namespace artslam;
+using artslam::test::TempDir;
+
+namespace {
+
+// A wall 10.1 m ahead of the sensor (x = 10.1 in its frame), 6 m wide and 3 m high, points every 5 cm.
+PointCloud wall_ahead() {
+  PointCloud c;
+  for (int i = 0; i <= 120; ++i)
+    for (int k = 0; k <= 60; ++k)
+      c.points.emplace_back(10.1f, -3.0f + 0.05f * static_cast<float>(i), -1.0f + 0.05f * static_cast<float>(k));
+  return c;
+}
+
+enum class Cell { kUnknown, kFree, kOccupied };
+
+Cell state(octomap::OcTree& tree, double x, double y, double z) {
+  const auto* node = tree.search(x, y, z);
+  if (!node) return Cell::kUnknown;
+  return tree.isNodeOccupied(node) ? Cell::kOccupied : Cell::kFree;
+}
+
+}  // namespace
+
+TEST(OccupancyOctree, RaysFreeTheSpaceBeforeTheWallsAndLeaveBehindUnknown) {
+  TempDir dir;
+  OccupancyOctree octree(0.2, 50.0);
+  // Keyframe A at the origin looks along +x at wall A (x = 10.1), plus one return 80 m away along -y.
+  PointCloud a = wall_ahead();
+  a.points.emplace_back(0.1f, -80.1f, 0.1f);
+  octree.insert(a, Eigen::Isometry3d::Identity());
+  // Keyframe B at (0, 20, 0) turned 90° left sees its own wall ahead, which is y = 30.1 in the map.
+  Eigen::Isometry3d b = Eigen::Isometry3d::Identity();
+  b.linear() = Eigen::AngleAxisd(std::numbers::pi / 2, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  b.translation() << 0.0, 20.0, 0.0;
+  octree.insert(wall_ahead(), b);
+  EXPECT_EQ(octree.stats().keyframes, 2u);
+  EXPECT_EQ(octree.stats().skipped_points, 0u);
+  EXPECT_LT(octree.stats().rays, a.size() + wall_ahead().size());  // one ray per leaf, not per point
+  EXPECT_GT(octree.stats().rays, 2u * 30 * 15);                     // at least the walls' leaves
+  octree.write_binary(dir / "map.bt");
+
+  octomap::OcTree tree(0.1);
+  ASSERT_TRUE(tree.readBinary((dir / "map.bt").string()));
+  EXPECT_DOUBLE_EQ(tree.getResolution(), 0.2);
+  EXPECT_EQ(state(tree, 10.1, 0.1, 0.1), Cell::kOccupied);  // on wall A
+  EXPECT_EQ(state(tree, 10.1, 2.9, 1.9), Cell::kOccupied);
+  EXPECT_EQ(state(tree, 5.1, 0.1, 0.1), Cell::kFree);       // between A and its wall
+  EXPECT_EQ(state(tree, 12.1, 0.1, 0.1), Cell::kUnknown);   // behind it
+  EXPECT_EQ(state(tree, 0.1, 30.1, 0.1), Cell::kOccupied);  // wall B: B's pose was applied
+  EXPECT_EQ(state(tree, 0.1, 25.1, 0.1), Cell::kFree);      // rays started at B's origin
+  EXPECT_EQ(state(tree, 0.1, 32.1, 0.1), Cell::kUnknown);
+  EXPECT_EQ(state(tree, -5.1, 10.1, 0.1), Cell::kUnknown);  // between the two, seen by neither
+  // The 80 m return: free up to max_range (50 m), nothing beyond, no occupied end.
+  EXPECT_EQ(state(tree, 0.1, -40.1, 0.1), Cell::kFree);
+  EXPECT_EQ(state(tree, 0.1, -60.1, 0.1), Cell::kUnknown);
+  EXPECT_EQ(state(tree, 0.1, -80.1, 0.1), Cell::kUnknown);
+}
+
+TEST(OccupancyOctree, PointsOutsideTheCubeAreCountedNotCast) {
+  OccupancyOctree octree(0.2, 10000.0);
+  EXPECT_NEAR(octree.half_extent(), 6553.6, 1e-9);
+  PointCloud c;
+  c.points = {{5.0f, 0.0f, 0.0f}, {7000.0f, 0.0f, 0.0f}, {0.0f, std::nanf(""), 0.0f}};
+  octree.insert(c, Eigen::Isometry3d::Identity());
+  EXPECT_EQ(octree.stats().rays, 1u);
+  EXPECT_EQ(octree.stats().skipped_points, 2u);
+  Eigen::Isometry3d far = Eigen::Isometry3d::Identity();
+  far.translation() << 0.0, -9000.0, 0.0;
+  octree.insert(c, far);
+  EXPECT_EQ(octree.stats().skipped_keyframes, 1u);
+  EXPECT_EQ(octree.stats().skipped_points, 5u);
+  EXPECT_THROW(OccupancyOctree(0.0, 50.0), std::invalid_argument);
+  EXPECT_THROW(OccupancyOctree(0.2, -1.0), std::invalid_argument);
+}
