@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <random>
 
 #include "core/map/octomap_export.hpp"
 #include "temp_dir.hpp"
@@ -65,6 +66,53 @@ TEST(OccupancyOctree, RaysFreeTheSpaceBeforeTheWallsAndLeaveBehindUnknown) {
   EXPECT_EQ(state(tree, 0.1, -40.1, 0.1), Cell::kFree);
   EXPECT_EQ(state(tree, 0.1, -60.1, 0.1), Cell::kUnknown);
   EXPECT_EQ(state(tree, 0.1, -80.1, 0.1), Cell::kUnknown);
+}
+
+// Our ray casting (own de-duplication, Morton-ordered updates) must give exactly the tree of OctoMap's own
+// insertPointCloud with discretize = true, for returns within max_range (beyond it, ours discretises the
+// cut end rather than the far point, so the two differ by a fraction of a leaf in ray direction).
+TEST(OccupancyOctree, SameTreeAsOctomapsOwnInsertion) {
+  TempDir dir;
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> u(-20.f, 20.f);
+  std::vector<std::pair<PointCloud, Eigen::Isometry3d>> keyframes;
+  for (int f = 0; f < 3; ++f) {
+    PointCloud c = wall_ahead();
+    for (int i = 0; i < 1500; ++i) c.points.emplace_back(u(rng), u(rng), 0.2f * u(rng));
+    Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+    pose.linear() = Eigen::AngleAxisd(0.4 * f, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    pose.translation() << 1.3 * f, -0.7 * f, 0.1 * f;
+    keyframes.emplace_back(c, pose);
+  }
+  OccupancyOctree ours(0.2, 50.0);
+  octomap::OcTree reference(0.2);
+  for (const auto& [cloud, pose] : keyframes) {
+    ours.insert(cloud, pose);
+    octomap::Pointcloud scan;
+    for (const auto& q : cloud.points) {
+      const Eigen::Vector3d p = pose * q.cast<double>();
+      scan.push_back(static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z()));
+    }
+    const Eigen::Vector3d o = pose.translation();
+    reference.insertPointCloud(scan, octomap::point3d(static_cast<float>(o.x()), static_cast<float>(o.y()),
+                                                      static_cast<float>(o.z())),
+                               50.0, true, true);
+  }
+  ours.write_binary(dir / "ours.bt");
+  reference.updateInnerOccupancy();
+  reference.toMaxLikelihood();
+  reference.prune();
+  octomap::OcTree read(0.1);
+  ASSERT_TRUE(read.readBinary((dir / "ours.bt").string()));
+  EXPECT_EQ(read.getNumLeafNodes(), reference.getNumLeafNodes());
+  std::size_t compared = 0, differ = 0;
+  for (auto it = reference.begin_leafs(); it != reference.end_leafs(); ++it, ++compared) {
+    const auto c = it.getCoordinate();
+    const auto* node = read.search(c);
+    if (!node || read.isNodeOccupied(node) != reference.isNodeOccupied(*it)) ++differ;
+  }
+  EXPECT_GT(compared, 10000u);
+  EXPECT_EQ(differ, 0u);
 }
 
 TEST(OccupancyOctree, PointsOutsideTheCubeAreCountedNotCast) {
