@@ -113,6 +113,7 @@ map:                              # map export
   voxel_resolution: 0.1           # m; voxel grid of the exported point cloud
   octomap_resolution: 0.2         # m; octomap leaf size
   octomap_max_range: 50.0         # m; octomap rays cut here (free up to it, no occupied end)
+  write_octomap: true             # write map.bt (ray casting, ~0.15 s per HDL-64 keyframe)
 
 run:                              # execution mode
   threaded: true                  # modules in their own threads; false = sequential

@@ -323,6 +323,7 @@ struct MapConfig {
   double voxel_resolution = 0.1;     // m; voxel grid of the exported point cloud map
   double octomap_resolution = 0.2;   // m; octomap leaf size
   double octomap_max_range = 50.0;   // m; rays are cut here: free up to it, no occupied end beyond
+  bool write_octomap = true;         // map.bt; the ray casting is the slowest product (~0.15 s a keyframe)
 
   template <class V>
   void visit(V& v) {
@@ -330,6 +331,7 @@ struct MapConfig {
     v("octomap_resolution", octomap_resolution, "m; octomap leaf size", positive());
     v("octomap_max_range", octomap_max_range, "m; octomap rays cut here (free up to it, no occupied end)",
       positive());
+    v("write_octomap", write_octomap, "write map.bt (ray casting, ~0.15 s per HDL-64 keyframe)");
   }
 };
 

@@ -46,7 +46,8 @@ MapProductsReport write_map_products(const std::filesystem::path& dir, const Map
 
   // One pass over the keyframes feeds both the voxel map and the octree: a store loads each cloud once.
   VoxelMap voxels(config.voxel_resolution);
-  OccupancyOctree octree(config.octomap_resolution, config.octomap_max_range);
+  std::optional<OccupancyOctree> octree;
+  if (config.write_octomap) octree.emplace(config.octomap_resolution, config.octomap_max_range);
   double voxel_ms = 0, octree_ms = 0;
   std::size_t missing = 0;
   for (std::size_t i = 0; i < input.keyframe_poses.size(); ++i) {
@@ -59,14 +60,15 @@ MapProductsReport write_map_products(const std::filesystem::path& dir, const Map
     voxels.add(*cloud, input.keyframe_poses[i]);
     voxel_ms += v.ms();
     const Stopwatch o;
-    octree.insert(*cloud, input.keyframe_poses[i]);
+    if (octree) octree->insert(*cloud, input.keyframe_poses[i]);
     octree_ms += o.ms();
     ++report.keyframes;
   }
   if (missing) report.notes.push_back(std::to_string(missing) + " keyframes without a cloud were skipped");
   report.map_points = voxels.size();
-  report.stages_ms = {{"voxel_map", voxel_ms}, {"octree", octree_ms}};
-  report.octree_ms_per_keyframe = report.keyframes ? octree_ms / static_cast<double>(report.keyframes) : 0.0;
+  report.stages_ms = {{"voxel_map", voxel_ms}};
+  if (octree) report.stages_ms.emplace_back("octree", octree_ms);
+  report.octree_ms_per_keyframe = octree && report.keyframes ? octree_ms / static_cast<double>(report.keyframes) : 0.0;
 
   const auto timed = [&](const std::filesystem::path& file, const std::string& crs, const auto& write) {
     const Stopwatch w;
@@ -82,16 +84,18 @@ MapProductsReport write_map_products(const std::filesystem::path& dir, const Map
     write_ply_double(dir / "map.ply", map, {"ART-SLAM map, map frame, metres"});
     return map.size();
   });
-  timed(dir / "map.bt", "map", [&] {
-    octree.write_binary(dir / "map.bt");
-    return report.octree_leaves = octree.leaves();
-  });
-  report.octree = octree.stats();
-  if (report.octree.skipped_points)
-    report.notes.push_back("octree: " + std::to_string(report.octree.skipped_points) +
-                           " points outside its cube (±" + std::to_string(octree.half_extent()) +
-                           " m around the map origin) skipped, " + std::to_string(report.octree.skipped_keyframes) +
-                           " keyframes entirely");
+  if (octree) {
+    timed(dir / "map.bt", "map", [&] {
+      octree->write_binary(dir / "map.bt");
+      return report.octree_leaves = octree->leaves();
+    });
+    report.octree = octree->stats();
+    if (report.octree.skipped_points)
+      report.notes.push_back("octree: " + std::to_string(report.octree.skipped_points) +
+                             " points outside its cube (±" + std::to_string(octree->half_extent()) +
+                             " m around the map origin) skipped, " +
+                             std::to_string(report.octree.skipped_keyframes) + " keyframes entirely");
+  }
   if (!input.frame) return report;
 
   const EnuFrame& frame = *input.frame;

@@ -52,7 +52,8 @@ struct MapProductsReport {
 //   map.pcd   the merged map (VoxelMap at config.voxel_resolution: memory follows the occupied voxels),
 //             float32 in the map frame, as before
 //   map.ply   the same points with double coordinates (with a frame: the same file as map_enu.ply)
-//   map.bt    OctoMap occupancy (config.octomap_resolution, rays cut at config.octomap_max_range)
+//   map.bt    OctoMap occupancy (config.octomap_resolution, rays cut at config.octomap_max_range), unless
+//             config.write_octomap is false
 // and with a frame (the map frame is ENU at its origin):
 //   map_enu.pcd(+.json) map_enu.ply   map_utm.pcd(+.json) map_utm.ply   map_ecef.pcd(+.json) map_ecef.ply
 //   trajectory.geojson (if scan_poses is not empty)   georef.json

@@ -74,6 +74,12 @@ TEST(MapProducts, WithoutAFrameOnlyTheMapFrameProducts) {
   const auto j = nlohmann::json::parse(map_products_json(r));
   EXPECT_EQ(j["map_points"], 800);
   EXPECT_EQ(j["products"].size(), 3u);
+
+  TempDir other;
+  config.write_octomap = false;
+  const MapProductsReport no_bt = write_map_products(other.path(), input, config);
+  EXPECT_FALSE(fs::exists(other / "map.bt"));
+  EXPECT_EQ(no_bt.products.size(), 2u);
 }
 
 TEST(MapProducts, WithAFrameTheGeoreferencedProductsAgree) {

@@ -12,7 +12,7 @@
 #include "core/io/io_error.hpp"
 #include "core/io/kitti_calib.hpp"
 #include "core/io/trajectory_format.hpp"
-#include "core/map/voxel_map.hpp"
+#include "core/map/map_products.hpp"
 #include "core/pipeline/offline_run.hpp"
 #include "tools/cli/commands.hpp"
 #include "tools/cli/progress_bar.hpp"
@@ -38,7 +38,7 @@ nlohmann::json module_stats(const std::vector<StageStats>& stages) {
   return modules;
 }
 
-void write_outputs(const fs::path& out, const OfflineRun& run, const SlamConfig& config) {
+MapProductsReport write_outputs(const fs::path& out, const OfflineRun& run, const SlamConfig& config) {
   fs::create_directories(out);
   const Trajectory frames = run.trajectory();
   write_kitti_trajectory(out / "poses_kitti.txt", frames);
@@ -47,11 +47,12 @@ void write_outputs(const fs::path& out, const OfflineRun& run, const SlamConfig&
   Trajectory odometry;
   for (const auto& f : run.odometry) odometry.poses.push_back(f.pose);
   write_kitti_trajectory(out / "odometry_kitti.txt", odometry);  // front end only, before the back end
-  // The merged map in the map frame: every keyframe cloud at its optimised pose, voxel-downsampled on
-  // the fly (memory follows the occupied voxels, not the keyframes).
-  VoxelMap map(config.map.voxel_resolution);
-  for (std::size_t i = 0; i < run.keyframes.size(); ++i) map.add(*run.keyframes[i]->cloud, run.keyframe_poses[i]);
-  write_pcd(out / "map.pcd", *map.cloud(), PcdEncoding::kBinaryCompressed);
+  // The map products (map.pcd, map.ply, map.bt; georeferenced ones once the run has a GPS frame): every
+  // keyframe cloud at its optimised pose, merged on the fly (memory follows the occupied voxels).
+  std::vector<Eigen::Isometry3d> scan_poses;
+  for (const auto& f : run.frames) scan_poses.push_back(f.pose);
+  const MapProductsReport products = write_map_products(
+      out, map_products_input(run.keyframes, run.keyframe_poses, std::move(scan_poses)), config.map);
   std::ofstream loops(out / "loops.txt");
   loops << "# from_keyframe to_keyframe fitness_m2 yaw_guess_rad tx ty tz  (pose of `to` in the frame of `from`)\n";
   for (const auto& l : run.loops)
@@ -66,6 +67,7 @@ void write_outputs(const fs::path& out, const OfflineRun& run, const SlamConfig&
            << std::setprecision(9) << ' ' << f.coeffs[0] << ' ' << f.coeffs[1] << ' ' << f.coeffs[2] << ' '
            << f.coeffs[3] << '\n';
   if (!index || !floors) throw IoError(out, "cannot write the run's outputs");
+  return products;
 }
 
 }  // namespace
@@ -91,7 +93,8 @@ void add_run_command(CLI::App& app) {
     ProgressBar bar("run", dataset.size());
     const OfflineRun run = run_offline(dataset, config, [&](std::size_t d, std::size_t) { bar.update(d); });
     bar.finish();
-    write_outputs(out, run, config);
+    const MapProductsReport products = write_outputs(out, run, config);
+    for (const auto& note : products.notes) std::cerr << "warning: " << note << '\n';
 
     // What the keyframes keep: their filtered clouds (points and intensities).
     std::size_t keyframe_bytes = 0;
@@ -128,6 +131,7 @@ void add_run_command(CLI::App& app) {
         {"unreadable_scans", unreadable},
         {"mode", config.run.threaded ? "threaded" : "sequential"},
         {"modules", module_stats(run.stages)},
+        {"map_products", nlohmann::json::parse(map_products_json(products))},
         {"config", nlohmann::json::parse(to_json(config))},
         {"version", std::string(kVersion) + " (" + kGitRevision + ")"}};
 
