@@ -146,7 +146,6 @@ constexpr std::size_t kPruneAtNodes = std::size_t{1} << 20;  // no pruning below
 struct OccupancyOctree::Impl {
   explicit Impl(double resolution) : tree(resolution) {}
   octomap::OcTree tree;
-  bool inner_stale = false;  // insertions are lazy; inner nodes are updated once, before writing
   std::size_t pruned_nodes = 0;  // tree size after the last prune
 };
 
@@ -205,7 +204,6 @@ void OccupancyOctree::insert(const PointCloud& cloud, const Eigen::Isometry3d& p
     if (!near.contains(c)) tree.updateNode(octree_key(c), false, /*lazy_eval=*/true);
   });
   for (const std::uint64_t c : near.codes()) tree.updateNode(octree_key(c), true, /*lazy_eval=*/true);
-  impl_->inner_stale = true;
   ++stats_.keyframes;
   // Free space seen again and again is clamped; pruning merges such leaves into larger nodes (updates are
   // lazy, so nothing prunes on the fly). A prune walks the whole tree, so it runs each time the tree has
@@ -219,9 +217,9 @@ void OccupancyOctree::insert(const PointCloud& cloud, const Eigen::Isometry3d& p
 
 void OccupancyOctree::write_binary(const std::filesystem::path& file) {
   auto& tree = impl_->tree;
-  if (impl_->inner_stale) tree.updateInnerOccupancy();
-  impl_->inner_stale = false;
-  tree.toMaxLikelihood();  // .bt keeps free/occupied only
+  // Leaves only: the file stores each leaf's free/occupied and no inner values, so the lazy inserts' stale
+  // inner nodes need no update.
+  tree.toMaxLikelihood();  // equal classes become equal values, so that pruning merges them
   tree.prune();
   // The header of OctoMap's writeBinaryConst(), then its node encoder: the library's writeBinaryData()
   // is built with debug output and would print " done." on stderr for every export.

@@ -32,7 +32,8 @@ class OccupancyOctree {
 
   // `cloud` in the sensor frame of a keyframe at `pose` (map frame); rays start at pose.translation().
   void insert(const PointCloud& cloud, const Eigen::Isometry3d& pose);
-  // Prunes and writes the binary .bt file (maximum likelihood: free or occupied per cell). Throws IoError.
+  // Writes the binary .bt file (maximum likelihood: free or occupied per leaf, pruned). Throws IoError.
+  // Call it last: it turns the tree itself to maximum likelihood, so later inserts would start from that.
   void write_binary(const std::filesystem::path& file);
 
   const OctreeStats& stats() const { return stats_; }

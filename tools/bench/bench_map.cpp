@@ -155,6 +155,7 @@ void BM_Convert(benchmark::State& state) {
   state.SetLabel(std::string(to_string(kind)));
 }
 BENCHMARK(BM_Convert)->Arg(static_cast<int>(CrsKind::kUtm))->Arg(static_cast<int>(CrsKind::kEcef))
+    ->UseRealTime()  // TBB threads: the main thread's CPU time is not the cost
     ->Unit(benchmark::kMillisecond);
 
 void BM_Write(benchmark::State& state) {
