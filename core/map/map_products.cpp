@@ -24,6 +24,15 @@ class Stopwatch {
   std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
 };
 
+// The float cloud of map.pcd: the same numbers VoxelMap::cloud() gives.
+PointCloud to_float(const MapCloud& map) {
+  PointCloud out;
+  out.points.reserve(map.size());
+  for (const auto& p : map.points) out.points.push_back(p.cast<float>());
+  out.intensity = map.intensity;
+  return out;
+}
+
 }  // namespace
 
 MapProductsInput map_products_input(std::vector<KeyframeConstPtr> keyframes, std::vector<Eigen::Isometry3d> poses,
@@ -45,7 +54,7 @@ MapProductsReport write_map_products(const std::filesystem::path& dir, const Map
   MapProductsReport report;
 
   // One pass over the keyframes feeds both the voxel map and the octree: a store loads each cloud once.
-  VoxelMap voxels(config.voxel_resolution);
+  std::optional<VoxelMap> voxels(std::in_place, config.voxel_resolution);
   std::optional<OccupancyOctree> octree;
   if (config.write_octomap) octree.emplace(config.octomap_resolution, config.octomap_max_range);
   double voxel_ms = 0, octree_ms = 0;
@@ -57,7 +66,7 @@ MapProductsReport write_map_products(const std::filesystem::path& dir, const Map
       continue;
     }
     const Stopwatch v;
-    voxels.add(*cloud, input.keyframe_poses[i]);
+    voxels->add(*cloud, input.keyframe_poses[i]);
     voxel_ms += v.ms();
     const Stopwatch o;
     if (octree) octree->insert(*cloud, input.keyframe_poses[i]);
@@ -65,7 +74,7 @@ MapProductsReport write_map_products(const std::filesystem::path& dir, const Map
     ++report.keyframes;
   }
   if (missing) report.notes.push_back(std::to_string(missing) + " keyframes without a cloud were skipped");
-  report.map_points = voxels.size();
+  report.map_points = voxels->size();
   report.stages_ms = {{"voxel_map", voxel_ms}};
   if (octree) report.stages_ms.emplace_back("octree", octree_ms);
   report.octree_ms_per_keyframe = octree && report.keyframes ? octree_ms / static_cast<double>(report.keyframes) : 0.0;
@@ -75,15 +84,6 @@ MapProductsReport write_map_products(const std::filesystem::path& dir, const Map
     const std::size_t count = write();
     report.products.push_back({file, crs, count, w.ms()});
   };
-  const MapCloud map = voxels.centroids();
-  timed(dir / "map.pcd", "map", [&] {
-    write_pcd(dir / "map.pcd", *voxels.cloud(), PcdEncoding::kBinaryCompressed);
-    return map.size();
-  });
-  timed(dir / "map.ply", "map", [&] {
-    write_ply_double(dir / "map.ply", map, {"ART-SLAM map, map frame, metres"});
-    return map.size();
-  });
   if (octree) {
     timed(dir / "map.bt", "map", [&] {
       octree->write_binary(dir / "map.bt");
@@ -95,7 +95,18 @@ MapProductsReport write_map_products(const std::filesystem::path& dir, const Map
                              " points outside its cube (±" + std::to_string(octree->half_extent()) +
                              " m around the map origin) skipped, " +
                              std::to_string(report.octree.skipped_keyframes) + " keyframes entirely");
+    octree.reset();  // freed before the clouds are made: the largest things never live at once
   }
+  const MapCloud map = voxels->centroids();
+  voxels.reset();
+  timed(dir / "map.pcd", "map", [&] {
+    write_pcd(dir / "map.pcd", to_float(map), PcdEncoding::kBinaryCompressed);
+    return map.size();
+  });
+  timed(dir / "map.ply", "map", [&] {
+    write_ply_double(dir / "map.ply", map, {"ART-SLAM map, map frame, metres"});
+    return map.size();
+  });
   if (!input.frame) return report;
 
   const EnuFrame& frame = *input.frame;
