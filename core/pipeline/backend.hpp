@@ -51,6 +51,8 @@ class BackEnd {
   const GpsUsage& gps_usage() const { return gps_usage_; }
   // The ENU frame of the map, once GPS placed it; otherwise the map frame is the first keyframe's.
   const std::optional<EnuFrame>& enu() const { return enu_; }
+  std::size_t floor_edges() const { return floor_edges_; }
+  std::size_t floor_planes() const { return graph_.planes(); }  // slope segments
 
  private:
   struct Pending {
@@ -63,6 +65,7 @@ class BackEnd {
   void add_gps_prior(const KeyframeConstPtr& kf, const GpsFix& fix);
   void add_imu_prior(const KeyframeConstPtr& kf);
   void optimize();
+  void add_floor_edge(const Keyframe& kf);
 
   SlamConfig config_;
   Eigen::Isometry3d T_lidar_imu_;
@@ -81,6 +84,8 @@ class BackEnd {
   bool since_alignment_optimization_ = false;  // aligned, not optimised since
   bool constrained_ = false;  // anything beyond the odometry chain: then optimising changes something
   GpsUsage gps_usage_;
+  std::optional<std::uint64_t> floor_plane_;  // the current floor plane (slope segment) node
+  std::size_t floor_edges_ = 0;
 };
 
 }  // namespace artslam

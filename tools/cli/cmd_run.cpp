@@ -8,12 +8,13 @@
 #include "core/config/config.hpp"
 #include "core/eval/evaluation.hpp"
 #include "core/eval/georef_eval.hpp"
+#include "core/eval/loop_check.hpp"
 #include "core/eval/report.hpp"
 #include "core/io/dataset.hpp"
 #include "core/io/io_error.hpp"
 #include "core/io/kitti_calib.hpp"
 #include "core/io/trajectory_format.hpp"
-#include "core/map/voxel_map.hpp"
+#include "core/map/map_products.hpp"
 #include "core/pipeline/offline_run.hpp"
 #include "tools/cli/commands.hpp"
 #include "tools/cli/progress_bar.hpp"
@@ -39,7 +40,7 @@ nlohmann::json module_stats(const std::vector<StageStats>& stages) {
   return modules;
 }
 
-void write_outputs(const fs::path& out, const OfflineRun& run, const SlamConfig& config) {
+MapProductsReport write_outputs(const fs::path& out, const OfflineRun& run, const SlamConfig& config) {
   fs::create_directories(out);
   const Trajectory frames = run.trajectory();
   write_kitti_trajectory(out / "poses_kitti.txt", frames);
@@ -49,11 +50,12 @@ void write_outputs(const fs::path& out, const OfflineRun& run, const SlamConfig&
   Trajectory odometry;
   for (const auto& f : run.odometry) odometry.poses.push_back(f.pose);
   write_kitti_trajectory(out / "odometry_kitti.txt", odometry);  // front end only, before the back end
-  // The merged map in the map frame: every keyframe cloud at its optimised pose, voxel-downsampled on
-  // the fly (memory follows the occupied voxels, not the keyframes).
-  VoxelMap map(config.map.voxel_resolution);
-  for (std::size_t i = 0; i < run.keyframes.size(); ++i) map.add(*run.keyframes[i]->cloud, run.keyframe_poses[i]);
-  write_pcd(out / "map.pcd", *map.cloud(), PcdEncoding::kBinaryCompressed);
+  // The map products (map.pcd, map.ply, map.bt; georeferenced ones once the run has a GPS frame): every
+  // keyframe cloud at its optimised pose, merged on the fly (memory follows the occupied voxels).
+  std::vector<Eigen::Isometry3d> scan_poses;
+  for (const auto& f : run.frames) scan_poses.push_back(f.pose);
+  const MapProductsReport products = write_map_products(
+      out, map_products_input(run.keyframes, run.keyframe_poses, std::move(scan_poses)), config.map);
   std::ofstream loops(out / "loops.txt");
   loops << "# from_keyframe to_keyframe fitness_m2 yaw_guess_rad tx ty tz  (pose of `to` in the frame of `from`)\n";
   for (const auto& l : run.loops)
@@ -68,6 +70,7 @@ void write_outputs(const fs::path& out, const OfflineRun& run, const SlamConfig&
            << std::setprecision(9) << ' ' << f.coeffs[0] << ' ' << f.coeffs[1] << ' ' << f.coeffs[2] << ' '
            << f.coeffs[3] << '\n';
   if (!index || !floors) throw IoError(out, "cannot write the run's outputs");
+  return products;
 }
 
 nlohmann::json gps_report(const OfflineRun& run, const Dataset& dataset) {
@@ -114,7 +117,8 @@ void add_run_command(CLI::App& app) {
     ProgressBar bar("run", dataset.size());
     const OfflineRun run = run_offline(dataset, config, [&](std::size_t d, std::size_t) { bar.update(d); });
     bar.finish();
-    write_outputs(out, run, config);
+    const MapProductsReport products = write_outputs(out, run, config);
+    for (const auto& note : products.notes) std::cerr << "warning: " << note << '\n';
 
     // What the keyframes keep: their filtered clouds (points and intensities).
     std::size_t keyframe_bytes = 0;
@@ -153,6 +157,7 @@ void add_run_command(CLI::App& app) {
         {"unreadable_scans", unreadable},
         {"mode", config.run.threaded ? "threaded" : "sequential"},
         {"modules", module_stats(run.stages)},
+        {"map_products", nlohmann::json::parse(map_products_json(products))},
         {"config", nlohmann::json::parse(to_json(config))},
         {"version", std::string(kVersion) + " (" + kGitRevision + ")"}};
 
@@ -172,6 +177,20 @@ void add_run_command(CLI::App& app) {
       if (truth->stamps.empty()) est.stamps.clear();  // associate by index
       const Evaluation ev = evaluate(*truth, est, options);
       report["eval"] = nlohmann::json::parse(evaluation_json(ev));
+      // Loops against the truth, when it has a pose per scan (the simulator's does).
+      if (truth->poses.size() == run.frames.size()) {
+        std::vector<Eigen::Isometry3d> keyframe_truth;
+        for (const auto& kf : run.keyframes) keyframe_truth.push_back(truth->poses.at(kf->scan_seq));
+        LoopCheckOptions check_options;
+        check_options.min_accum_distance = config.loop.min_accum_distance;
+        const LoopCheck check = check_loops(keyframe_truth, run.loops, check_options);
+        nlohmann::json missed = nlohmann::json::array();
+        for (const auto& [a, b] : check.missed) missed.push_back({a, b});
+        report["loops_checked"] = {{"correct", check.correct},       {"wrong", check.wrong},
+                                   {"revisits", check.revisits},     {"revisits_closed", check.revisits_closed},
+                                   {"missed_keyframes", missed},     {"revisit_radius_m", check_options.revisit_radius},
+                                   {"max_error_m", check_options.max_error_m}, {"max_error_deg", check_options.max_error_deg}};
+      }
       write_eval_plots(ev, out);
       std::cout << evaluation_table(ev);
     }
