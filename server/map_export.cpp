@@ -1,0 +1,136 @@
+#include "server/map_export.hpp"
+
+#include "api/errors.hpp"
+#include "core/geo/crs.hpp"
+#include "core/io/cloud_io.hpp"
+#include "core/io/ply_double.hpp"
+#include "core/map/georeferenced_export.hpp"
+#include "core/map/octomap_export.hpp"
+#include "core/map/voxel_map.hpp"
+#include "server/scratch_dir.hpp"
+
+namespace artslam::server {
+
+namespace {
+
+struct KeyframeRef {
+  storage::SessionId session = 0;
+  std::uint64_t id = 0;
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+};
+
+std::vector<KeyframeRef> keyframes_of(const storage::MapStore& store, const ExportScope& scope) {
+  std::vector<storage::KeyframeSummary> list;
+  if (scope.enu || scope.wgs84) {
+    for (const auto s : scope.sessions) {
+      const auto hits = scope.enu ? store.keyframes_in_box(scope.map.id, *scope.enu, s)
+                                  : store.keyframes_in_box(scope.map.id, *scope.wgs84, s);
+      list.insert(list.end(), hits.begin(), hits.end());
+    }
+  } else {
+    for (const auto s : scope.sessions) {
+      const auto all = store.list_keyframes(s);
+      list.insert(list.end(), all.begin(), all.end());
+    }
+  }
+  std::vector<KeyframeRef> out;
+  for (const auto& k : list) out.push_back({k.session_id, k.id, k.optimized});
+  return out;
+}
+
+PointCloudConstPtr cloud_of(const storage::MapStore& store, const KeyframeRef& k) {
+  const auto record = store.get_keyframe(k.session, k.id);
+  return record && record->keyframe ? record->keyframe->cloud : nullptr;
+}
+
+// The merged map (voxel centroids, double precision) of the scope: whole keyframe clouds, or the points
+// in the box.
+MapCloud merged_points(const storage::MapStore& store, const ExportScope& scope, const std::vector<KeyframeRef>& kfs,
+                       const MapConfig& config) {
+  if (scope.enu || scope.wgs84) {
+    VoxelMap voxels(config.voxel_resolution);
+    for (const auto s : scope.sessions) {
+      storage::PointsOptions o;
+      o.session = s;
+      const auto points = scope.enu ? store.points_in_box(scope.map.id, *scope.enu, o)
+                                    : store.points_in_box(scope.map.id, *scope.wgs84, o);
+      voxels.add(points.cloud, Eigen::Isometry3d::Identity());
+    }
+    return voxels.centroids();
+  }
+  VoxelMap voxels(config.voxel_resolution);
+  for (const auto& k : kfs)
+    if (const auto cloud = cloud_of(store, k)) voxels.add(*cloud, k.pose);
+  return voxels.centroids();
+}
+
+}  // namespace
+
+api::Download build_export(const storage::MapStore& store, const ExportScope& scope, const api::ExportRequest& request,
+                           const MapConfig& config, const std::filesystem::path& dir) {
+  const auto kfs = keyframes_of(store, scope);
+  if (kfs.empty())
+    throw api::conflict("map '" + scope.map.name + "' has no keyframes" +
+                        (scope.enu || scope.wgs84 ? std::string(" in that box") : std::string(" yet")) +
+                        ": nothing to export");
+  const ScratchDir scratch(dir);
+  api::Download d;
+  const std::string stem = "map_" + scope.map.name + (request.format == "bt" ? "" : "_" + request.crs);
+  if (request.format == "bt") {
+    OccupancyOctree octree(config.octomap_resolution, config.octomap_max_range);
+    for (const auto& k : kfs)
+      if (const auto cloud = cloud_of(store, k)) octree.insert(*cloud, k.pose);
+    octree.write_binary(scratch / "map.bt");
+    d.content_type = "application/octet-stream";
+    d.filename = stem + ".bt";
+    d.body = read_file_bytes(scratch / "map.bt");
+    d.headers["X-Artslam-Leaves"] = std::to_string(octree.leaves());
+    return d;
+  }
+  const MapCloud points = merged_points(store, scope, kfs, config);
+  if (request.crs != "enu" && !scope.map.origin)
+    throw api::conflict("map '" + scope.map.name + "' has no geodetic origin (no GPS fix yet): only crs=enu exports");
+  d.filename = stem + "." + request.format;
+  d.headers["X-Artslam-Points"] = std::to_string(points.size());
+  if (!scope.map.origin) {  // the map frame is not anchored: plain files in it
+    if (request.format == "pcd") {
+      PointCloud cloud;
+      for (std::size_t i = 0; i < points.size(); ++i) {
+        cloud.points.push_back(points.points[i].cast<float>());
+        cloud.intensity.push_back(points.has_intensity() ? points.intensity[i] : 0.f);
+      }
+      write_pcd(scratch / "map.pcd", cloud, PcdEncoding::kBinaryCompressed);
+    } else {
+      write_ply_double(scratch / "map.ply", points, {"ART-SLAM map, map frame (no geodetic origin), metres"});
+    }
+    d.content_type = request.format == "pcd" ? "application/x-pcd" : "application/x-ply";
+    d.body = read_file_bytes(scratch / (request.format == "pcd" ? "map.pcd" : "map.ply"));
+    return d;
+  }
+  const EnuFrame frame(*scope.map.origin);
+  CrsKind kind = CrsKind::kEnu;
+  if (request.crs == "utm") kind = CrsKind::kUtm;
+  if (request.crs == "ecef") kind = CrsKind::kEcef;
+  std::optional<CrsTransform> transform;
+  try {
+    transform.emplace(frame, kind);
+  } catch (const std::invalid_argument& e) {  // UTM in the polar caps
+    throw api::conflict(std::string("no ") + request.crs + " export for this map: " + e.what());
+  }
+  const CrsCloud cloud = convert_map_cloud(points, *transform);
+  if (request.format == "pcd") {
+    const auto exported = write_georeferenced_pcd(scratch / "map.pcd", cloud);
+    d.content_type = "application/x-pcd";
+    d.body = read_file_bytes(exported.file);
+    std::string sidecar = read_file_bytes(exported.sidecar);
+    std::erase(sidecar, '\n');  // one header line
+    d.headers["X-Artslam-Georef"] = sidecar;
+  } else {
+    const auto exported = write_georeferenced_ply(scratch / "map.ply", cloud);
+    d.content_type = "application/x-ply";
+    d.body = read_file_bytes(exported.file);
+  }
+  return d;
+}
+
+}  // namespace artslam::server

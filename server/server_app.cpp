@@ -1,0 +1,120 @@
+#include "server/server_app.hpp"
+
+#include <fstream>
+#include <stdexcept>
+
+#include "artslam/version.hpp"
+#include "core/config/config.hpp"
+#include "server/session_workers.hpp"
+#include "server/store_service.hpp"
+#include "storage/map_store.hpp"
+// After Eigen (through the headers above): httplib pulls in <resolv.h>, whose `_res` macro breaks Eigen.
+#include <httplib.h>
+
+namespace artslam::server {
+
+namespace {
+
+std::vector<std::string> tokens_in_file(const std::string& file) {
+  std::ifstream in(file);
+  if (!in) throw std::runtime_error(file + ": cannot read the token file");
+  std::vector<std::string> tokens;
+  for (std::string line; std::getline(in, line);) {
+    while (!line.empty() && (line.back() == '\r' || line.back() == ' ' || line.back() == '\t')) line.pop_back();
+    const auto first = line.find_first_not_of(" \t");
+    if (first == std::string::npos || line[first] == '#') continue;
+    tokens.push_back(line.substr(first));
+  }
+  return tokens;
+}
+
+std::filesystem::path products_root(const ServerConfig& c) {
+  if (!c.store.products_dir.empty()) return c.store.products_dir;
+  return std::filesystem::path(c.store.path).string() + ".products";
+}
+
+}  // namespace
+
+api::Tokens resolve_tokens(const ServerConfig& config) {
+  api::Tokens t;
+  t.read_write = config.tokens.read_write;
+  t.read_only = config.tokens.read_only;
+  if (!config.tokens.read_write_file.empty())
+    for (auto& tok : tokens_in_file(config.tokens.read_write_file)) t.read_write.push_back(std::move(tok));
+  if (!config.tokens.read_only_file.empty())
+    for (auto& tok : tokens_in_file(config.tokens.read_only_file)) t.read_only.push_back(std::move(tok));
+  for (const auto* list : {&t.read_write, &t.read_only})
+    for (const auto& tok : *list)
+      if (tok.size() < 8) throw std::runtime_error("a token must have at least 8 characters");
+  return t;
+}
+
+ServerApp::ServerApp(const ServerConfig& config, Logger& log, RunnerFactory factory) : config_(config), log_(log) {
+  validate(config_, "server config");
+  routes_.tokens = resolve_tokens(config_);
+  if (routes_.tokens.empty() && !api::is_loopback_host(config_.http.host))
+    throw std::runtime_error("refusing to listen on " + config_.http.host +
+                             " without a token: configure tokens (--token, --token-file, ARTSLAM_TOKEN, "
+                             "tokens.read_write) or listen on 127.0.0.1");
+  if (routes_.tokens.empty()) log_.warn("no tokens configured: /v1 is open to every local user of this machine");
+  routes_.max_scan_bytes = config_.limits.max_scan_bytes;
+  routes_.max_json_bytes = config_.limits.max_json_bytes;
+  routes_.max_json_points = config_.limits.max_json_points;
+  routes_.version = std::string(kVersion) + " (" + kGitRevision + ")";
+  routes_.log = [this](const std::string& level, const std::string& message) {
+    log_.log(level == "error" ? LogLevel::kError : LogLevel::kWarn, message);
+  };
+
+  ServiceOptions service;
+  service.base_config = load_config_layers(config_.slam.configs);
+  service.max_pending_scans = config_.limits.max_pending_scans;
+  service.max_inflight_uploads = config_.limits.max_inflight_uploads;
+  service.scratch_dir = config_.store.scratch_dir;
+  service.version = routes_.version;
+
+  storage::StoreOptions store_options;
+  store_options.keep_raw = config_.store.keep_raw;
+  store_ = std::make_unique<storage::MapStore>(config_.store.path, store_options);
+  log_.info("store " + config_.store.path + " open");
+  if (!factory) factory = processor_runners(*store_, products_root(config_));
+  workers_ = std::make_unique<SessionWorkers>(*store_, std::move(factory),
+                                              WorkerOptions{config_.workers.threads, config_.workers.scans_per_step}, log_);
+  service_ = std::make_unique<StoreService>(*store_, *workers_, std::move(service), log_);
+
+  http_ = std::make_unique<httplib::Server>();
+  const int threads = config_.http.threads;
+  http_->new_task_queue = [threads] { return new httplib::ThreadPool(static_cast<std::size_t>(threads)); };
+  http_->set_tcp_nodelay(true);
+  http_->set_read_timeout(config_.http.read_timeout_s, 0);
+  http_->set_keep_alive_max_count(1000);
+  api::bind_routes(*http_, *service_, routes_, metrics_);
+  if (log_.enabled(LogLevel::kDebug))
+    http_->set_logger([this](const httplib::Request& req, const httplib::Response& res) {
+      log_.debug(req.method + " " + req.path + " " + std::to_string(res.status));
+    });
+  port_ = config_.http.port == 0 ? http_->bind_to_any_port(config_.http.host)
+                                 : (http_->bind_to_port(config_.http.host, config_.http.port) ? config_.http.port : -1);
+  if (port_ <= 0)
+    throw std::runtime_error("cannot listen on " + config_.http.host + ":" + std::to_string(config_.http.port) +
+                             " (address in use, or not an address of this machine)");
+  resumed_ = workers_->resume_unfinished();
+  if (resumed_) log_.info("resuming " + std::to_string(resumed_) + " unfinished sessions");
+}
+
+ServerApp::~ServerApp() { stop(); }
+
+void ServerApp::run() { http_->listen_after_bind(); }
+
+bool ServerApp::stop() {
+  if (stopped_.exchange(true)) return clean_;
+  log_.info("stopping: no new requests; workers end their turn");
+  service_->set_stopping();
+  http_->stop();
+  clean_ = workers_->stop(std::chrono::seconds(config_.http.shutdown_timeout_s));
+  if (!clean_)
+    log_.warn("some workers were still busy after " + std::to_string(config_.http.shutdown_timeout_s) +
+              " s; their sessions resume from the last persisted step at the next start");
+  return clean_;
+}
+
+}  // namespace artslam::server

@@ -1,0 +1,61 @@
+#pragma once
+#include <atomic>
+#include <memory>
+#include <string>
+
+#include "api/http_metrics.hpp"
+#include "api/routes.hpp"
+#include "server/log.hpp"
+#include "server/server_config.hpp"
+#include "server/session_runner.hpp"
+
+namespace httplib {
+class Server;
+}
+
+namespace artslam::server {
+
+class SessionWorkers;
+class StoreService;
+
+// Tokens from the config's lists and token files (one a line; blank lines and '#' comments skipped).
+// Throws std::runtime_error naming an unreadable file or a token shorter than 8 characters.
+api::Tokens resolve_tokens(const ServerConfig& config);
+
+// The whole service (issue 7): opens the store, starts the worker pool and resumes every unfinished
+// session, binds the listen address, and serves the API until stop(). Refuses to listen beyond loopback
+// without a token. `factory` replaces the SLAM processor (tests); empty: storage::SessionProcessor.
+class ServerApp {
+ public:
+  ServerApp(const ServerConfig& config, Logger& log, RunnerFactory factory = {});
+  ~ServerApp();
+  ServerApp(const ServerApp&) = delete;
+  ServerApp& operator=(const ServerApp&) = delete;
+
+  int port() const { return port_; }
+  const std::string& host() const { return config_.http.host; }
+  std::size_t resumed_sessions() const { return resumed_; }
+
+  // Serves until stop(); returns once the HTTP threads are done.
+  void run();
+  // From any thread (the SIGTERM handler's): stop accepting, finish the requests in flight, let the
+  // workers end their turn within http.shutdown_timeout_s. Returns false if some worker did not stop in
+  // time (its session resumes from its last persisted step at the next start). Idempotent.
+  bool stop();
+
+ private:
+  ServerConfig config_;
+  Logger& log_;
+  api::RouteOptions routes_;
+  api::HttpMetrics metrics_;
+  std::unique_ptr<storage::MapStore> store_;
+  std::unique_ptr<SessionWorkers> workers_;
+  std::unique_ptr<StoreService> service_;
+  std::unique_ptr<httplib::Server> http_;
+  int port_ = 0;
+  std::size_t resumed_ = 0;
+  std::atomic<bool> stopped_{false};
+  bool clean_ = true;
+};
+
+}  // namespace artslam::server

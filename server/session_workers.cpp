@@ -1,0 +1,140 @@
+#include "server/session_workers.hpp"
+
+namespace artslam::server {
+
+SessionWorkers::SessionWorkers(storage::MapStore& store, RunnerFactory factory, WorkerOptions options, Logger& log)
+    : store_(store), factory_(std::move(factory)), options_(options), log_(log) {
+  alive_ = static_cast<std::size_t>(options_.threads);
+  for (int i = 0; i < options_.threads; ++i) threads_.emplace_back([this] { work(); });
+}
+
+SessionWorkers::~SessionWorkers() {
+  if (!stop(std::chrono::hours(24))) return;  // unreachable in practice: joined below
+}
+
+void SessionWorkers::enqueue_locked(storage::SessionId id, Slot& slot) {
+  if (slot.running) {
+    slot.again = true;  // the worker re-queues it when its turn ends
+    return;
+  }
+  if (slot.queued) return;
+  slot.queued = true;
+  ready_.push_back(id);
+  wake_.notify_one();
+}
+
+void SessionWorkers::notify(storage::SessionId session) {
+  std::lock_guard lock(mutex_);
+  if (stopping_) return;
+  enqueue_locked(session, slots_[session]);
+}
+
+std::size_t SessionWorkers::resume_unfinished() {
+  std::size_t n = 0;
+  for (const auto state : {storage::SessionState::kProcessing, storage::SessionState::kReceiving})
+    for (const auto& s : store_.list_sessions(state)) {
+      notify(s.id);
+      ++n;
+    }
+  return n;
+}
+
+std::optional<storage::SessionProgress> SessionWorkers::progress(storage::SessionId session) const {
+  std::lock_guard lock(mutex_);
+  const auto it = slots_.find(session);
+  if (it == slots_.end()) return std::nullopt;
+  return it->second.last;
+}
+
+WorkerStats SessionWorkers::stats() const {
+  std::lock_guard lock(mutex_);
+  WorkerStats s = totals_;
+  s.queued = ready_.size();
+  s.running = running_;
+  for (const auto& [_, slot] : slots_) s.held += slot.runner != nullptr;
+  return s;
+}
+
+void SessionWorkers::work() {
+  std::unique_lock lock(mutex_);
+  for (;;) {
+    wake_.wait(lock, [this] { return stopping_ || !ready_.empty(); });
+    if (stopping_) break;
+    const storage::SessionId id = ready_.front();
+    ready_.pop_front();
+    Slot& slot = slots_[id];  // std::map: references stay valid while other slots come and go
+    slot.queued = false;
+    slot.running = true;
+    slot.again = false;
+    ++running_;
+    lock.unlock();
+    turn(id, slot);
+    lock.lock();
+    --running_;
+    slot.running = false;
+    if (slot.again && !stopping_) enqueue_locked(id, slot);
+    idle_.notify_all();
+  }
+  --alive_;
+  idle_.notify_all();
+}
+
+// One turn of a session, outside the lock: the runner is this worker's alone while `running` is set.
+void SessionWorkers::turn(storage::SessionId id, Slot& slot) {
+  std::size_t processed = 0;
+  bool finished = false, failed = false;
+  try {
+    if (!slot.runner) slot.runner = factory_(id);
+    processed = slot.runner->step(static_cast<std::size_t>(options_.scans_per_step));
+    if (processed == 0 && slot.runner->ready_to_finish()) {
+      log_.info("session " + std::to_string(id) + ": every scan processed; finishing (final optimisation, map products)");
+      slot.runner->finish();
+      finished = true;
+    }
+  } catch (const std::exception& e) {
+    failed = true;
+    log_.error("session " + std::to_string(id) + " failed: " + e.what());
+    try {
+      const auto info = store_.get_session(id);
+      if (info.state == storage::SessionState::kReceiving || info.state == storage::SessionState::kProcessing)
+        store_.transition(id, storage::SessionState::kFailed, e.what());
+    } catch (const std::exception& e2) {
+      log_.error("session " + std::to_string(id) + ": could not record the failure: " + e2.what());
+    }
+  }
+  std::optional<storage::SessionProgress> progress;
+  if (slot.runner && !failed) {
+    try {
+      progress = slot.runner->progress();
+    } catch (const std::exception&) {
+    }
+  }
+  std::lock_guard lock(mutex_);
+  if (progress) slot.last = progress;
+  ++totals_.steps;
+  totals_.scans_processed += processed;
+  if (finished || failed) {
+    slot.runner.reset();  // its memory goes; the store holds the results
+    slot.again = false;
+    finished ? ++totals_.finished : ++totals_.failed;
+    if (finished) log_.info("session " + std::to_string(id) + ": done");
+  } else if (processed > 0) {
+    slot.again = true;  // more may be pending: back of the queue, so other sessions get their turn
+  }
+}
+
+bool SessionWorkers::stop(std::chrono::milliseconds bound) {
+  std::unique_lock lock(mutex_);
+  stopping_ = true;
+  ready_.clear();
+  wake_.notify_all();
+  const bool all = idle_.wait_for(lock, bound, [this] { return alive_ == 0; });
+  lock.unlock();
+  if (all) {
+    for (auto& t : threads_)
+      if (t.joinable()) t.join();
+  }
+  return all;
+}
+
+}  // namespace artslam::server

@@ -1,0 +1,76 @@
+#pragma once
+#include <chrono>
+#include <condition_variable>
+#include <deque>
+#include <map>
+#include <mutex>
+#include <optional>
+#include <thread>
+#include <vector>
+
+#include "server/log.hpp"
+#include "server/session_runner.hpp"
+
+namespace artslam::server {
+
+struct WorkerOptions {
+  int threads = 2;           // sessions processed at once
+  int scans_per_step = 5;    // a session's turn: at most this many scans, then the next session's
+};
+
+struct WorkerStats {
+  std::size_t queued = 0, running = 0, held = 0;  // sessions waiting for a worker, being stepped, with a runner
+  std::uint64_t steps = 0, scans_processed = 0, finished = 0, failed = 0;
+};
+
+// The bounded pool that maps sessions as their scans arrive (issue 7): `threads` workers take sessions
+// from a ready queue (each session in it at most once, so the queue is bounded by the sessions), give
+// each a turn of at most scans_per_step scans, and put it back while it has work, so sessions share the
+// workers round-robin. A session whose next seq has not arrived waits for notify(). Once its upload is
+// finished and every scan processed, the worker calls finish(). A runner's failure fails its session.
+// Nothing is lost by stopping: every step is persisted by the runner, and resume_unfinished() picks the
+// sessions up again after a restart.
+class SessionWorkers {
+ public:
+  SessionWorkers(storage::MapStore& store, RunnerFactory factory, WorkerOptions options, Logger& log);
+  ~SessionWorkers();
+  SessionWorkers(const SessionWorkers&) = delete;
+  SessionWorkers& operator=(const SessionWorkers&) = delete;
+
+  // There may be work for the session (a scan or its finish arrived).
+  void notify(storage::SessionId session);
+  // Queues every receiving or processing session of the store (after a restart); returns how many.
+  std::size_t resume_unfinished();
+  // The progress last reported by the session's runner, if a worker holds it or held it last.
+  std::optional<storage::SessionProgress> progress(storage::SessionId session) const;
+  WorkerStats stats() const;
+
+  // Starts no new turn and waits up to `bound` for the running ones; true if every worker stopped.
+  // A session cut short resumes from its last persisted step at the next start.
+  bool stop(std::chrono::milliseconds bound);
+
+ private:
+  struct Slot {
+    std::unique_ptr<SessionRunner> runner;
+    bool queued = false, running = false, again = false;
+    std::optional<storage::SessionProgress> last;
+  };
+  void work();
+  void turn(storage::SessionId id, Slot& slot);
+  void enqueue_locked(storage::SessionId id, Slot& slot);
+
+  storage::MapStore& store_;
+  RunnerFactory factory_;
+  WorkerOptions options_;
+  Logger& log_;
+  mutable std::mutex mutex_;
+  std::condition_variable wake_, idle_;
+  std::deque<storage::SessionId> ready_;
+  std::map<storage::SessionId, Slot> slots_;
+  bool stopping_ = false;
+  std::size_t running_ = 0, alive_ = 0;
+  WorkerStats totals_;
+  std::vector<std::thread> threads_;
+};
+
+}  // namespace artslam::server

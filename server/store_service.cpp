@@ -1,0 +1,298 @@
+#include "server/store_service.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "api/errors.hpp"
+#include "api/validation.hpp"
+#include "core/config/config.hpp"
+#include "server/store_errors.hpp"
+
+// Maps, sessions and uploads (docs/api.md); the queries are in store_service_queries.cpp.
+
+namespace artslam::server {
+
+namespace {
+
+api::MapView view_of(const storage::MapInfo& m) {
+  return {m.id, m.name, m.origin, m.created_at, m.sessions};
+}
+
+// Back-pressure: how long a client should wait before sending more, from the session's processing rate.
+int retry_after_for(std::uint64_t excess, double scans_per_s) {
+  if (scans_per_s <= 0) return 5;
+  return std::clamp(static_cast<int>(std::ceil(static_cast<double>(excess) / scans_per_s)), 1, 30);
+}
+
+// Holds one of the bounded upload slots (503 when none is free).
+class InflightSlot {
+ public:
+  InflightSlot(std::atomic<int>& count, int limit, std::atomic<std::uint64_t>& refused) : count_(count) {
+    if (count_.fetch_add(1) >= limit) {
+      count_.fetch_sub(1);
+      ++refused;
+      throw api::unavailable("the server is storing " + std::to_string(limit) + " uploads already; retry shortly", 1);
+    }
+  }
+  ~InflightSlot() { count_.fetch_sub(1); }
+  InflightSlot(const InflightSlot&) = delete;
+  InflightSlot& operator=(const InflightSlot&) = delete;
+
+ private:
+  std::atomic<int>& count_;
+};
+
+}  // namespace
+
+StoreService::StoreService(storage::MapStore& store, SessionWorkers& workers, ServiceOptions options, Logger& log)
+    : store_(store), workers_(workers), options_(std::move(options)), log_(log) {}
+
+void StoreService::refuse_if_stopping() const {
+  if (stopping_) throw api::unavailable("the server is shutting down; retry against its restart", 2);
+}
+
+storage::MapInfo StoreService::resolve_map(const std::string& ref) const {
+  return answer_errors([&] {
+    if (api::is_id_reference(ref)) return store_.get_map(std::stoll(ref));
+    const auto m = store_.find_map(ref);
+    if (!m) throw api::not_found("no map named '" + ref + "'");
+    return *m;
+  });
+}
+
+storage::SessionInfo StoreService::resolve_session(const storage::MapInfo& map, const std::string& ref) const {
+  return answer_errors([&] {
+    if (api::is_id_reference(ref)) {
+      const auto s = store_.get_session(std::stoll(ref));
+      if (s.map_id != map.id) throw api::not_found("map '" + map.name + "' has no session " + ref);
+      return s;
+    }
+    const auto s = store_.find_session(map.id, ref);
+    if (!s) throw api::not_found("map '" + map.name + "' has no session named '" + ref + "'");
+    return *s;
+  });
+}
+
+api::SessionStatus StoreService::status_of(const storage::SessionInfo& s, const storage::MapInfo& map) const {
+  api::SessionStatus st;
+  st.id = s.id;
+  st.map_id = s.map_id;
+  st.map = map.name;
+  st.name = s.name;
+  st.state = std::string(storage::to_string(s.state));
+  st.expected_scans = s.expected_scans;
+  st.scans_received = s.scans_received;
+  st.scans_processed = s.frames;
+  st.keyframes = s.keyframes;
+  st.loops = s.loops;
+  st.gps_fixes = s.gps_fixes;
+  st.imu_samples = s.imu_samples;
+  st.error = s.error;
+  st.created_at = s.created_at;
+  st.updated_at = s.updated_at;
+  if (const auto p = workers_.progress(s.id)) st.scans_per_s = p->scans_per_s;
+  return st;
+}
+
+api::MapView StoreService::create_map(const api::CreateMapRequest& request) {
+  refuse_if_stopping();
+  return answer_errors([&] {
+    if (store_.find_map(request.name)) throw api::conflict("a map named '" + request.name + "' exists");
+    const auto m = store_.create_map(request.name, request.origin);
+    log_.info("map " + std::to_string(m.id) + " '" + m.name + "' created");
+    return view_of(m);
+  });
+}
+
+std::vector<api::MapView> StoreService::list_maps() {
+  return answer_errors([&] {
+    std::vector<api::MapView> out;
+    for (const auto& m : store_.list_maps()) out.push_back(view_of(m));
+    return out;
+  });
+}
+
+api::MapView StoreService::get_map(const std::string& map) { return view_of(resolve_map(map)); }
+
+api::SessionStatus StoreService::create_session(const std::string& map, const api::CreateSessionRequest& request) {
+  refuse_if_stopping();
+  const auto m = resolve_map(map);
+  return answer_errors([&] {
+    if (store_.find_session(m.id, request.name))
+      throw api::conflict("map '" + m.name + "' has a session named '" + request.name + "'");
+    // The session's effective SLAM config: the server's, then the request's overlays, checked now so that
+    // a bad key is this request's 400 and not a failure later on a worker.
+    SlamConfig config = options_.base_config;
+    for (std::size_t i = 0; i < request.config.size(); ++i)
+      apply_yaml(config, request.config[i], "session config layer " + std::to_string(i));
+    storage::SessionSpec spec;
+    spec.name = request.name;
+    spec.config = to_yaml(config);
+    spec.dataset = request.dataset;
+    spec.keep_raw = request.keep_raw;
+    spec.expected_scans = request.expected_scans;
+    const auto s = store_.create_session(m.id, spec);
+    log_.info("session " + std::to_string(s.id) + " '" + s.name + "' created in map '" + m.name + "'");
+    return status_of(s, m);
+  });
+}
+
+std::vector<api::SessionStatus> StoreService::list_sessions(const std::string& map) {
+  const auto m = resolve_map(map);
+  return answer_errors([&] {
+    std::vector<api::SessionStatus> out;
+    for (const auto& s : store_.list_sessions(m.id)) out.push_back(status_of(s, m));
+    return out;
+  });
+}
+
+api::SessionStatus StoreService::get_session(const std::string& map, const std::string& session) {
+  const auto m = resolve_map(map);
+  return status_of(resolve_session(m, session), m);
+}
+
+api::PutScanResult StoreService::put_scan(const std::string& map, const std::string& session, const api::ScanUpload& scan) {
+  refuse_if_stopping();
+  const InflightSlot slot(inflight_, options_.max_inflight_uploads, refused_inflight_);
+  const auto m = resolve_map(map);
+  const auto s = resolve_session(m, session);
+  if (options_.max_pending_scans > 0 && s.state == storage::SessionState::kReceiving) {
+    const std::uint64_t pending = s.scans_received > s.frames ? s.scans_received - s.frames : 0;
+    if (pending >= options_.max_pending_scans) {
+      ++refused_pending_;
+      const auto p = workers_.progress(s.id);
+      throw api::too_many_requests("session '" + s.name + "' has " + std::to_string(pending) +
+                                       " scans waiting to be processed (limit " +
+                                       std::to_string(options_.max_pending_scans) + "); slow down",
+                                   retry_after_for(pending + 1 - options_.max_pending_scans, p ? p->scans_per_s : 0));
+    }
+  }
+  const bool stored = answer_errors([&] { return store_.put_scan(s.id, Scan{scan.seq, scan.stamp, scan.cloud}); });
+  if (stored) {
+    ++scans_stored_;
+    scan_bytes_ += scan.body_bytes;
+    workers_.notify(s.id);
+  } else {
+    ++scans_repeated_;
+  }
+  return {stored, scan.seq};
+}
+
+api::ScanInventory StoreService::scan_inventory(const std::string& map, const std::string& session) {
+  const auto m = resolve_map(map);
+  const auto s = resolve_session(m, session);
+  return answer_errors([&] {
+    api::ScanInventory inv;
+    inv.received = s.scans_received;
+    inv.expected = s.expected_scans;
+    inv.missing = store_.missing_scans(s.id);
+    return inv;
+  });
+}
+
+std::size_t StoreService::put_gps(const std::string& map, const std::string& session, const std::vector<GpsFix>& fixes) {
+  refuse_if_stopping();
+  const auto m = resolve_map(map);
+  const auto s = resolve_session(m, session);
+  if (s.state != storage::SessionState::kReceiving)
+    throw api::conflict("session '" + s.name + "' is " + std::string(storage::to_string(s.state)) + ": it takes no more GPS");
+  const std::size_t added = answer_errors([&] { return store_.put_gps(s.id, fixes); });
+  gps_stored_ += added;
+  if (added) workers_.notify(s.id);
+  return added;
+}
+
+std::size_t StoreService::put_imu(const std::string& map, const std::string& session,
+                                  const std::vector<ImuSample>& samples) {
+  refuse_if_stopping();
+  const auto m = resolve_map(map);
+  const auto s = resolve_session(m, session);
+  if (s.state != storage::SessionState::kReceiving)
+    throw api::conflict("session '" + s.name + "' is " + std::string(storage::to_string(s.state)) + ": it takes no more IMU");
+  const std::size_t added = answer_errors([&] { return store_.put_imu(s.id, samples); });
+  imu_stored_ += added;
+  return added;
+}
+
+api::SessionStatus StoreService::finish(const std::string& map, const std::string& session,
+                                        const api::FinishRequest& request) {
+  refuse_if_stopping();
+  const auto m = resolve_map(map);
+  auto s = resolve_session(m, session);
+  // Idempotent: a session already past receiving is answered as it is (a client retrying its finish).
+  if (s.state != storage::SessionState::kReceiving) return status_of(s, m);
+  answer_errors([&] {
+    if (request.expected_scans && s.expected_scans != request.expected_scans)
+      store_.set_expected_scans(s.id, *request.expected_scans);
+    const auto missing = store_.missing_scans(s.id);
+    if (!missing.empty()) {
+      std::ostringstream list;
+      for (std::size_t i = 0; i < std::min<std::size_t>(missing.size(), 10); ++i) list << (i ? ", " : "") << missing[i];
+      if (missing.size() > 10) list << ", ...";
+      throw api::conflict("session '" + s.name + "' cannot finish: " + std::to_string(missing.size()) +
+                          " scans are missing (" + list.str() + ")");
+    }
+    store_.transition(s.id, storage::SessionState::kProcessing);
+  });
+  log_.info("session " + std::to_string(s.id) + " '" + s.name + "': upload finished, " +
+            std::to_string(s.scans_received) + " scans");
+  workers_.notify(s.id);
+  return status_of(answer_errors([&] { return store_.get_session(s.id); }), m);
+}
+
+api::Health StoreService::health() {
+  api::Health h;
+  h.status = stopping_ ? "stopping" : "ok";
+  h.version = options_.version;
+  h.uptime_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
+  try {
+    store_.list_maps();
+    h.store = "ok";
+  } catch (const std::exception& e) {
+    h.status = "degraded";
+    h.store = e.what();
+  }
+  return h;
+}
+
+std::string StoreService::metrics() {
+  std::ostringstream out;
+  const auto counter = [&](const char* name, const char* help, std::uint64_t v) {
+    out << "# HELP " << name << ' ' << help << "\n# TYPE " << name << " counter\n" << name << ' ' << v << '\n';
+  };
+  const auto gauge = [&](const char* name, const char* help, double v) {
+    out << "# HELP " << name << ' ' << help << "\n# TYPE " << name << " gauge\n" << name << ' ' << v << '\n';
+  };
+  counter("artslam_scans_received_total", "Scans stored (first copies).", scans_stored_);
+  counter("artslam_scans_repeated_total", "Scan uploads of a seq already stored (answered, not stored again).",
+          scans_repeated_);
+  counter("artslam_scan_bytes_received_total", "Bytes of stored scan bodies.", scan_bytes_);
+  counter("artslam_gps_fixes_received_total", "GPS fixes stored.", gps_stored_);
+  counter("artslam_imu_samples_received_total", "IMU samples stored.", imu_stored_);
+  out << "# HELP artslam_backpressure_total Uploads refused to slow a client down (it retries).\n"
+         "# TYPE artslam_backpressure_total counter\n"
+      << "artslam_backpressure_total{reason=\"pending_scans\"} " << refused_pending_ << '\n'
+      << "artslam_backpressure_total{reason=\"inflight_uploads\"} " << refused_inflight_ << '\n';
+  const WorkerStats w = workers_.stats();
+  gauge("artslam_worker_queue_depth", "Sessions waiting for a worker.", static_cast<double>(w.queued));
+  gauge("artslam_workers_busy", "Workers stepping a session now.", static_cast<double>(w.running));
+  gauge("artslam_sessions_held", "Sessions whose pipeline is in memory.", static_cast<double>(w.held));
+  counter("artslam_scans_processed_total", "Scans processed by the workers since start.", w.scans_processed);
+  counter("artslam_sessions_finished_total", "Sessions finished since start.", w.finished);
+  counter("artslam_sessions_failed_total", "Sessions failed since start.", w.failed);
+  out << "# HELP artslam_sessions Sessions in the store, by state.\n# TYPE artslam_sessions gauge\n";
+  try {
+    for (const auto state : {storage::SessionState::kReceiving, storage::SessionState::kProcessing,
+                             storage::SessionState::kDone, storage::SessionState::kFailed})
+      out << "artslam_sessions{state=\"" << storage::to_string(state) << "\"} " << store_.list_sessions(state).size()
+          << '\n';
+  } catch (const std::exception& e) {
+    log_.warn(std::string("metrics: cannot count sessions: ") + e.what());
+  }
+  gauge("artslam_uptime_seconds", "Seconds since the server started.",
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count());
+  return out.str();
+}
+
+}  // namespace artslam::server
