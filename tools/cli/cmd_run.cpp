@@ -55,7 +55,7 @@ MapProductsReport write_outputs(const fs::path& out, const OfflineRun& run, cons
   std::vector<Eigen::Isometry3d> scan_poses;
   for (const auto& f : run.frames) scan_poses.push_back(f.pose);
   const MapProductsReport products = write_map_products(
-      out, map_products_input(run.keyframes, run.keyframe_poses, std::move(scan_poses)), config.map);
+      out, map_products_input(run.keyframes, run.keyframe_poses, std::move(scan_poses), run.enu), config.map);
   std::ofstream loops(out / "loops.txt");
   loops << "# from_keyframe to_keyframe fitness_m2 yaw_guess_rad tx ty tz  (pose of `to` in the frame of `from`)\n";
   for (const auto& l : run.loops)
