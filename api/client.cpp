@@ -113,6 +113,10 @@ std::vector<MapView> ApiClient::list_maps() {
   return out;
 }
 
+MapView ApiClient::get_map(const std::string& map) {
+  return map_view_from_json(parse_answer(call("GET", ref_path(map)).body, "map"));
+}
+
 std::optional<MapView> ApiClient::find_map(const std::string& name) {
   validate_name(name, "map");
   const auto j = parse_answer(call("GET", "/v1/maps?name=" + name).body, "maps");

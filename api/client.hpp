@@ -37,6 +37,7 @@ class ApiClient {
 
   Health health();
   std::vector<MapView> list_maps();
+  MapView get_map(const std::string& map);  // by id or name
   std::optional<MapView> find_map(const std::string& name);
   MapView create_map(const CreateMapRequest& request);
   MapView ensure_map(const std::string& name);  // find, else create (a concurrent creator wins: found then)

@@ -5,10 +5,6 @@ list(REMOVE_ITEM ARTSLAM_SERVER_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
 add_library(artslam_server STATIC ${ARTSLAM_SERVER_SOURCES})
 target_link_libraries(artslam_server PUBLIC artslam_api artslam_storage artslam_core yaml-cpp
                       PRIVATE artslam_warnings)
-# The session processor's implementation lands separately; until it does, the pool builds against its header.
-if(EXISTS ${PROJECT_SOURCE_DIR}/storage/session_processor.cpp)
-  target_compile_definitions(artslam_server PRIVATE ARTSLAM_HAVE_SESSION_PROCESSOR)
-endif()
 
 add_executable(artslam-server main.cpp)
 target_link_libraries(artslam-server PRIVATE artslam_server CLI11::CLI11 Threads::Threads artslam_warnings)

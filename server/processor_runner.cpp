@@ -1,10 +1,6 @@
 #include "server/session_runner.hpp"
 
-#include <stdexcept>
-
 namespace artslam::server {
-
-#ifdef ARTSLAM_HAVE_SESSION_PROCESSOR
 
 namespace {
 
@@ -29,16 +25,5 @@ RunnerFactory processor_runners(storage::MapStore& store, const std::filesystem:
     return std::make_unique<ProcessorRunner>(store, session, products_root / ("session-" + std::to_string(session)));
   };
 }
-
-#else
-
-// Built before storage::SessionProcessor has an implementation: sessions are stored but not processed.
-RunnerFactory processor_runners(storage::MapStore&, const std::filesystem::path&) {
-  return [](storage::SessionId) -> std::unique_ptr<SessionRunner> {
-    throw std::runtime_error("this build has no session processor (storage/session_processor.cpp is missing)");
-  };
-}
-
-#endif
 
 }  // namespace artslam::server

@@ -1,6 +1,7 @@
 #include "server/server_app.hpp"
 
 #include <fstream>
+#include <thread>
 #include <stdexcept>
 
 #include "artslam/version.hpp"
@@ -49,7 +50,8 @@ api::Tokens resolve_tokens(const ServerConfig& config) {
   return t;
 }
 
-ServerApp::ServerApp(const ServerConfig& config, Logger& log, RunnerFactory factory) : config_(config), log_(log) {
+ServerApp::ServerApp(const ServerConfig& config, Logger& log, RunnerFactoryMaker runners)
+    : config_(config), log_(log) {
   validate(config_, "server config");
   routes_.tokens = resolve_tokens(config_);
   if (routes_.tokens.empty() && !api::is_loopback_host(config_.http.host))
@@ -76,7 +78,7 @@ ServerApp::ServerApp(const ServerConfig& config, Logger& log, RunnerFactory fact
   store_options.keep_raw = config_.store.keep_raw;
   store_ = std::make_unique<storage::MapStore>(config_.store.path, store_options);
   log_.info("store " + config_.store.path + " open");
-  if (!factory) factory = processor_runners(*store_, products_root(config_));
+  RunnerFactory factory = runners ? runners(*store_) : processor_runners(*store_, products_root(config_));
   workers_ = std::make_unique<SessionWorkers>(*store_, std::move(factory),
                                               WorkerOptions{config_.workers.threads, config_.workers.scans_per_step}, log_);
   service_ = std::make_unique<StoreService>(*store_, *workers_, std::move(service), log_);
@@ -103,12 +105,28 @@ ServerApp::ServerApp(const ServerConfig& config, Logger& log, RunnerFactory fact
 
 ServerApp::~ServerApp() { stop(); }
 
-void ServerApp::run() { http_->listen_after_bind(); }
+void ServerApp::run() {
+  {
+    std::lock_guard lock(run_mutex_);
+    if (stopped_) return;
+    entered_ = true;
+  }
+  http_->listen_after_bind();
+  returned_ = true;
+}
 
 bool ServerApp::stop() {
-  if (stopped_.exchange(true)) return clean_;
+  bool entered = false;
+  {
+    std::lock_guard lock(run_mutex_);
+    if (stopped_) return clean_;
+    stopped_ = true;
+    entered = entered_;
+  }
   log_.info("stopping: no new requests; workers end their turn");
   service_->set_stopping();
+  // httplib's stop() only reaches a listener that is running: wait for it to start (or to have failed).
+  while (entered && !http_->is_running() && !returned_) std::this_thread::sleep_for(std::chrono::milliseconds(1));
   http_->stop();
   clean_ = workers_->stop(std::chrono::seconds(config_.http.shutdown_timeout_s));
   if (!clean_)

@@ -1,6 +1,7 @@
 #pragma once
 #include <atomic>
 #include <memory>
+#include <mutex>
 #include <string>
 
 #include "api/http_metrics.hpp"
@@ -24,10 +25,13 @@ api::Tokens resolve_tokens(const ServerConfig& config);
 
 // The whole service (issue 7): opens the store, starts the worker pool and resumes every unfinished
 // session, binds the listen address, and serves the API until stop(). Refuses to listen beyond loopback
-// without a token. `factory` replaces the SLAM processor (tests); empty: storage::SessionProcessor.
+// without a token. `runners` replaces the SLAM processor (tests): given the store, it makes the factory;
+// empty: storage::SessionProcessor.
+using RunnerFactoryMaker = std::function<RunnerFactory(storage::MapStore&)>;
+
 class ServerApp {
  public:
-  ServerApp(const ServerConfig& config, Logger& log, RunnerFactory factory = {});
+  ServerApp(const ServerConfig& config, Logger& log, RunnerFactoryMaker runners = {});
   ~ServerApp();
   ServerApp(const ServerApp&) = delete;
   ServerApp& operator=(const ServerApp&) = delete;
@@ -35,6 +39,7 @@ class ServerApp {
   int port() const { return port_; }
   const std::string& host() const { return config_.http.host; }
   std::size_t resumed_sessions() const { return resumed_; }
+  storage::MapStore& store() { return *store_; }
 
   // Serves until stop(); returns once the HTTP threads are done.
   void run();
@@ -54,8 +59,10 @@ class ServerApp {
   std::unique_ptr<httplib::Server> http_;
   int port_ = 0;
   std::size_t resumed_ = 0;
-  std::atomic<bool> stopped_{false};
-  bool clean_ = true;
+  std::mutex run_mutex_;  // run() and stop() agree on whether the listener started
+  bool stopped_ = false, entered_ = false;
+  std::atomic<bool> returned_{false};
+  std::atomic<bool> clean_{true};
 };
 
 }  // namespace artslam::server

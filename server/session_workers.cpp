@@ -84,7 +84,12 @@ void SessionWorkers::turn(storage::SessionId id, Slot& slot) {
   std::size_t processed = 0;
   bool finished = false, failed = false;
   try {
-    if (!slot.runner) slot.runner = factory_(id);
+    if (!slot.runner) {
+      // A session past processing has nothing for a pipeline (a late notify, a resumed list gone stale).
+      const auto state = store_.get_session(id).state;
+      if (state == storage::SessionState::kDone || state == storage::SessionState::kFailed) return;
+      slot.runner = factory_(id);
+    }
     processed = slot.runner->step(static_cast<std::size_t>(options_.scans_per_step));
     if (processed == 0 && slot.runner->ready_to_finish()) {
       log_.info("session " + std::to_string(id) + ": every scan processed; finishing (final optimisation, map products)");

@@ -161,12 +161,20 @@ api::PutScanResult StoreService::put_scan(const std::string& map, const std::str
     const std::uint64_t pending = s.scans_received > s.frames ? s.scans_received - s.frames : 0;
     if (pending >= options_.max_pending_scans) {
       ++refused_pending_;
+      workers_.notify(s.id);  // make sure a worker is on it
       const auto p = workers_.progress(s.id);
       throw api::too_many_requests("session '" + s.name + "' has " + std::to_string(pending) +
                                        " scans waiting to be processed (limit " +
                                        std::to_string(options_.max_pending_scans) + "); slow down",
                                    retry_after_for(pending + 1 - options_.max_pending_scans, p ? p->scans_per_s : 0));
     }
+  }
+  // A finished upload had no gaps (finish checks), so every seq below the count was stored, even if a done
+  // session's raw scans are gone: a client re-sending one is told so.
+  if ((s.state == storage::SessionState::kProcessing || s.state == storage::SessionState::kDone) &&
+      scan.seq < s.scans_received) {
+    ++scans_repeated_;
+    return {false, scan.seq};
   }
   const bool stored = answer_errors([&] { return store_.put_scan(s.id, Scan{scan.seq, scan.stamp, scan.cloud}); });
   if (stored) {

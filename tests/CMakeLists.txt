@@ -27,6 +27,12 @@ target_compile_definitions(artslam_storage_tests PRIVATE ARTSLAM_CRASH_WRITER="$
 artslam_test_suite(artslam_api_tests api artslam_api)
 artslam_test_suite(artslam_sim_tests sim artslam_sim)
 
+# The real server: in-process (tests/server/app_harness.hpp) and as processes (artslam-server, artslam).
+artslam_test_suite(artslam_server_tests server artslam_server)
+add_dependencies(artslam_server_tests artslam-server artslam)
+target_compile_definitions(artslam_server_tests PRIVATE ARTSLAM_SERVER="$<TARGET_FILE:artslam-server>"
+                           ARTSLAM_CLI="$<TARGET_FILE:artslam>")
+
 # The layering rule of DESIGN §2, checked on the sources: dependencies point down only.
 add_test(NAME layering COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR}
          -P ${CMAKE_CURRENT_SOURCE_DIR}/check_layering.cmake)

@@ -8,6 +8,9 @@ void add_info_command(CLI::App& app);
 void add_sim_command(CLI::App& app);
 void add_eval_command(CLI::App& app);
 void add_run_command(CLI::App& app);
+void add_upload_command(CLI::App& app);
+void add_status_command(CLI::App& app);
+void add_download_command(CLI::App& app);
 void add_match_command(CLI::App& app);
 
 }  // namespace artslam::cli

@@ -13,6 +13,9 @@ int main(int argc, char** argv) {
   artslam::cli::add_sim_command(app);
   artslam::cli::add_eval_command(app);
   artslam::cli::add_run_command(app);
+  artslam::cli::add_upload_command(app);
+  artslam::cli::add_status_command(app);
+  artslam::cli::add_download_command(app);
   artslam::cli::add_match_command(app);
   try {
     app.parse(argc, argv);

@@ -1,0 +1,218 @@
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <iterator>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <thread>
+
+#include "api/client.hpp"
+#include "api/errors.hpp"
+#include "api/json_codec.hpp"
+#include "core/io/dataset.hpp"
+#include "core/io/io_error.hpp"
+#include "tools/cli/commands.hpp"
+#include "tools/cli/progress_bar.hpp"
+#include "tools/cli/server_options.hpp"
+#include "tools/cli/session_wait.hpp"
+
+// artslam upload DATASET --server URL --map M [--session S] [--token T] [--wait]: streams a drive to
+// artslam-server (scans in order, GPS, IMU), resumes what an earlier attempt left (the server says which
+// seqs it lacks), finishes the session and optionally waits for its map (issue 7).
+
+namespace artslam::cli {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct UploadOptions {
+  ServerOptions server;
+  std::string dataset, map, session;
+  std::vector<std::string> configs;
+  bool wait = false, json = false;
+  int parallel = 2;
+  std::optional<std::uint64_t> limit;
+};
+
+std::string file_bytes(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw IoError(file, "cannot read scan");
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+std::string text_file(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path + ": cannot read the config overlay");
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+// A session name from the drive's folder: what the server accepts ([A-Za-z0-9._-], not all digits).
+std::string session_name_for(const Dataset& d) {
+  std::string name = d.root.filename().string();
+  if (name.empty()) name = d.root.parent_path().filename().string();
+  for (auto& c : name)
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '.' && c != '_' && c != '-') c = '_';
+  while (!name.empty() && !std::isalnum(static_cast<unsigned char>(name[0]))) name.erase(0, 1);
+  if (name.empty() || std::all_of(name.begin(), name.end(), ::isdigit)) name = "drive-" + name;
+  return name.substr(0, 64);
+}
+
+// What the server keeps about the drive; T_lidar_imu places GPS at the right lever arm.
+std::string dataset_json(const Dataset& d, std::size_t frames) {
+  nlohmann::json j = {{"kind", std::string(to_string(d.kind))},
+                      {"name", d.root.filename().string()},
+                      {"frames", frames},
+                      {"duration_s", d.duration()},
+                      {"gps_fixes", d.gps.size()},
+                      {"imu_samples", d.imu.size()}};
+  if (d.T_lidar_imu) j["T_lidar_imu"] = api::pose_to_json(*d.T_lidar_imu);
+  return j.dump();
+}
+
+api::CloudFormat format_of(const fs::path& file) {
+  std::string ext = file.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  if (ext == ".bin") return api::CloudFormat::kKittiBin;
+  if (ext == ".pcd") return api::CloudFormat::kPcd;
+  throw IoError(file, "the server takes KITTI .bin and PCD scans, not '" + ext + "'");
+}
+
+// The seqs still to send: what the server lacks up to its count, and everything past what it has seen.
+std::vector<std::uint64_t> to_send(const api::ScanInventory& inv, std::uint64_t frames) {
+  std::set<std::uint64_t> seqs;
+  for (const auto s : inv.missing)
+    if (s < frames) seqs.insert(s);
+  const std::uint64_t seen = inv.expected ? *inv.expected : inv.received + inv.missing.size();
+  for (std::uint64_t s = seen; s < frames; ++s) seqs.insert(s);
+  return {seqs.begin(), seqs.end()};
+}
+
+template <class T>
+void send_in_batches(const std::vector<T>& items, std::size_t batch,
+                     const std::function<std::size_t(const std::vector<T>&)>& send) {
+  for (std::size_t i = 0; i < items.size(); i += batch) {
+    const std::vector<T> part(items.begin() + static_cast<std::ptrdiff_t>(i),
+                              items.begin() + static_cast<std::ptrdiff_t>(std::min(items.size(), i + batch)));
+    send(part);
+  }
+}
+
+struct Sent {
+  std::atomic<std::uint64_t> stored{0}, repeated{0}, bytes{0};
+};
+
+// Scans in seq order over `parallel` connections (each worker takes the next seq), so the server sees
+// them nearly in order and can map as they arrive. Stops at the first error that is not worth a retry.
+void send_scans(const UploadOptions& o, const Dataset& d, const std::string& map, const std::string& session,
+                const std::vector<std::uint64_t>& seqs, Sent& sent) {
+  std::atomic<std::size_t> next{0}, done{0};
+  std::mutex mutex;
+  std::string first_error;
+  ProgressBar bar("upload", seqs.size());
+  const auto worker = [&] {
+    try {
+      api::ApiClient client(client_options(o.server));
+      for (std::size_t i = next++; i < seqs.size(); i = next++) {
+        {
+          std::lock_guard lock(mutex);
+          if (!first_error.empty()) return;
+        }
+        const std::uint64_t seq = seqs[i];
+        const fs::path& file = d.scan_files[seq];
+        const std::string body = file_bytes(file);
+        const auto r = client.put_scan(map, session, seq, d.stamps[seq], body, format_of(file));
+        (r.stored ? sent.stored : sent.repeated)++;
+        sent.bytes += body.size();
+        std::lock_guard lock(mutex);
+        bar.update(++done);
+      }
+    } catch (const std::exception& e) {
+      std::lock_guard lock(mutex);
+      if (first_error.empty()) first_error = e.what();
+    }
+  };
+  std::vector<std::thread> threads;
+  for (int t = 0; t < std::max(1, o.parallel); ++t) threads.emplace_back(worker);
+  for (auto& t : threads) t.join();
+  bar.finish();
+  if (!first_error.empty()) throw std::runtime_error("upload stopped: " + first_error);
+}
+
+int run_upload(const UploadOptions& o) {
+  const Dataset d = open_dataset(o.dataset);
+  for (const auto& w : d.warnings) std::cerr << "warning: " << w << '\n';
+  const std::uint64_t frames = o.limit ? std::min<std::uint64_t>(*o.limit, d.size()) : d.size();
+  if (frames == 0) throw std::runtime_error(o.dataset + ": the drive has no scans");
+  api::ApiClient client(client_options(o.server));
+
+  const auto map = client.ensure_map(o.map);
+  api::CreateSessionRequest request;
+  request.name = o.session.empty() ? session_name_for(d) : o.session;
+  for (const auto& c : o.configs) request.config.push_back(text_file(c));
+  request.dataset = dataset_json(d, frames);
+  request.expected_scans = frames;
+  auto session = client.ensure_session(map.name, request);
+  const std::string ref = std::to_string(session.id);
+  std::cerr << "map '" << map.name << "' (id " << map.id << "), session '" << session.name << "' (id " << session.id
+            << "), " << session.state << '\n';
+
+  const auto start = std::chrono::steady_clock::now();
+  Sent sent;
+  if (session.state == "receiving") {
+    // GPS and IMU first (idempotent per stamp), so the pipeline has them when the scans come.
+    std::vector<GpsFix> gps;
+    std::vector<ImuSample> imu;
+    const double last_stamp = d.stamps[frames - 1];
+    for (const auto& f : d.gps)
+      if (f.stamp <= last_stamp) gps.push_back(f);
+    for (const auto& s : d.imu)
+      if (s.stamp <= last_stamp) imu.push_back(s);
+    send_in_batches<GpsFix>(gps, 2000, [&](const auto& part) { return client.put_gps(map.name, ref, part); });
+    send_in_batches<ImuSample>(imu, 2000, [&](const auto& part) { return client.put_imu(map.name, ref, part); });
+
+    const auto inventory = client.scan_inventory(map.name, ref);
+    const auto seqs = to_send(inventory, frames);
+    if (seqs.size() < frames)
+      std::cerr << "resuming: the server has " << frames - seqs.size() << " of " << frames << " scans\n";
+    send_scans(o, d, map.name, ref, seqs, sent);
+    session = client.finish(map.name, ref, api::FinishRequest{frames});
+  }
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double mb = static_cast<double>(sent.bytes) / 1e6;
+  std::cerr << std::fixed << std::setprecision(1) << "uploaded " << sent.stored << " scans (" << sent.repeated
+            << " already stored), " << mb << " MB in " << seconds << " s: "
+            << (seconds > 0 ? static_cast<double>(sent.stored + sent.repeated) / seconds : 0.0) << " scans/s, "
+            << (seconds > 0 ? mb / seconds : 0.0) << " MB/s\n"
+            << std::defaultfloat;
+  if (o.wait) session = wait_for_session(client, map.name, ref);
+  print_session(session, o.json);
+  if (session.state == "failed") return 1;
+  return 0;
+}
+
+}  // namespace
+
+void add_upload_command(CLI::App& app) {
+  auto o = std::make_shared<UploadOptions>();
+  auto* cmd = app.add_subcommand("upload", "Stream a recorded drive to artslam-server, resuming what it already has");
+  cmd->add_option("dataset", o->dataset, "Drive folder: KITTI raw or odometry, or PCD files (see artslam info)")->required();
+  add_server_options(*cmd, o->server);
+  cmd->add_option("--map", o->map, "Map name (created if missing)")->required();
+  cmd->add_option("--session", o->session, "Session name (created if missing; default: the drive's folder name)");
+  cmd->add_option("-c,--config", o->configs, "SLAM config overlays for this session, applied in order");
+  cmd->add_flag("--wait", o->wait, "Wait until the session's map is built; non-zero exit if processing failed");
+  cmd->add_flag("--json", o->json, "Print the final status as JSON");
+  cmd->add_option("--parallel", o->parallel, "Concurrent uploads")->check(CLI::Range(1, 16))->capture_default_str();
+  cmd->add_option("--frames", o->limit, "Upload only the first N scans");
+  cmd->callback([o] {
+    const int code = run_upload(*o);
+    if (code != 0) throw CLI::RuntimeError(code);
+  });
+}
+
+}  // namespace artslam::cli
