@@ -25,7 +25,8 @@ target_include_directories(artslam_crash_writer PRIVATE ${CMAKE_CURRENT_SOURCE_D
 add_dependencies(artslam_storage_tests artslam_crash_writer)
 target_compile_definitions(artslam_storage_tests PRIVATE ARTSLAM_CRASH_WRITER="$<TARGET_FILE:artslam_crash_writer>")
 artslam_test_suite(artslam_api_tests api artslam_api)
-artslam_test_suite(artslam_sim_tests sim artslam_sim)
+# The sim suite also drives the session recorder (storage) with simulated drives.
+artslam_test_suite(artslam_sim_tests sim artslam_sim artslam_storage)
 
 # The layering rule of DESIGN §2, checked on the sources: dependencies point down only.
 add_test(NAME layering COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR}
