@@ -18,6 +18,7 @@
 #include "core/pipeline/offline_run.hpp"
 #include "tools/cli/commands.hpp"
 #include "tools/cli/progress_bar.hpp"
+#include "tools/cli/store_run.hpp"
 
 namespace artslam::cli {
 
@@ -29,6 +30,7 @@ struct RunOptions {
   std::string dataset, output, gt, gt_format = "auto", calib;
   std::vector<std::string> configs;
   bool sequential = false, no_eval = false;
+  StoreRunOptions store;
 };
 
 nlohmann::json module_stats(const std::vector<StageStats>& stages) {
@@ -107,12 +109,19 @@ void add_run_command(CLI::App& app) {
   cmd->add_option("--gt-format", o->gt_format, "kitti | tum | auto")->capture_default_str();
   cmd->add_option("--calib", o->calib, "KITTI odometry calib.txt: the truth is camera poses, convert with Tr");
   cmd->add_flag("--no-eval", o->no_eval, "Do not evaluate even when ground truth is available");
+  cmd->add_option("--store", o->store.store, "Write into (and resume from) this map store (SQLite file)");
+  cmd->add_option("--map", o->store.map, "Map in the store")->capture_default_str();
+  cmd->add_option("--session", o->store.session, "Session in the map (default: the dataset folder's name)");
   cmd->callback([o] {
     SlamConfig config = load_config_layers(o->configs);
     if (o->sequential) config.run.threaded = false;
     const Dataset dataset = open_dataset(o->dataset);
     for (const auto& w : dataset.warnings) std::cerr << "warning: " << w << '\n';
     const fs::path out = o->output;
+    if (!o->store.store.empty()) {
+      run_into_store(dataset, config, o->store, out);
+      return;
+    }
 
     ProgressBar bar("run", dataset.size());
     const OfflineRun run = run_offline(dataset, config, [&](std::size_t d, std::size_t) { bar.update(d); });

@@ -9,5 +9,6 @@ void add_sim_command(CLI::App& app);
 void add_eval_command(CLI::App& app);
 void add_run_command(CLI::App& app);
 void add_match_command(CLI::App& app);
+void add_export_command(CLI::App& app);
 
 }  // namespace artslam::cli

@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   artslam::cli::add_eval_command(app);
   artslam::cli::add_run_command(app);
   artslam::cli::add_match_command(app);
+  artslam::cli::add_export_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

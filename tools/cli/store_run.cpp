@@ -1,0 +1,119 @@
+#include "tools/cli/store_run.hpp"
+
+#include <chrono>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "core/config/config.hpp"
+#include "core/io/trajectory_io.hpp"
+#include "storage/map_store.hpp"
+#include "storage/session_processor.hpp"
+#include "tools/cli/progress_bar.hpp"
+
+namespace artslam::cli {
+
+namespace fs = std::filesystem;
+using namespace artslam::storage;
+
+namespace {
+
+std::string dataset_json(const Dataset& dataset) {
+  nlohmann::json j = {{"path", fs::absolute(dataset.root).string()},
+                      {"kind", std::string(to_string(dataset.kind))},
+                      {"scans", dataset.size()}};
+  if (dataset.T_lidar_imu) {
+    nlohmann::json T = nlohmann::json::array();
+    for (int i = 0; i < 16; ++i) T.push_back(dataset.T_lidar_imu->matrix()(i / 4, i % 4));
+    j["T_lidar_imu"] = T;
+  }
+  return j.dump();
+}
+
+// Trajectories and a short report, from what the store holds.
+void write_store_outputs(const MapStore& store, SessionId session, const fs::path& out, double wall_s) {
+  fs::create_directories(out);
+  Trajectory map_frame;
+  for (const auto& f : store.optimized_frame_poses(session)) map_frame.stamps.push_back(f.stamp), map_frame.poses.push_back(f.pose);
+  write_kitti_trajectory(out / "poses_map_kitti.txt", map_frame);
+  Trajectory relative = map_frame;
+  if (!relative.poses.empty()) {
+    const Eigen::Isometry3d first_inv = relative.poses.front().inverse();
+    for (auto& p : relative.poses) p = first_inv * p;
+  }
+  write_kitti_trajectory(out / "poses_kitti.txt", relative);
+  write_tum_trajectory(out / "poses_tum.txt", relative);
+  const SessionInfo info = store.get_session(session);
+  nlohmann::json report = {{"store", store.path().string()},
+                           {"map", store.get_map(info.map_id).name},
+                           {"session", info.name},
+                           {"state", std::string(to_string(info.state))},
+                           {"frames", info.frames},
+                           {"keyframes", info.keyframes},
+                           {"loops", info.loops},
+                           {"gps_fixes", info.gps_fixes},
+                           {"wall_s", wall_s},
+                           {"scans_per_s", wall_s > 0 ? static_cast<double>(info.frames) / wall_s : 0.0}};
+  std::ofstream(out / "report.json") << report.dump(2) << '\n';
+}
+
+}  // namespace
+
+void run_into_store(const Dataset& dataset, const SlamConfig& config, const StoreRunOptions& options,
+                    const fs::path& out) {
+  MapStore store(options.store);
+  const std::string session_name =
+      options.session.empty() ? fs::absolute(dataset.root).lexically_normal().filename().string() : options.session;
+  const MapInfo map = store.find_map(options.map) ? *store.find_map(options.map) : store.create_map(options.map);
+  std::optional<SessionInfo> session = store.find_session(map.id, session_name);
+  if (!session) {
+    SessionSpec spec;
+    spec.name = session_name;
+    spec.config = to_yaml(config);
+    spec.dataset = dataset_json(dataset);
+    spec.expected_scans = dataset.size();
+    session = store.create_session(map.id, spec);
+  }
+  const SessionId id = session->id;
+  if (session->state == SessionState::kDone) {
+    std::cout << "session '" << session_name << "' of map '" << map.name << "' is already done; writing its outputs "
+              << "from " << options.store.string() << '\n';
+    write_store_outputs(store, id, out, 0.0);
+    return;
+  }
+  if (session->state == SessionState::kFailed)
+    throw std::runtime_error("session '" + session_name + "' failed earlier: " + session->error);
+  if (session->state == SessionState::kReceiving) {
+    // The inbox keeps what an interrupted run already put there; only the missing scans are read again.
+    const auto missing = store.missing_scans(id);
+    ProgressBar upload("store", missing.size());
+    std::size_t n = 0;
+    for (const auto seq : missing) {
+      if (seq < dataset.size()) store.put_scan(id, dataset.load_scan(seq));
+      upload.update(++n);
+    }
+    upload.finish();
+    store.put_gps(id, dataset.gps);
+    store.put_imu(id, dataset.imu);
+    store.transition(id, SessionState::kProcessing);
+  }
+  const auto begin = std::chrono::steady_clock::now();
+  SessionProcessor processor(store, id);
+  const std::size_t already = processor.progress().scans_processed;
+  if (already > 0) std::cout << "resuming session '" << session_name << "' after scan " << already - 1 << '\n';
+  ProgressBar bar("run", dataset.size());
+  while (processor.step(10) > 0) bar.update(processor.progress().scans_processed);
+  bar.finish();
+  if (!processor.ready_to_finish())
+    throw std::runtime_error("session '" + session_name + "': scans are missing from the store");
+  processor.finish(out);
+  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+  write_store_outputs(store, id, out, wall_s);
+  const auto p = processor.progress();
+  std::cout << "run: " << p.scans_processed << " scans, " << p.keyframes << " keyframes, " << p.loops << " loops, "
+            << std::fixed << std::setprecision(2) << p.scans_per_s << " scans/s, session '" << session_name
+            << "' done in " << options.store.string() << " -> " << out.string() << '\n';
+}
+
+}  // namespace artslam::cli
