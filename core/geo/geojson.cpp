@@ -12,10 +12,12 @@ namespace artslam {
 
 namespace {
 
-double round_to(double v, double step) { return std::round(v / step) * step; }
+// To `scale` = 10^digits: dividing the rounded integer by the exact power of ten gives the double nearest
+// the short decimal, so the JSON shows 45.477986904, not 45.477986904000005.
+double round_to(double v, double scale) { return std::round(v * scale) / scale; }
 
 nlohmann::json position(const GeoPoint& g) {
-  return {round_to(g.longitude, 1e-9), round_to(g.latitude, 1e-9), round_to(g.altitude, 1e-4)};
+  return {round_to(g.longitude, 1e9), round_to(g.latitude, 1e9), round_to(g.altitude, 1e4)};
 }
 
 void write_json(const std::filesystem::path& file, const nlohmann::json& j, int indent) {

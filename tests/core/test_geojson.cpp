@@ -51,6 +51,10 @@ TEST(TrajectoryGeoJson, OneVertexPerScanAtTheLidarOrigin) {
     EXPECT_NEAR(coords[i][0].get<double>(), g.longitude, 1e-9);
     EXPECT_NEAR(coords[i][1].get<double>(), g.latitude, 1e-9);
     EXPECT_NEAR(coords[i][2].get<double>(), g.altitude, 1e-4);
+    // Short decimals (9 places for degrees, 4 for metres), not 17-digit binary residue.
+    EXPECT_LE(coords[i][0].dump().size(), 13u) << coords[i][0].dump();
+    EXPECT_LE(coords[i][1].dump().size(), 13u) << coords[i][1].dump();
+    EXPECT_LE(coords[i][2].dump().size(), 9u) << coords[i][2].dump();
   }
   // 1500 m east is ~0.0205° of longitude at 49°N (111.32 km · cos 49° per degree).
   EXPECT_NEAR(coords[2][0].get<double>() - 8.4, 1500.0 / (111320.0 * std::cos(49.0 * std::numbers::pi / 180)), 2e-4);

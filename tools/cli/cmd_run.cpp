@@ -50,12 +50,13 @@ MapProductsReport write_outputs(const fs::path& out, const OfflineRun& run, cons
   Trajectory odometry;
   for (const auto& f : run.odometry) odometry.poses.push_back(f.pose);
   write_kitti_trajectory(out / "odometry_kitti.txt", odometry);  // front end only, before the back end
-  // The map products (map.pcd, map.ply, map.bt; georeferenced ones once the run has a GPS frame): every
-  // keyframe cloud at its optimised pose, merged on the fly (memory follows the occupied voxels).
-  std::vector<Eigen::Isometry3d> scan_poses;
+  // The map products (docs/map-products.md): map.pcd, map.ply, map.bt in the map frame and, when GPS placed
+  // the map (run.enu), the ENU/UTM/ECEF clouds, trajectory.geojson and georef.json. Every keyframe cloud at
+  // its optimised pose, merged on the fly (memory follows the occupied voxels).
+  std::vector<Eigen::Isometry3d> scan_poses;  // map frame (OfflineRun::frames)
   for (const auto& f : run.frames) scan_poses.push_back(f.pose);
   const MapProductsReport products = write_map_products(
-      out, map_products_input(run.keyframes, run.keyframe_poses, std::move(scan_poses)), config.map);
+      out, map_products_input(run.keyframes, run.keyframe_poses, std::move(scan_poses), run.enu), config.map);
   std::ofstream loops(out / "loops.txt");
   loops << "# from_keyframe to_keyframe fitness_m2 yaw_guess_rad tx ty tz  (pose of `to` in the frame of `from`)\n";
   for (const auto& l : run.loops)
