@@ -45,3 +45,7 @@ set_tests_properties(cli_eval PROPERTIES LABELS cli)
 add_test(NAME cli_match COMMAND ${CMAKE_COMMAND} -DARTSLAM=$<TARGET_FILE:artslam> -DWORK=${CMAKE_CURRENT_BINARY_DIR}
          -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_match.cmake)
 set_tests_properties(cli_match PROPERTIES LABELS cli)
+
+add_test(NAME cli_store COMMAND ${CMAKE_COMMAND} -DARTSLAM=$<TARGET_FILE:artslam> -DWORK=${CMAKE_CURRENT_BINARY_DIR}
+         -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_store.cmake)
+set_tests_properties(cli_store PROPERTIES LABELS cli)

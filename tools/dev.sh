@@ -34,10 +34,18 @@ demo() {
   "$artslam" info "$drive"
   echo "== town picture: $drive/groundtruth/town.svg"
   local run="$BUILD_DIR/demo/run_loop"
-  echo "== artslam run: ART-SLAM front end on the drive, evaluated against its ground truth -> $run"
+  echo "== artslam run: ART-SLAM (front end, loops, GPS/IMU pose graph) on the drive, evaluated -> $run"
   "$artslam" run "$drive" -o "$run"
-  echo "== trajectories: $run/poses_kitti.txt, $run/poses_tum.txt; map: $run/map.pcd; report: $run/report.json;"
+  echo "== trajectories: $run/poses_kitti.txt, poses_map_kitti.txt (ENU), trajectory.geojson; report: $run/report.json"
+  echo "   maps: $run/map.pcd, map_utm.pcd (+ .json sidecar), map_ecef.pcd, map.ply, map.bt (OctoMap)"
   echo "   plots: $run/trajectory.svg, $run/error_over_distance.svg"
+  local store="$BUILD_DIR/demo/maps.db"
+  rm -f "$store" "$store-wal" "$store-shm"
+  echo "== artslam run --store: the same drive into the SQLite map store, processed and resumable -> $store"
+  "$artslam" run "$drive" --store "$store" --map demo -o "$BUILD_DIR/demo/run_store"
+  echo "== artslam export: a 100 m region of the map in UTM from the store"
+  "$artslam" export --store "$store" --map demo --format pcd --crs utm --bbox -50,-50,50,50 --voxel 0.2 \
+    -o "$BUILD_DIR/demo/region_utm.pcd"
 }
 
 run_tests() {
