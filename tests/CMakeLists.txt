@@ -25,7 +25,8 @@ target_include_directories(artslam_crash_writer PRIVATE ${CMAKE_CURRENT_SOURCE_D
 add_dependencies(artslam_storage_tests artslam_crash_writer)
 target_compile_definitions(artslam_storage_tests PRIVATE ARTSLAM_CRASH_WRITER="$<TARGET_FILE:artslam_crash_writer>")
 artslam_test_suite(artslam_api_tests api artslam_api)
-artslam_test_suite(artslam_sim_tests sim artslam_sim)
+# The sim suite also drives the session recorder (storage) with simulated drives.
+artslam_test_suite(artslam_sim_tests sim artslam_sim artslam_storage)
 
 # The real server: in-process (tests/server/app_harness.hpp) and as processes (artslam-server, artslam).
 artslam_test_suite(artslam_server_tests server artslam_server)
@@ -50,3 +51,7 @@ set_tests_properties(cli_eval PROPERTIES LABELS cli)
 add_test(NAME cli_match COMMAND ${CMAKE_COMMAND} -DARTSLAM=$<TARGET_FILE:artslam> -DWORK=${CMAKE_CURRENT_BINARY_DIR}
          -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_match.cmake)
 set_tests_properties(cli_match PROPERTIES LABELS cli)
+
+add_test(NAME cli_store COMMAND ${CMAKE_COMMAND} -DARTSLAM=$<TARGET_FILE:artslam> -DWORK=${CMAKE_CURRENT_BINARY_DIR}
+         -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_store.cmake)
+set_tests_properties(cli_store PROPERTIES LABELS cli)

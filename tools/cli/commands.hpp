@@ -12,5 +12,6 @@ void add_upload_command(CLI::App& app);
 void add_status_command(CLI::App& app);
 void add_download_command(CLI::App& app);
 void add_match_command(CLI::App& app);
+void add_export_command(CLI::App& app);
 
 }  // namespace artslam::cli

@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   artslam::cli::add_status_command(app);
   artslam::cli::add_download_command(app);
   artslam::cli::add_match_command(app);
+  artslam::cli::add_export_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
