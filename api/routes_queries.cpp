@@ -49,6 +49,10 @@ ExportRequest export_request(const Exchange& ex, const std::optional<std::string
     throw bad_request("an OctoMap (.bt) is in the map frame (ENU); 'crs' must be enu");
   r.session = session ? session : ex.query("session");
   read_box(ex, r.enu, r.wgs84, false);
+  if (const auto v = ex.query("voxel")) {
+    r.voxel = parse_number(*v, "voxel");
+    if (*r.voxel < 0) throw bad_request("parameter 'voxel' must be >= 0 (metres; 0 = every point)");
+  }
   return r;
 }
 

@@ -118,6 +118,7 @@ struct ExportRequest {
   std::optional<std::string> session;  // one session; default: the whole map
   std::optional<EnuBox> enu;
   std::optional<Wgs84Box> wgs84;
+  std::optional<double> voxel;  // m; points merged on this grid (0: every point); default: the server's map voxel
 };
 
 // A file answer (trajectory, export): the bytes, their media type and the file name offered.

@@ -6,62 +6,23 @@
 #include "core/io/ply_double.hpp"
 #include "core/map/georeferenced_export.hpp"
 #include "core/map/octomap_export.hpp"
-#include "core/map/voxel_map.hpp"
 #include "server/scratch_dir.hpp"
 
 namespace artslam::server {
 
 namespace {
 
-struct KeyframeRef {
-  storage::SessionId session = 0;
-  std::uint64_t id = 0;
-  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
-};
-
-std::vector<KeyframeRef> keyframes_of(const storage::MapStore& store, const ExportScope& scope) {
-  std::vector<storage::KeyframeSummary> list;
-  if (scope.enu || scope.wgs84) {
-    for (const auto s : scope.sessions) {
-      const auto hits = scope.enu ? store.keyframes_in_box(scope.map.id, *scope.enu, s)
-                                  : store.keyframes_in_box(scope.map.id, *scope.wgs84, s);
-      list.insert(list.end(), hits.begin(), hits.end());
-    }
-  } else {
-    for (const auto s : scope.sessions) {
-      const auto all = store.list_keyframes(s);
-      list.insert(list.end(), all.begin(), all.end());
-    }
-  }
-  std::vector<KeyframeRef> out;
-  for (const auto& k : list) out.push_back({k.session_id, k.id, k.optimized});
-  return out;
+std::vector<storage::KeyframeSummary> keyframes_of(const storage::MapStore& store, const ExportScope& scope) {
+  if (scope.wgs84) return store.keyframes_in_box(scope.map.id, *scope.wgs84, scope.session);
+  return store.keyframes_in_box(scope.map.id, scope.enu.value_or(storage::BBox{}), scope.session);
 }
 
-PointCloudConstPtr cloud_of(const storage::MapStore& store, const KeyframeRef& k) {
-  const auto record = store.get_keyframe(k.session, k.id);
-  return record && record->keyframe ? record->keyframe->cloud : nullptr;
-}
-
-// The merged map (voxel centroids, double precision) of the scope: whole keyframe clouds, or the points
-// in the box.
-MapCloud merged_points(const storage::MapStore& store, const ExportScope& scope, const std::vector<KeyframeRef>& kfs,
-                       const MapConfig& config) {
-  if (scope.enu || scope.wgs84) {
-    VoxelMap voxels(config.voxel_resolution);
-    for (const auto s : scope.sessions) {
-      storage::PointsOptions o;
-      o.session = s;
-      const auto points = scope.enu ? store.points_in_box(scope.map.id, *scope.enu, o)
-                                    : store.points_in_box(scope.map.id, *scope.wgs84, o);
-      voxels.add(points.cloud, Eigen::Isometry3d::Identity());
-    }
-    return voxels.centroids();
-  }
-  VoxelMap voxels(config.voxel_resolution);
-  for (const auto& k : kfs)
-    if (const auto cloud = cloud_of(store, k)) voxels.add(*cloud, k.pose);
-  return voxels.centroids();
+storage::RegionPoints points_of(const storage::MapStore& store, const ExportScope& scope) {
+  storage::PointsOptions o;
+  o.session = scope.session;
+  o.voxel = scope.voxel;
+  if (scope.wgs84) return store.points_in_box(scope.map.id, *scope.wgs84, o);
+  return store.points_in_box(scope.map.id, scope.enu.value_or(storage::BBox{}), o);
 }
 
 }  // namespace
@@ -77,9 +38,11 @@ api::Download build_export(const storage::MapStore& store, const ExportScope& sc
   api::Download d;
   const std::string stem = "map_" + scope.map.name + (request.format == "bt" ? "" : "_" + request.crs);
   if (request.format == "bt") {
+    // Occupancy needs the rays: each keyframe from its own pose.
     OccupancyOctree octree(config.octomap_resolution, config.octomap_max_range);
     for (const auto& k : kfs)
-      if (const auto cloud = cloud_of(store, k)) octree.insert(*cloud, k.pose);
+      if (const auto record = store.get_keyframe(k.session_id, k.id); record && record->keyframe && record->keyframe->cloud)
+        octree.insert(*record->keyframe->cloud, record->optimized);
     octree.write_binary(scratch / "map.bt");
     d.content_type = "application/octet-stream";
     d.filename = stem + ".bt";
@@ -87,7 +50,11 @@ api::Download build_export(const storage::MapStore& store, const ExportScope& sc
     d.headers["X-Artslam-Leaves"] = std::to_string(octree.leaves());
     return d;
   }
-  const MapCloud points = merged_points(store, scope, kfs, config);
+  const auto region = points_of(store, scope);
+  MapCloud points;
+  points.points.reserve(region.cloud.size());
+  for (const auto& p : region.cloud.points) points.points.push_back(p.cast<double>());
+  points.intensity = region.cloud.intensity;
   if (request.crs != "enu" && !scope.map.origin)
     throw api::conflict("map '" + scope.map.name + "' has no geodetic origin (no GPS fix yet): only crs=enu exports");
   d.filename = stem + "." + request.format;

@@ -10,18 +10,19 @@
 
 namespace artslam::server {
 
-// Which keyframes an export or a region covers: every keyframe of the chosen sessions, or (with a box)
-// those whose bounds meet it, with the points cropped to it.
+// What an export covers: the map (or one session of it), all of it or the points in a box.
 struct ExportScope {
   storage::MapInfo map;
-  std::vector<storage::SessionId> sessions;  // in id order
-  std::optional<storage::BBox> enu;
+  std::optional<storage::SessionId> session;
+  std::optional<storage::BBox> enu;  // neither box: everything
   std::optional<storage::BBoxWgs84> wgs84;
+  double voxel = 0;  // m; > 0: points merged on this grid (0: every keyframe point)
 };
 
 // Builds the file of an export (PCD or PLY in ENU, UTM or ECEF; OctoMap .bt) into `dir` with core's
 // writers (core/map/georeferenced_export.hpp, octomap_export.hpp) and answers it as a download: the same
-// files `artslam run` writes. A georeferenced PCD's sidecar travels in the X-Artslam-Georef header.
+// files `artslam export` writes from a store (points from the region query, the octree from the
+// keyframes whose bounds meet the box). A georeferenced PCD's sidecar travels in the X-Artslam-Georef header.
 // Throws ApiError conflict when there is nothing to export, or a CRS needs an origin the map lacks.
 api::Download build_export(const storage::MapStore& store, const ExportScope& scope, const api::ExportRequest& request,
                            const MapConfig& config, const std::filesystem::path& dir);

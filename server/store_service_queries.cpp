@@ -98,9 +98,8 @@ api::RegionPoints StoreService::region_points(const std::string& map, const api:
 api::Download StoreService::export_map(const std::string& map, const api::ExportRequest& request) {
   ExportScope scope;
   scope.map = resolve_map(map);
-  if (request.session) scope.sessions.push_back(resolve_session(scope.map, *request.session).id);
-  else
-    for (const auto& s : answer_errors([&] { return store_.list_sessions(scope.map.id); })) scope.sessions.push_back(s.id);
+  if (request.session) scope.session = resolve_session(scope.map, *request.session).id;
+  scope.voxel = request.voxel.value_or(options_.base_config.map.voxel_resolution);
   if (request.enu) scope.enu = to_store(*request.enu);
   if (request.wgs84) scope.wgs84 = to_store(*request.wgs84);
   return answer_errors([&] { return build_export(store_, scope, request, options_.base_config.map, options_.scratch_dir); });

@@ -1,6 +1,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <nlohmann/json.hpp>
 
 #include "api/client.hpp"
 #include "api/validation.hpp"
@@ -20,6 +21,7 @@ namespace fs = std::filesystem;
 struct DownloadOptions {
   ServerOptions server;
   std::string map, session, what = "map", format, crs = "enu", bbox, bbox_wgs84, output;
+  std::optional<double> voxel;
 };
 
 void write_atomically(const fs::path& file, const std::string& bytes) {
@@ -47,6 +49,7 @@ std::string request_path(const DownloadOptions& o) {
   path += "/export?format=" + format + "&crs=" + o.crs;
   if (!o.bbox.empty()) path += "&bbox=" + o.bbox;
   if (!o.bbox_wgs84.empty()) path += "&bbox_wgs84=" + o.bbox_wgs84;
+  if (o.voxel) path += "&voxel=" + std::to_string(*o.voxel);
   return path;
 }
 
@@ -58,7 +61,11 @@ void run_download(const DownloadOptions& o) {
   write_atomically(o.output, d.body);
   std::cout << "wrote " << o.output << " (" << d.body.size() << " bytes)\n";
   if (const auto it = d.headers.find("X-Artslam-Georef"); it != d.headers.end()) {
-    write_atomically(o.output + ".json", it->second + "\n");
+    // The server's sidecar, naming the file as it is called here.
+    auto sidecar = nlohmann::json::parse(it->second, nullptr, false);
+    if (sidecar.is_discarded()) throw std::runtime_error("the server sent a malformed georeference sidecar");
+    sidecar["cloud"] = fs::path(o.output).filename().string();
+    write_atomically(o.output + ".json", sidecar.dump(2) + "\n");
     std::cout << "wrote " << o.output << ".json (its georeference: absolute = stored + offset)\n";
   }
 }
@@ -76,6 +83,8 @@ void add_download_command(CLI::App& app) {
   cmd->add_option("--crs", o->crs, "enu | utm | ecef (map; bt is always enu)")->capture_default_str();
   cmd->add_option("--bbox", o->bbox, "xmin,ymin,xmax,ymax[ or with z] in the map's ENU frame, metres");
   cmd->add_option("--bbox-wgs84", o->bbox_wgs84, "west,south,east,north, degrees");
+  cmd->add_option("--voxel", o->voxel, "Map: merging voxel, metres (0 = every point; default: the server's)")
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("-o,--output", o->output, "Output file")->required();
   cmd->callback([o] { run_download(*o); });
 }

@@ -1,0 +1,310 @@
+// artslam-server over loopback (docs/api.md, Measured): scan ingest through the API client (KITTI-size scans,
+// 1, 2 and 4 connections; the SLAM pipeline replaced by a runner that does nothing, so the figure is the
+// server's: decode, encode, commit, answer), and request latency (p50/p95) of session status, keyframe
+// region queries and point region queries on a 1k-keyframe map.
+//
+// Scans: the 64 KITTI raw 0013 scans from ../shared/data when present (measurements only; tests never
+// read it), else simulated HDL-64 sweeps. The 1k map: a random walk on a street grid, a keyframe every 5 m,
+// clouds from pre-filtered sweeps (~20k points), as bench_store's.
+
+#include <benchmark/benchmark.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <random>
+#include <thread>
+
+#include "api/client.hpp"
+#include "core/config/slam_config.hpp"
+#include "core/filter/prefilter.hpp"
+#include "core/io/dataset.hpp"
+#include "server/server_app.hpp"
+#include "storage/map_store.hpp"
+#include "tools/sim/lidar_model.hpp"
+#include "tools/sim/simulate.hpp"
+// After Eigen: httplib's <resolv.h> defines a `_res` macro that breaks Eigen.
+#include <httplib.h>
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace artslam;
+
+const std::string kToken = "bench-token-0123";
+
+struct Scratch {
+  fs::path dir = fs::temp_directory_path() / ("artslam_bench_server_" + std::to_string(::getpid()));
+  Scratch() { fs::create_directories(dir); }
+  ~Scratch() {
+    std::error_code ec;
+    fs::remove_all(dir, ec);
+  }
+};
+Scratch& scratch() {
+  static Scratch s;
+  return s;
+}
+
+fs::path kitti_drive() {
+  const fs::path rel = "kitti_raw_2011_09_26_drive_0013_first64/2011_09_26/2011_09_26_drive_0013_sync";
+  for (const fs::path& base : {fs::path(ARTSLAM_SOURCE_DIR) / ".." / "shared" / "data", fs::path("/work/shared/data")})
+    if (fs::is_directory(base / rel)) return base / rel;
+  return {};
+}
+
+std::string bin_bytes(const PointCloud& c) {
+  std::string out(16 * c.size(), '\0');
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    const float rec[4] = {c.points[i].x(), c.points[i].y(), c.points[i].z(), c.has_intensity() ? c.intensity[i] : 0.f};
+    std::memcpy(out.data() + 16 * i, rec, 16);
+  }
+  return out;
+}
+
+// KITTI-size scan bodies (.bin bytes) and pre-filtered keyframe clouds.
+struct Scans {
+  std::vector<std::string> bodies;
+  std::vector<PointCloudConstPtr> keyframe_clouds;
+  std::string source;
+};
+
+const Scans& scans() {
+  static const Scans s = [] {
+    Scans out;
+    const SlamConfig config;
+    if (const auto drive = kitti_drive(); !drive.empty()) {
+      const Dataset d = open_dataset(drive);
+      for (std::size_t i = 0; i < d.size(); ++i) {
+        std::ifstream in(d.scan_files[i], std::ios::binary);
+        out.bodies.emplace_back(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+        if (i % 8 == 0) out.keyframe_clouds.push_back(prefilter(*d.load_scan(i).cloud, config.prefilter));
+      }
+      out.source = "KITTI raw 0013";
+      return out;
+    }
+    sim::SimConfig sc;
+    sc.frames = 64;
+    const auto plan = sim::plan_drive(sc);
+    const auto spec = sim::lidar_spec(sc.lidar, sc.max_range);
+    for (std::size_t i = 0; i < plan.poses.size(); i += 4) {
+      const auto& pose = plan.poses[i];
+      const auto raw = sim::scan(*plan.town.world, spec, sc, [&](int) { return pose; }, pose, i);
+      out.bodies.push_back(bin_bytes(*raw));
+      out.keyframe_clouds.push_back(prefilter(*raw, config.prefilter));
+    }
+    out.source = "simulated HDL-64";
+    return out;
+  }();
+  return s;
+}
+
+// A runner that takes nothing: scans stay in the inbox, the measure is the server alone.
+class IdleRunner : public server::SessionRunner {
+ public:
+  std::size_t step(std::size_t) override { return 0; }
+  bool ready_to_finish() const override { return false; }
+  void finish() override {}
+  storage::SessionProgress progress() const override { return {}; }
+};
+
+// An in-process server on a fresh store.
+struct Server {
+  explicit Server(const std::string& name) {
+    config.http.port = 0;
+    config.store.path = (scratch().dir / (name + ".db")).string();
+    config.store.scratch_dir = scratch().dir.string();
+    config.tokens.read_write = {kToken};
+    config.limits.max_pending_scans = 0;
+    for (const char* suffix : {"", "-wal", "-shm"}) fs::remove(config.store.path + suffix);
+    app = std::make_unique<server::ServerApp>(config, log, [](storage::MapStore&) -> server::RunnerFactory {
+      return [](storage::SessionId) { return std::make_unique<IdleRunner>(); };
+    });
+    thread = std::thread([this] { app->run(); });
+  }
+  ~Server() {
+    app->stop();
+    thread.join();
+  }
+  std::string url() const { return "http://127.0.0.1:" + std::to_string(app->port()); }
+  api::ApiClient client() const {
+    api::ClientOptions o;
+    o.url = url();
+    o.token = kToken;
+    return api::ApiClient(o);
+  }
+  server::ServerConfig config;
+  server::Logger log{server::LogLevel::kError};
+  std::unique_ptr<server::ServerApp> app;
+  std::thread thread;
+};
+
+double percentile(std::vector<double> v, double p) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, static_cast<std::size_t>(p / 100.0 * static_cast<double>(v.size())))];
+}
+
+void BM_Ingest(benchmark::State& state) {
+  const int connections = static_cast<int>(state.range(0));
+  const auto& s = scans();
+  constexpr std::uint64_t kScans = 256;
+  double seconds = 0, bytes = 0;
+  for (auto _ : state) {
+    Server server("ingest_" + std::to_string(connections));
+    auto c = server.client();
+    c.ensure_map("bench");
+    api::CreateSessionRequest r;
+    r.name = "drive";
+    r.expected_scans = kScans;
+    c.ensure_session("bench", r);
+    std::atomic<std::uint64_t> next{0};
+    const auto start = std::chrono::steady_clock::now();
+    std::vector<std::thread> threads;
+    for (int t = 0; t < connections; ++t)
+      threads.emplace_back([&] {
+        auto client = server.client();
+        for (std::uint64_t seq = next++; seq < kScans; seq = next++)
+          client.put_scan("bench", "drive", seq, 0.1 * static_cast<double>(seq), s.bodies[seq % s.bodies.size()],
+                          api::CloudFormat::kKittiBin);
+      });
+    for (auto& t : threads) t.join();
+    seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    bytes = 0;
+    for (std::uint64_t seq = 0; seq < kScans; ++seq) bytes += static_cast<double>(s.bodies[seq % s.bodies.size()].size());
+    state.SetIterationTime(seconds);
+  }
+  state.counters["scans_per_s"] = static_cast<double>(kScans) / seconds;
+  state.counters["MB_per_s"] = bytes / 1e6 / seconds;
+  state.counters["MB_per_scan"] = bytes / 1e6 / static_cast<double>(kScans);
+  state.SetLabel(s.source);
+}
+BENCHMARK(BM_Ingest)->Name("ingest/connections")->Arg(1)->Arg(2)->Arg(4)->Iterations(1)->UseManualTime()
+    ->Unit(benchmark::kMillisecond);
+
+// A random walk on a street grid (streets every 100 m), a keyframe every 5 m.
+std::vector<Eigen::Isometry3d> street_walk(std::size_t n, double side, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  const int blocks = static_cast<int>(side / 100.0);
+  Eigen::Vector2i node(blocks / 2, blocks / 2), dir(1, 0);
+  std::vector<Eigen::Isometry3d> poses;
+  while (poses.size() < n) {
+    std::vector<Eigen::Vector2i> options;
+    for (const Eigen::Vector2i& d : {Eigen::Vector2i(1, 0), Eigen::Vector2i(-1, 0), Eigen::Vector2i(0, 1), Eigen::Vector2i(0, -1)}) {
+      const Eigen::Vector2i next = node + d;
+      if (d != -dir && next.minCoeff() >= 0 && next.maxCoeff() <= blocks) options.push_back(d);
+    }
+    dir = options[rng() % options.size()];
+    for (int s = 0; s < 20 && poses.size() < n; ++s) {
+      const Eigen::Vector2d p = 100.0 * node.cast<double>() + 5.0 * s * dir.cast<double>();
+      Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+      T.linear() = Eigen::AngleAxisd(std::atan2(dir.y(), dir.x()), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+      T.translation() = Eigen::Vector3d(p.x(), p.y(), 0);
+      poses.push_back(T);
+    }
+    node += dir;
+  }
+  return poses;
+}
+
+// The 1k-keyframe map, written straight into the store, then served.
+struct QueryServer {
+  QueryServer() : server("query_1k") {
+    const auto& s = scans();
+    constexpr std::size_t n = 1000;
+    side = std::sqrt(static_cast<double>(n) * 1000.0);
+    const auto poses = street_walk(n, side, 7);
+    auto& store = server.app->store();
+    const auto map = store.create_map("m", GeoPoint{45.478, 9.227, 130.0});
+    storage::SessionSpec spec;
+    spec.name = "walk";
+    const auto session = store.create_session(map.id, spec);
+    std::vector<storage::KeyframeRecord> batch;
+    for (std::size_t i = 0; i < n; ++i) {
+      auto kf = std::make_shared<Keyframe>();
+      kf->id = i;
+      kf->scan_seq = 10 * i;
+      kf->odom = poses[i];
+      kf->cloud = s.keyframe_clouds[i % s.keyframe_clouds.size()];
+      storage::KeyframeRecord r;
+      r.keyframe = kf;
+      r.optimized = poses[i];
+      batch.push_back(r);
+      if (batch.size() == 250 || i + 1 == n) {
+        store.put_keyframes(session.id, batch);
+        batch.clear();
+      }
+    }
+    for (std::size_t i = 0; i < 300; ++i) {
+      const auto& p = poses[(i * 7919) % n].translation();
+      boxes.push_back(std::to_string(p.x() - 50) + "," + std::to_string(p.y() - 50) + "," + std::to_string(p.x() + 50) +
+                      "," + std::to_string(p.y() + 50));
+    }
+  }
+  Server server;
+  double side = 0;
+  std::vector<std::string> boxes;
+};
+
+QueryServer& query_server() {
+  static QueryServer q;
+  return q;
+}
+
+// Latency of GET `paths` over one keep-alive connection, as the client sees it.
+void latency(benchmark::State& state, const std::vector<std::string>& paths) {
+  auto& q = query_server();
+  httplib::Client c(q.server.url());
+  c.set_keep_alive(true);
+  c.set_tcp_nodelay(true);
+  c.set_read_timeout(60);
+  c.set_default_headers({{"Authorization", "Bearer " + kToken}});
+  std::vector<double> ms;
+  double bytes = 0;
+  for (auto _ : state) {
+    ms.clear();
+    bytes = 0;
+    for (const auto& p : paths) {
+      const auto start = std::chrono::steady_clock::now();
+      const auto r = c.Get(p);
+      ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+      if (!r || r->status != 200) {
+        state.SkipWithError(("GET " + p + " failed").c_str());
+        return;
+      }
+      bytes += static_cast<double>(r->body.size());
+    }
+  }
+  state.counters["p50_ms"] = percentile(ms, 50);
+  state.counters["p95_ms"] = percentile(ms, 95);
+  state.counters["kB_per_answer"] = bytes / 1e3 / static_cast<double>(paths.size());
+}
+
+void BM_Status(benchmark::State& state) {
+  auto& q = query_server();
+  (void)q;
+  latency(state, std::vector<std::string>(1000, "/v1/maps/m/sessions/walk"));
+}
+BENCHMARK(BM_Status)->Name("latency/session_status")->Iterations(1)->Unit(benchmark::kMillisecond);
+
+void BM_Keyframes(benchmark::State& state) {
+  std::vector<std::string> paths;
+  for (const auto& b : query_server().boxes) paths.push_back("/v1/maps/m/keyframes?bbox=" + b);
+  latency(state, paths);
+}
+BENCHMARK(BM_Keyframes)->Name("latency/region_keyframes_100m_1k")->Iterations(1)->Unit(benchmark::kMillisecond);
+
+void BM_Points(benchmark::State& state) {
+  std::vector<std::string> paths;
+  const auto& boxes = query_server().boxes;
+  for (std::size_t i = 0; i < 60; ++i) paths.push_back("/v1/maps/m/points?voxel=0.5&bbox=" + boxes[i]);
+  latency(state, paths);
+}
+BENCHMARK(BM_Points)->Name("latency/region_points_100m_1k_voxel0.5_pcd")->Iterations(1)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
