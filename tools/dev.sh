@@ -46,6 +46,44 @@ demo() {
   echo "== artslam export: a 100 m region of the map in UTM from the store"
   "$artslam" export --store "$store" --map demo --format pcd --crs utm --bbox -50,-50,50,50 --voxel 0.2 \
     -o "$BUILD_DIR/demo/region_utm.pcd"
+  serve_demo "$drive"
+}
+
+# The map server: a throwaway artslam-server on a free loopback port with its own store and token, the
+# drive uploaded with the client, mapped, downloaded as a georeferenced map and trajectory, scored, stopped.
+serve_demo() {
+  local drive="$1" out="$BUILD_DIR/demo/server"
+  rm -rf "$out"
+  mkdir -p "$out"
+  export ARTSLAM_TOKEN="demo-$RANDOM$RANDOM$RANDOM"
+  "$PREFIX/bin/artslam-server" -c "$PREFIX/share/artslam/configs/server.yaml" --port 0 --store "$out/maps.db" \
+    > "$out/server.out" 2> "$out/server.log" &
+  local pid=$!
+  trap 'kill -TERM '"$pid"' 2> /dev/null || true' EXIT
+  local url=""
+  for _ in $(seq 100); do
+    url="$(sed -n 's/^listening on //p' "$out/server.out")"
+    [ -n "$url" ] && break
+    sleep 0.1
+  done
+  [ -n "$url" ] || { echo "artslam-server did not start; see $out/server.log" >&2; exit 1; }
+  echo "== artslam-server: $url, store $out/maps.db (log: $out/server.log)"
+  local artslam="$PREFIX/bin/artslam"
+  echo "== artslam upload: the drive into map 'town', mapped as it arrives, waiting for the map"
+  "$artslam" upload "$drive" --server "$url" --map town --session loop --wait
+  "$artslam" status --server "$url" --map town
+  "$artslam" download --server "$url" --map town --session loop --what trajectory --format kitti -o "$out/trajectory_kitti.txt"
+  "$artslam" download --server "$url" --map town --session loop --what trajectory --format geojson -o "$out/trajectory.geojson"
+  "$artslam" download --server "$url" --map town --what map --format pcd --crs utm -o "$out/map_utm.pcd"
+  "$artslam" download --server "$url" --map town --what map --format ply --crs ecef -o "$out/map_ecef.ply"
+  echo "== accuracy of the server's trajectory against the drive's truth (ENU)"
+  "$artslam" eval --gt "$drive/groundtruth/poses_lidar_enu_kitti.txt" --est "$out/trajectory_kitti.txt" --align se3 \
+    --json "$out/eval.json"
+  echo "== downloads: $out/map_utm.pcd (+ .json: UTM zone, offset), map_ecef.ply, trajectory_kitti.txt, trajectory.geojson"
+  kill -TERM "$pid"
+  wait "$pid"
+  trap - EXIT
+  echo "== artslam-server stopped"
 }
 
 run_tests() {
