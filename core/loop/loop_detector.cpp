@@ -127,6 +127,8 @@ std::optional<LoopClosure> LoopDetector::add(const KeyframeConstPtr& kf, const E
     loop.information = r.information;
     loop.fitness = r.fitness;
     loop.yaw_guess = -m.yaw;
+    loop.scan_context_distance = m.distance;
+    loop.overlap = static_cast<double>(paired) / static_cast<double>(std::max<std::size_t>(source->size(), 1));
     best = loop;
   }
   return best;

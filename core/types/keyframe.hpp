@@ -39,6 +39,8 @@ struct LoopClosure {
   Matrix6d information = Matrix6d::Identity();
   double fitness = 0.0;  // mean squared correspondence distance, m²
   double yaw_guess = 0.0;  // rad: heading of `to` in the frame of `from` that registration started from (Scan Context)
+  double scan_context_distance = 1.0;  // of the matched descriptors (0 same place, 1 unrelated)
+  double overlap = 0.0;  // share of the newer keyframe's points paired under `relative`
 };
 
 using KeyframeConstPtr = std::shared_ptr<const Keyframe>;

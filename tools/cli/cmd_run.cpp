@@ -64,6 +64,23 @@ MapProductsReport write_outputs(const fs::path& out, const OfflineRun& run, cons
   for (const auto& l : run.loops)
     loops << l.from << ' ' << l.to << ' ' << l.fitness << ' ' << l.yaw_guess << ' ' << l.relative.translation().x()
           << ' ' << l.relative.translation().y() << ' ' << l.relative.translation().z() << '\n';
+  // loops.json: each accepted loop with both scans, the registration and the Scan Context evidence.
+  nlohmann::json loops_json = nlohmann::json::array();
+  for (const auto& l : run.loops) {
+    nlohmann::json T = nlohmann::json::array();
+    for (int r = 0; r < 4; ++r) T.push_back({l.relative.matrix()(r, 0), l.relative.matrix()(r, 1),
+                                             l.relative.matrix()(r, 2), l.relative.matrix()(r, 3)});
+    loops_json.push_back({{"from_keyframe", l.from},
+                          {"to_keyframe", l.to},
+                          {"from_scan", run.keyframes.at(l.from)->scan_seq},
+                          {"to_scan", run.keyframes.at(l.to)->scan_seq},
+                          {"fitness_m2", l.fitness},
+                          {"overlap", l.overlap},
+                          {"scan_context_distance", l.scan_context_distance},
+                          {"scan_context_yaw_rad", l.yaw_guess},
+                          {"T_from_to", T}});
+  }
+  std::ofstream(out / "loops.json") << loops_json.dump(2) << '\n';
   std::ofstream index(out / "keyframes_index.txt");
   for (const auto& kf : run.keyframes) index << kf->scan_seq << '\n';
   std::ofstream floors(out / "floor_coeffs.txt");
