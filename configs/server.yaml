@@ -6,7 +6,7 @@
 http:
   host: 127.0.0.1          # listen address; anything beyond loopback needs at least one token
   port: 8080               # listen port; 0 = any free port (the server prints "listening on http://HOST:PORT")
-  threads: 8               # threads answering requests (uploads, queries) at once
+  threads: 16              # threads answering requests at once (a keep-alive connection holds one while open)
   read_timeout_s: 30       # a request (headers and body) must arrive within this many seconds
   shutdown_timeout_s: 20   # on SIGTERM, how long the exit waits for running processing steps
 

@@ -11,7 +11,7 @@ struct ServerConfig {
   struct Http {
     std::string host = "127.0.0.1";  // listen address; beyond loopback only with tokens
     int port = 8080;                 // 0: any free port (the chosen one is printed)
-    int threads = 8;                 // threads answering requests
+    int threads = 16;                // threads answering requests (a keep-alive connection holds one)
     int read_timeout_s = 30;         // a request body must arrive within this
     int shutdown_timeout_s = 20;     // SIGTERM: the exit waits at most this for running steps
   } http;
