@@ -40,12 +40,6 @@ SlamConfig config_of(const SessionInfo& info) {
   return config;
 }
 
-Matrix6d odometry_information(const SlamConfig& config) {
-  Matrix6d info = Matrix6d::Zero();
-  info.diagonal() << 4e4, 4e4, 4e4, 400, 400, 400;  // as the back end weighs them: 0.005 rad, 0.05 m
-  return config.graph.odometry_information_scale * info;
-}
-
 }  // namespace
 
 struct SessionProcessor::Impl {
@@ -123,7 +117,7 @@ struct SessionProcessor::Impl {
     if (!backend_keyframes.empty()) {
       const KeyframeConstPtr& prev = backend_keyframes.back();
       pending_edges.push_back(relative_edge(EdgeType::kOdometry, prev->id, kf->id, prev->odom.inverse() * kf->odom,
-                                            odometry_information(config)));
+                                            backend.odometry_information()));
     }
     backend.add(kf);
     backend_keyframes.push_back(kf);
@@ -164,8 +158,7 @@ struct SessionProcessor::Impl {
       step_keyframes.clear();
       step_floors.clear();
     }
-    for (std::size_t i = loops_seen; i < backend.loops().size(); ++i) pending_edges.push_back(loop_edge(backend.loops()[i]));
-    loops_seen = backend.loops().size();
+    take_new_loops();
     batch.edges = std::move(pending_edges);
     pending_edges.clear();
     collect_optimized(batch);
@@ -175,6 +168,12 @@ struct SessionProcessor::Impl {
     processed += taken;
     processing_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
     return taken;
+  }
+
+  // Loops the back end accepted since the last call become edges of the next batch.
+  void take_new_loops() {
+    for (std::size_t i = loops_seen; i < backend.loops().size(); ++i) pending_edges.push_back(loop_edge(backend.loops()[i]));
+    loops_seen = backend.loops().size();
   }
 
   // After an optimisation every keyframe may have moved: all their poses go with the batch.
@@ -244,8 +243,9 @@ void SessionProcessor::finish(const std::optional<std::filesystem::path>& produc
     d.backend.finish();
     ResultBatch batch;
     for (const auto& kf : d.keyframes) batch.optimized.push_back(KeyframePose{kf->id, d.backend.pose(kf->id)});
-    for (std::size_t i = d.loops_seen; i < d.backend.loops().size(); ++i) batch.edges.push_back(loop_edge(d.backend.loops()[i]));
-    d.loops_seen = d.backend.loops().size();
+    d.take_new_loops();
+    batch.edges = std::move(d.pending_edges);
+    d.pending_edges.clear();
     d.store.put_results(d.session, batch);
     d.anchor_map();
     if (products_dir) {

@@ -67,8 +67,7 @@ void BackEnd::add(const KeyframeConstPtr& kf) {
     const Eigen::Isometry3d measured = prev->odom.inverse() * kf->odom;
     // New nodes start where the corrected graph puts them, not where raw odometry drifted to.
     graph_.add_node(kf->id, graph_.pose(prev->id) * measured);
-    graph_.add_relative(prev->id, kf->id, measured,
-                        config_.graph.odometry_information_scale * information(0.005, 0.05));
+    graph_.add_relative(prev->id, kf->id, measured, odometry_information());
   }
   keyframes_.push_back(kf);
   pending_.push_back(Pending{kf, std::nullopt});
@@ -130,12 +129,9 @@ void BackEnd::try_align() {
     const Eigen::Isometry3d pose = graph_.pose(p.keyframe->id);
     const Eigen::Vector3d antenna = enu_->to_enu(GeoPoint{p.fix->latitude, p.fix->longitude, p.fix->altitude});
     // An INS orientation places the odometry frame at once, from a single fix.
-    const auto imu = std::min_element(imu_.begin(), imu_.end(), [&](const ImuSample& a, const ImuSample& b) {
-      return std::abs(a.stamp - p.keyframe->stamp) < std::abs(b.stamp - p.keyframe->stamp);
-    });
-    if (imu != imu_.end() && std::abs(imu->stamp - p.keyframe->stamp) <= kImuMaxTimeGap) {
+    if (const auto R_enu_lidar = lidar_orientation_at(p.keyframe->stamp)) {
       Eigen::Isometry3d T_enu_lidar = Eigen::Isometry3d::Identity();
-      T_enu_lidar.linear() = imu->orientation->normalized().toRotationMatrix() * T_lidar_imu_.linear().transpose();
+      T_enu_lidar.linear() = *R_enu_lidar;
       T_enu_lidar.translation() = antenna - T_enu_lidar.linear() * lever;
       T_enu_odom = T_enu_lidar * pose.inverse();
       break;
@@ -181,16 +177,26 @@ void BackEnd::add_gps_prior(const KeyframeConstPtr& kf, const GpsFix& fix) {
   ++gps_usage_.priors;
 }
 
+std::optional<Eigen::Matrix3d> BackEnd::lidar_orientation_at(double stamp) const {
+  const auto after = std::lower_bound(imu_.begin(), imu_.end(), stamp,
+                                      [](const ImuSample& s, double t) { return s.stamp < t; });
+  auto nearest = after;
+  if (after == imu_.end() || (after != imu_.begin() && stamp - std::prev(after)->stamp <= after->stamp - stamp))
+    nearest = after == imu_.begin() ? after : std::prev(after);
+  if (nearest == imu_.end() || std::abs(nearest->stamp - stamp) > kImuMaxTimeGap) return std::nullopt;
+  return Eigen::Matrix3d(nearest->orientation->normalized().toRotationMatrix() * T_lidar_imu_.linear().transpose());
+}
+
+Matrix6d BackEnd::odometry_information() const {
+  return config_.graph.odometry_information_scale * information(0.005, 0.05);
+}
+
 void BackEnd::add_imu_prior(const KeyframeConstPtr& kf) {
-  const auto imu = std::min_element(imu_.begin(), imu_.end(), [&](const ImuSample& a, const ImuSample& b) {
-    return std::abs(a.stamp - kf->stamp) < std::abs(b.stamp - kf->stamp);
-  });
-  if (imu == imu_.end() || std::abs(imu->stamp - kf->stamp) > kImuMaxTimeGap) return;
-  const Eigen::Quaterniond R_enu_lidar(imu->orientation->normalized().toRotationMatrix() *
-                                       T_lidar_imu_.linear().transpose());
+  const auto R_enu_lidar = lidar_orientation_at(kf->stamp);
+  if (!R_enu_lidar) return;
   const double sigma = config_.graph.imu_orientation_stddev;
   // Robust: an INS heading can be off after a long stop or before its filter has settled.
-  graph_.add_orientation_prior(kf->id, R_enu_lidar, sigma, sigma, RobustKernel::kHuber, 1.0);
+  graph_.add_orientation_prior(kf->id, Eigen::Quaterniond(*R_enu_lidar), sigma, sigma, RobustKernel::kHuber, 1.0);
   ++gps_usage_.imu_priors;
 }
 

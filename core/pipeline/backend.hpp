@@ -49,6 +49,8 @@ class BackEnd {
   const std::vector<double>& loop_ms() const { return loop_ms_; }    // per keyframe searched
   const std::vector<double>& graph_ms() const { return graph_ms_; }  // per optimisation
   const GpsUsage& gps_usage() const { return gps_usage_; }
+  // The weight of an odometry edge between consecutive keyframes (what a store records with the edge).
+  Matrix6d odometry_information() const;
   // The ENU frame of the map, once GPS placed it; otherwise the map frame is the first keyframe's.
   const std::optional<EnuFrame>& enu() const { return enu_; }
   std::size_t floor_edges() const { return floor_edges_; }
@@ -64,6 +66,8 @@ class BackEnd {
   void try_align();
   void add_gps_prior(const KeyframeConstPtr& kf, const GpsFix& fix);
   void add_imu_prior(const KeyframeConstPtr& kf);
+  // The LiDAR's orientation in ENU from the INS sample nearest `stamp`, if one is within kImuMaxTimeGap.
+  std::optional<Eigen::Matrix3d> lidar_orientation_at(double stamp) const;
   void optimize();
   void add_floor_edge(const Keyframe& kf);
 
