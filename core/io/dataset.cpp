@@ -262,9 +262,7 @@ Trajectory Dataset::load_ground_truth() const {
                              std::to_string(size()) + " scans");
   truth.poses.resize(size());  // official truth files may cover more frames than a clip holds
   truth.stamps = stamps;
-  // Frame 0 = identity, whatever the file's origin.
-  const Eigen::Isometry3d first_inv = truth.poses.front().inverse();
-  for (auto& pose : truth.poses) pose = first_inv * pose;
+  make_relative_to_first(truth);  // whatever the file's origin
   return truth;
 }
 

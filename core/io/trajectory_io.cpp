@@ -121,4 +121,10 @@ Trajectory camera_to_lidar(const Trajectory& camera_poses, const Eigen::Isometry
   return lidar;
 }
 
+void make_relative_to_first(Trajectory& trajectory) {
+  if (trajectory.poses.empty()) return;
+  const Eigen::Isometry3d first_inv = trajectory.poses.front().inverse();
+  for (auto& pose : trajectory.poses) pose = first_inv * pose;
+}
+
 }  // namespace artslam

@@ -12,6 +12,10 @@ struct Trajectory {
   std::size_t size() const { return poses.size(); }
 };
 
+// Re-expresses every pose in the frame of the first one (frame 0 = identity), the convention of KITTI
+// trajectories and of every trajectory this project writes. An empty trajectory stays empty.
+void make_relative_to_first(Trajectory& trajectory);
+
 // KITTI: one pose a line, the 12 numbers of the row-major 3x4 [R|t].
 Trajectory read_kitti_trajectory(const std::filesystem::path& file);
 void write_kitti_trajectory(const std::filesystem::path& file, const Trajectory& trajectory);

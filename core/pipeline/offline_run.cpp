@@ -24,8 +24,7 @@ Trajectory OfflineRun::map_trajectory() const {
 
 Trajectory OfflineRun::trajectory() const {
   Trajectory t = map_trajectory();
-  const Eigen::Isometry3d first_inv = T_map_first().inverse();
-  for (auto& p : t.poses) p = first_inv * p;
+  make_relative_to_first(t);
   return t;
 }
 

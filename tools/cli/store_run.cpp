@@ -38,10 +38,7 @@ void write_store_outputs(const MapStore& store, SessionId session, const fs::pat
   for (const auto& f : store.optimized_frame_poses(session)) map_frame.stamps.push_back(f.stamp), map_frame.poses.push_back(f.pose);
   write_kitti_trajectory(out / "poses_map_kitti.txt", map_frame);
   Trajectory relative = map_frame;
-  if (!relative.poses.empty()) {
-    const Eigen::Isometry3d first_inv = relative.poses.front().inverse();
-    for (auto& p : relative.poses) p = first_inv * p;
-  }
+  make_relative_to_first(relative);
   write_kitti_trajectory(out / "poses_kitti.txt", relative);
   write_tum_trajectory(out / "poses_tum.txt", relative);
   const SessionInfo info = store.get_session(session);
