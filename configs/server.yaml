@@ -9,6 +9,7 @@ http:
   threads: 16              # threads answering requests at once (a keep-alive connection holds one while open)
   read_timeout_s: 30       # a request (headers and body) must arrive within this many seconds
   shutdown_timeout_s: 20   # on SIGTERM, how long the exit waits for running processing steps
+  web_root: ""             # the built web viewer served at /; "" = the installed one (share/artslam/web), else the build's
 
 store:
   path: artslam.db         # the SQLite store (maps, sessions, scans, keyframes); created if missing

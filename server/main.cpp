@@ -18,7 +18,7 @@ int main(int argc, char** argv) {
   CLI::App app{"artslam-server: the ART-SLAM map-building service (docs/api.md)"};
   app.set_version_flag("--version", std::string("artslam-server ") + artslam::kVersion + " (" +
                                         artslam::kGitRevision + ")");
-  std::string config_file, host, store, token, token_file, log_level;
+  std::string config_file, host, store, token, token_file, log_level, web_root;
   int port = -1, workers = 0;
   app.add_option("-c,--config", config_file, "Server config (YAML; configs/server.yaml documents every key)");
   app.add_option("--host", host, "Listen address (default 127.0.0.1; beyond loopback only with a token)");
@@ -28,6 +28,7 @@ int main(int argc, char** argv) {
   app.add_option("--token-file", token_file, "A file of read-write tokens, one a line");
   app.add_option("--workers", workers, "Sessions processed at once")->check(CLI::Range(1, 256));
   app.add_option("--log-level", log_level, "debug | info | warn | error");
+  app.add_option("--web-root", web_root, "The built web viewer to serve at / (default: the installed one)");
   CLI11_PARSE(app, argc, argv);
 
   // Signals go to one thread that waits for them; every other thread is started with them blocked.
@@ -45,6 +46,7 @@ int main(int argc, char** argv) {
     if (!store.empty()) config.store.path = store;
     if (workers > 0) config.workers.threads = workers;
     if (!log_level.empty()) config.log.level = log_level;
+    if (!web_root.empty()) config.http.web_root = web_root;
     if (!token.empty()) config.tokens.read_write.push_back(token);
     if (!token_file.empty()) config.tokens.read_write_file = token_file;
     if (const char* env = std::getenv("ARTSLAM_TOKEN"); env && *env) config.tokens.read_write.emplace_back(env);

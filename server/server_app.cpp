@@ -8,6 +8,7 @@
 #include "core/config/config.hpp"
 #include "server/session_workers.hpp"
 #include "server/store_service.hpp"
+#include "server/web_assets.hpp"
 #include "storage/map_store.hpp"
 // After Eigen (through the headers above): httplib pulls in <resolv.h>, whose `_res` macro breaks Eigen.
 #include <httplib.h>
@@ -90,6 +91,12 @@ ServerApp::ServerApp(const ServerConfig& config, Logger& log, RunnerFactoryMaker
   http_->set_read_timeout(config_.http.read_timeout_s, 0);
   http_->set_keep_alive_max_count(1000);
   api::bind_routes(*http_, *service_, routes_, metrics_);
+  if (const auto web = find_web_folder(config_.http.web_root)) {
+    bind_web_assets(*http_, load_web_assets(*web));
+    log_.info("viewer at / from " + web->string());
+  } else {
+    log_.warn("the web viewer is not built (cmake --build builds it; needs Node.js): / answers 404");
+  }
   if (log_.enabled(LogLevel::kDebug))
     http_->set_logger([this](const httplib::Request& req, const httplib::Response& res) {
       log_.debug(req.method + " " + req.path + " " + std::to_string(res.status));

@@ -27,6 +27,7 @@ std::vector<Field> fields(ServerConfig& c) {
           {"http.threads", &c.http.threads},
           {"http.read_timeout_s", &c.http.read_timeout_s},
           {"http.shutdown_timeout_s", &c.http.shutdown_timeout_s},
+          {"http.web_root", &c.http.web_root},
           {"store.path", &c.store.path},
           {"store.keep_raw", &c.store.keep_raw},
           {"store.products_dir", &c.store.products_dir},

@@ -14,6 +14,7 @@ struct ServerConfig {
     int threads = 16;                // threads answering requests (a keep-alive connection holds one)
     int read_timeout_s = 30;         // a request body must arrive within this
     int shutdown_timeout_s = 20;     // SIGTERM: the exit waits at most this for running steps
+    std::string web_root;            // the built viewer served at /; "" = installed copy, else the build's
   } http;
   struct Store {
     std::string path = "artslam.db";  // the SQLite store (created if missing)

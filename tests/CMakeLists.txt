@@ -55,3 +55,22 @@ set_tests_properties(cli_match PROPERTIES LABELS cli)
 add_test(NAME cli_store COMMAND ${CMAKE_COMMAND} -DARTSLAM=$<TARGET_FILE:artslam> -DWORK=${CMAKE_CURRENT_BINARY_DIR}
          -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_store.cmake)
 set_tests_properties(cli_store PROPERTIES LABELS cli)
+
+# The web viewer in a real browser: headless Chromium (Debian's chromium package) driven by playwright-core
+# against artslam-server on loopback (tests/web/viewer_e2e.mjs). tools/dev.sh test requires it
+# (-DARTSLAM_REQUIRE_BROWSER_TESTS=ON); elsewhere it is left out when Chromium is missing.
+option(ARTSLAM_REQUIRE_BROWSER_TESTS "Fail to configure when the browser test cannot run" OFF)
+find_program(ARTSLAM_CHROMIUM chromium)
+if(ARTSLAM_BUILD_WEB AND ARTSLAM_CHROMIUM)
+  add_test(NAME web_viewer
+           COMMAND ${ARTSLAM_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/web/viewer_e2e.mjs
+                   --artslam $<TARGET_FILE:artslam> --server $<TARGET_FILE:artslam-server>
+                   --web-dir ${PROJECT_SOURCE_DIR}/server/web --work ${CMAKE_CURRENT_BINARY_DIR}/web_viewer
+                   --chromium ${ARTSLAM_CHROMIUM} --frames 100
+                   --screenshot ${CMAKE_CURRENT_BINARY_DIR}/web_viewer.png)
+  set_tests_properties(web_viewer PROPERTIES LABELS browser TIMEOUT 400)
+elseif(ARTSLAM_REQUIRE_BROWSER_TESTS)
+  message(FATAL_ERROR "the browser test needs the web viewer (ARTSLAM_BUILD_WEB) and Chromium (tools/setup.sh installs it)")
+else()
+  message(STATUS "web_viewer test left out: no Chromium (tools/setup.sh installs it)")
+endif()

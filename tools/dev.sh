@@ -14,7 +14,7 @@ export CCACHE_BASEDIR="${CCACHE_BASEDIR:-$ROOT}"
 setup() { bash "$ROOT/tools/setup.sh"; }
 
 build() {
-  cmake -S "$ROOT" -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=Release -DCMAKE_INSTALL_PREFIX="$PREFIX" >/dev/null
+  cmake -S "$ROOT" -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=Release -DCMAKE_INSTALL_PREFIX="$PREFIX" "$@" >/dev/null
   cmake --build "$BUILD_DIR" -j "$JOBS"
 }
 
@@ -88,7 +88,7 @@ serve_demo() {
 
 run_tests() {
   setup
-  build
+  build -DARTSLAM_REQUIRE_BROWSER_TESTS=ON
   ctest --test-dir "$BUILD_DIR" -j "$JOBS" --output-on-failure --timeout 900
 }
 

@@ -8,7 +8,13 @@ PACKAGES=(
   libpcl-dev liboctomap-dev libeigen3-dev libceres-dev libsqlite3-dev sqlite3 libgeographiclib-dev
   libgtest-dev libgmock-dev libcpp-httplib-dev nlohmann-json3-dev libyaml-cpp-dev libnanoflann-dev
   libtbb-dev libcli11-dev libbenchmark-dev
+  chromium chromium-driver
 )
+# The web viewer is built with Node.js and npm (server/web/package.json). A machine that has them already
+# (NodeSource's nodejs bundles npm and conflicts with Debian's npm package) keeps its own.
+if ! command -v node >/dev/null 2>&1 || ! command -v npm >/dev/null 2>&1; then
+  PACKAGES+=(nodejs npm)
+fi
 
 missing=()
 for p in "${PACKAGES[@]}"; do

@@ -1,0 +1,342 @@
+// The viewer page: maps and sessions with live progress (polled from the API), the selected map's
+// points, trajectories, keyframes and loop closures in 3D, region and whole-map downloads, and the
+// accuracy report of sessions with ground truth. Deep links: #map=ID[&session=ID].
+import { Api, boxParam, seg } from './api.js';
+import { Overlays, SESSION_COLOURS, LOOP_COLOUR } from './overlays.js';
+import { PointTiles } from './point_tiles.js';
+import { RegionBox } from './region.js';
+import { ReportPanel } from './report.js';
+import { View } from './scene.js';
+import { Vector3 } from 'three';
+
+const $ = (id) => document.getElementById(id);
+const EVERYWHERE = { min: [-1e7, -1e7, -1e5], max: [1e7, 1e7, 1e5] };
+const LIVE_REFRESH_MS = 3000;  // at most this often, the live map's points and overlays are fetched again
+
+const api = new Api();
+const view = new View($('canvas'));
+const points = new PointTiles(view, api);
+const overlays = new Overlays(view, api);
+const report = new ReportPanel(api, { panel: $('report'), title: $('report-title'), table: $('report-table'), plots: $('report-plots') });
+const region = new RegionBox(view, Object.fromEntries(['xmin', 'ymin', 'zmin', 'xmax', 'ymax', 'zmax'].map((f) => [f, $(`box-${f}`)])));
+
+const state = {
+  maps: [],
+  map: null,        // the selected map (its view from the API)
+  sessions: [],     // the selected map's sessions
+  session: null,    // the selected session's id, or null for the whole map
+  keyframes: [],
+  framed: false,
+  lastLoad: 0,
+  loadedSignature: '',
+  polls: 0,
+};
+
+function message(text, error = false) {
+  const m = $('message');
+  m.textContent = text || '';
+  m.classList.toggle('error', error);
+}
+
+function showError(e) {
+  if (e.status === 401) {
+    message('The server needs a token: type it at the top right (it is kept in this browser).', true);
+    $('token').focus();
+  } else {
+    message(e.message, true);
+  }
+}
+
+// ---- maps and sessions -------------------------------------------------------------------------
+
+function progressOf(s) {
+  const total = Math.max(s.expected_scans || 0, s.scans_received, 1);
+  return Math.min(1, s.scans_processed / total);
+}
+
+function renderMaps() {
+  $('maps').replaceChildren(...state.maps.map((m) => {
+    const li = document.createElement('li');
+    li.dataset.map = m.id;
+    li.classList.toggle('selected', state.map?.id === m.id);
+    li.innerHTML = `<span class="name"></span> <span class="muted small"></span>`;
+    li.querySelector('.name').textContent = m.name;
+    li.querySelector('.muted').textContent = `${m.sessions} session${m.sessions === 1 ? '' : 's'}` +
+      (m.keyframes !== undefined ? ` · ${m.keyframes} keyframes` : '') + (m.origin ? '' : ' · no GPS origin');
+    li.addEventListener('click', () => selectMap(m.id));
+    return li;
+  }));
+}
+
+function renderSessions() {
+  $('map-title').textContent = state.map ? `of ${state.map.name}` : '';
+  $('sessions').replaceChildren(...state.sessions.map((s, i) => {
+    const li = document.createElement('li');
+    li.dataset.session = s.id;
+    li.dataset.state = s.state;
+    li.classList.toggle('selected', state.session === s.id);
+    const colour = `#${SESSION_COLOURS[i % SESSION_COLOURS.length].toString(16).padStart(6, '0')}`;
+    li.innerHTML = `<span class="swatch-dot" style="color:${colour}">●</span> <span class="name"></span>` +
+      `<span class="state ${s.state}">${s.state}</span><progress max="1"></progress>` +
+      `<div class="muted small detail"></div>`;
+    li.querySelector('.name').textContent = s.name;
+    li.querySelector('progress').value = progressOf(s);
+    const total = s.expected_scans ?? s.scans_received;
+    const parts = [`${s.scans_processed}/${total} scans`, `${s.keyframes} keyframes`, `${s.loops} loops`];
+    if (s.scans_per_s > 0) parts.push(`${s.scans_per_s.toFixed(1)} scans/s`);
+    if (s.gps_fixes) parts.push(`${s.gps_fixes} GPS fixes`);
+    if (s.ground_truth) parts.push('ground truth');
+    if (s.error) parts.push(`error: ${s.error}`);
+    li.querySelector('.detail').textContent = parts.join(' · ');
+    li.addEventListener('click', () => selectSession(state.session === s.id ? null : s.id));
+    return li;
+  }));
+}
+
+function renderLegend() {
+  const rows = [];
+  if (state.sessions.length) rows.push(...state.sessions.map((s, i) =>
+    `<span class="swatch" style="background:#${SESSION_COLOURS[i % SESSION_COLOURS.length].toString(16).padStart(6, '0')}"></span>${escapeHtml(s.name)}`));
+  rows.push(`<span class="swatch" style="background:#${LOOP_COLOUR.toString(16)}"></span>loop closures`);
+  if (points.ranges) {
+    const mode = $('colour-by').value;
+    const [lo, hi] = points.ranges[mode];
+    rows.push(`${mode} ${lo.toFixed(1)} … ${hi.toFixed(1)}${mode === 'height' ? ' m' : ''}`);
+  }
+  $('legend').innerHTML = rows.join('<br>');
+}
+
+const escapeHtml = (s) => s.replace(/[&<>"]/g, (c) => ({ '&': '&amp;', '<': '&lt;', '>': '&gt;', '"': '&quot;' }[c]));
+
+async function pollMaps() {
+  state.maps = (await api.json('/v1/maps')).maps;
+  if (!state.map && state.maps.length) {
+    const wanted = Number(new URLSearchParams(location.hash.slice(1)).get('map'));
+    await selectMap(state.maps.some((m) => m.id === wanted) ? wanted : state.maps[0].id);
+  }
+  renderMaps();
+}
+
+async function pollSessions() {
+  if (!state.map) return;
+  const map = state.map.id;
+  const [mapView, list] = await Promise.all([api.json(`/v1/maps/${map}`), api.json(`/v1/maps/${map}/sessions`)]);
+  if (state.map?.id !== map) return;
+  state.map = mapView;
+  state.sessions = list.sessions;
+  renderSessions();
+  renderLegend();
+  // Reload the 3D content when the map changed (new keyframes, loops, re-optimised poses), not more
+  // often than LIVE_REFRESH_MS while it is being mapped.
+  const signature = state.sessions.map((s) => `${s.id}:${s.state}:${s.keyframes}:${s.loops}:${s.scans_processed}`).join('|');
+  if (signature !== state.loadedSignature && performance.now() - state.lastLoad > LIVE_REFRESH_MS) await loadMapContent(false);
+}
+
+function live() { return state.sessions.some((s) => s.state === 'receiving' || s.state === 'processing'); }
+
+// ---- the selected map -------------------------------------------------------------------------
+
+async function selectMap(id) {
+  state.map = state.maps.find((m) => m.id === id) || { id, name: String(id) };
+  state.session = null;
+  state.framed = false;
+  state.loadedSignature = '';
+  points.clear();
+  overlays.clear();
+  report.hide();
+  region.clear();
+  renderMaps();
+  history.replaceState(null, '', `#map=${id}`);
+  const list = await api.json(`/v1/maps/${id}/sessions`);
+  state.sessions = list.sessions;
+  const wanted = Number(new URLSearchParams(location.hash.slice(1)).get('session'));
+  if (state.sessions.some((s) => s.id === wanted)) state.session = wanted;
+  renderSessions();
+  await loadMapContent(true);
+}
+
+async function selectSession(id) {
+  state.session = id;
+  history.replaceState(null, '', `#map=${state.map.id}${id ? `&session=${id}` : ''}`);
+  renderSessions();
+  await loadMapContent(true);
+  const s = state.sessions.find((x) => x.id === id);
+  try {
+    await report.show(state.map.id, s);
+  } catch (e) {
+    report.hide();
+    if (e.status !== 404 && e.status !== 409) showError(e);
+  }
+}
+
+function unionBounds(keyframes) {
+  if (!keyframes.length) return null;
+  const min = [Infinity, Infinity, Infinity], max = [-Infinity, -Infinity, -Infinity];
+  for (const k of keyframes)
+    for (let i = 0; i < 3; ++i) {
+      min[i] = Math.min(min[i], k.bounds.min[i]);
+      max[i] = Math.max(max[i], k.bounds.max[i]);
+    }
+  return { min, max };
+}
+
+// Keyframes (their bounds tell the point tiles where points are), then points, trajectories and loops.
+// `fresh`: a new map or session filter (drop what is drawn); otherwise a live refresh.
+async function loadMapContent(fresh) {
+  const map = state.map.id;
+  state.lastLoad = performance.now();
+  state.loadedSignature = state.sessions.map((s) => `${s.id}:${s.state}:${s.keyframes}:${s.loops}:${s.scans_processed}`).join('|');
+  const box = state.map.bounds ? { min: state.map.bounds.min.map((v) => v - 1), max: state.map.bounds.max.map((v) => v + 1) } : EVERYWHERE;
+  let q = `/v1/maps/${map}/keyframes?bbox=${boxParam(box)}`;
+  if (state.session) q += `&session=${state.session}`;
+  const keyframes = (await api.json(q)).keyframes;
+  if (state.map?.id !== map) return;
+  state.keyframes = keyframes;
+  const bounds = unionBounds(keyframes);
+  if (fresh) points.setMap(map, bounds, keyframes.map((k) => k.bounds), state.session);
+  else points.refresh(bounds, keyframes.map((k) => k.bounds));
+  if (bounds) {
+    region.setZRange(Math.floor(bounds.min[2]), Math.ceil(bounds.max[2]));
+    if (!state.framed) {
+      view.frame(bounds);
+      state.framed = true;
+    }
+  }
+  await overlays.load(map, state.sessions, keyframes, state.session);
+  updateStats();
+  if (report.shown && state.session === report.shown) {
+    const s = state.sessions.find((x) => x.id === state.session);
+    report.show(map, s).catch(() => {});
+  }
+}
+
+function updateStats() {
+  const s = points.stats();
+  $('lod-stats').textContent = `${(s.points_drawn / 1e3).toFixed(0)}k points drawn of ${(s.points_loaded / 1e3).toFixed(0)}k loaded · ` +
+    `${s.nodes_chosen} tiles · ${s.requests} requests (${(s.bytes / 1e6).toFixed(1)} MB)`;
+  renderLegend();
+}
+
+// ---- downloads -------------------------------------------------------------------------------
+
+function save(blob, filename) {
+  const url = URL.createObjectURL(blob);
+  const a = document.createElement('a');
+  a.href = url;
+  a.download = filename;
+  document.body.append(a);
+  a.click();
+  a.remove();
+  setTimeout(() => URL.revokeObjectURL(url), 60_000);
+}
+
+async function download(path, what) {
+  message(`preparing ${what}…`);
+  try {
+    const { blob, filename, headers } = await api.file(path);
+    save(blob, filename);
+    // A georeferenced PCD is relative to an offset: its sidecar travels in a header; save it beside.
+    const georef = headers.get('X-Artslam-Georef');
+    if (georef) save(new Blob([georef], { type: 'application/json' }), `${filename}.json`);
+    message(`${what}: ${filename} (${(blob.size / 1e6).toFixed(2)} MB)`);
+  } catch (e) {
+    showError(e);
+  }
+}
+
+function exportBase() {
+  return state.session ? `/v1/maps/${state.map.id}/sessions/${state.session}` : `/v1/maps/${state.map.id}`;
+}
+
+$('box-download').addEventListener('click', () => {
+  if (!state.map) return message('no map selected', true);
+  const problem = region.problem();
+  if (problem) return message(problem, true);
+  const voxel = Number($('export-voxel').value || 0);
+  download(`${exportBase()}/export?format=pcd&crs=${$('export-crs').value}&bbox=${boxParam(region.box)}&voxel=${voxel}`, 'region');
+});
+$('export-map').addEventListener('click', () => {
+  if (!state.map) return message('no map selected', true);
+  const format = $('export-format').value;
+  const crs = format === 'bt' ? 'enu' : $('export-crs').value;
+  download(`${exportBase()}/export?format=${format}&crs=${crs}&voxel=${Number($('export-voxel').value || 0)}`, 'map');
+});
+$('export-trajectory').addEventListener('click', () => {
+  if (!state.map) return message('no map selected', true);
+  download(`${exportBase()}/trajectory?format=${$('trajectory-format').value}`, 'trajectory');
+});
+$('box-draw').addEventListener('click', () => {
+  region.startDrawing();
+  $('box-draw').classList.add('active');
+  message('drag on the map to draw the region');
+});
+region.onDrawn = () => { $('box-draw').classList.remove('active'); message(''); };
+$('box-clear').addEventListener('click', () => region.clear());
+
+// ---- layers and token ----------------------------------------------------------------------
+
+$('show-points').addEventListener('change', (e) => points.setVisible(e.target.checked));
+$('show-trajectories').addEventListener('change', (e) => { overlays.trajectories.visible = e.target.checked; view.requestRender(); });
+$('show-keyframes').addEventListener('change', (e) => { overlays.keyframes.visible = e.target.checked; view.requestRender(); });
+$('show-loops').addEventListener('change', (e) => { overlays.loops.visible = e.target.checked; view.requestRender(); });
+$('colour-by').addEventListener('change', (e) => { points.setColourMode(e.target.value); renderLegend(); });
+$('point-size').addEventListener('input', (e) => points.setPointSize(Number(e.target.value)));
+$('detail').addEventListener('input', (e) => points.setDetail(Number(e.target.value)));
+$('report-close').addEventListener('click', () => report.hide());
+points.onRanges = () => renderLegend();
+
+$('token').value = api.token;
+$('token-form').addEventListener('submit', (e) => {
+  e.preventDefault();
+  api.setToken($('token').value.trim());
+  message('');
+  tick();
+});
+$('token-forget').addEventListener('click', () => {
+  api.setToken('');
+  $('token').value = '';
+});
+
+// ---- polling ---------------------------------------------------------------------------------
+
+let polling = false;
+async function tick() {
+  if (polling) return;
+  polling = true;
+  try {
+    const health = await (await fetch('/healthz', { cache: 'no-store' })).json();
+    $('server-status').textContent = `${health.status} · ${health.version}`;
+    if (state.polls % 5 === 0 || !state.map) await pollMaps();
+    await pollSessions();
+    state.polls += 1;
+    if ($('message').classList.contains('error') && /token|401/.test($('message').textContent)) message('');
+  } catch (e) {
+    showError(e);
+  } finally {
+    polling = false;
+  }
+}
+
+setInterval(() => { if (live() || !state.map || state.polls % 5 === 0) tick(); else state.polls += 1; }, 1000);
+setInterval(updateStats, 1000);
+tick();
+
+// For the browser tests and for measuring: counts, not controls.
+window.__viewer = {
+  stats: () => ({ ...points.stats(), ...overlays.counts, frames: view.frames, map: state.map?.id ?? null,
+                  session: state.session, sessions: state.sessions.map((s) => ({ id: s.id, state: s.state, progress: progressOf(s) })) }),
+  // Orbits the camera `frames` steps around its target, rendering each; returns ms per frame.
+  orbit(frames = 120) {
+    const t0 = performance.now();
+    const target = view.controls.target;
+    const offset = view.camera.position.clone().sub(target);
+    for (let i = 0; i < frames; ++i) {
+      offset.applyAxisAngle(new Vector3(0, 0, 1), (2 * Math.PI) / frames);
+      view.camera.position.copy(target).add(offset);
+      view.camera.lookAt(target);
+      view.renderNow();
+      view.renderer.getContext().finish();
+    }
+    return (performance.now() - t0) / frames;
+  },
+};

@@ -1,0 +1,116 @@
+// What is drawn over the points: each session's trajectory (a line through every scan's pose), its
+// keyframes (dots) and the loop closures between keyframes (segments), all in the map frame.
+import * as THREE from 'three';
+import { seg } from './api.js';
+
+export const SESSION_COLOURS = [0xffd23f, 0x4fa3ff, 0x3fbf7f, 0xff7f50, 0xc080ff, 0x40e0d0, 0xff6fb0, 0xb0b0b0];
+export const LOOP_COLOUR = 0xff3fd0;
+
+// TUM lines "stamp x y z qx qy qz qw" -> Float32Array of positions.
+export function tumPositions(text) {
+  const out = [];
+  for (const line of text.split('\n')) {
+    const t = line.trim();
+    if (!t || t.startsWith('#')) continue;
+    const v = t.split(/\s+/).map(Number);
+    if (v.length >= 4 && v.slice(1, 4).every(Number.isFinite)) out.push(v[1], v[2], v[3]);
+  }
+  return new Float32Array(out);
+}
+
+export class Overlays {
+  constructor(view, api) {
+    this.view = view;
+    this.api = api;
+    this.trajectories = new THREE.Group();
+    this.keyframes = new THREE.Group();
+    this.loops = new THREE.Group();
+    for (const g of [this.trajectories, this.keyframes, this.loops]) {
+      g.renderOrder = 2;
+      view.scene.add(g);
+    }
+    this.counts = { trajectories: 0, trajectory_points: 0, keyframes: 0, loops: 0 };
+  }
+
+  colourOf(sessionId, sessions) {
+    const i = sessions.findIndex((s) => s.id === sessionId);
+    return SESSION_COLOURS[(i < 0 ? 0 : i) % SESSION_COLOURS.length];
+  }
+
+  static clearGroup(g) {
+    for (const c of [...g.children]) {
+      g.remove(c);
+      c.geometry.dispose();
+      c.material.dispose();
+    }
+  }
+
+  // Reloads everything of `map` (an id) for `sessions` (the map's session list); `only` limits to one session.
+  async load(map, sessions, keyframes, only = null) {
+    const shown = only ? sessions.filter((s) => s.id === only) : sessions;
+    const lines = await Promise.all(shown.map(async (s) => {
+      try {
+        const text = await this.api.text(`/v1/maps/${seg(map)}/sessions/${s.id}/trajectory?format=tum`);
+        return { s, positions: tumPositions(text) };
+      } catch (e) {
+        if (e.status === 409 || e.status === 404) return { s, positions: new Float32Array(0) };  // nothing mapped yet
+        throw e;
+      }
+    }));
+    let loops = [];
+    try {
+      const q = only ? `?session=${only}` : '';
+      loops = (await this.api.json(`/v1/maps/${seg(map)}/loops${q}`)).loops;
+    } catch (e) {
+      if (e.status !== 404) throw e;
+    }
+
+    Overlays.clearGroup(this.trajectories);
+    this.counts.trajectory_points = 0;
+    for (const { s, positions } of lines) {
+      if (positions.length < 6) continue;
+      const g = new THREE.BufferGeometry();
+      g.setAttribute('position', new THREE.BufferAttribute(positions, 3));
+      const line = new THREE.Line(g, new THREE.LineBasicMaterial({ color: this.colourOf(s.id, sessions), depthTest: false }));
+      line.frustumCulled = false;
+      this.trajectories.add(line);
+      this.counts.trajectory_points += positions.length / 3;
+    }
+    this.counts.trajectories = this.trajectories.children.length;
+
+    Overlays.clearGroup(this.keyframes);
+    const bySession = new Map();
+    for (const k of keyframes) {
+      if (only && k.session_id !== only) continue;
+      if (!bySession.has(k.session_id)) bySession.set(k.session_id, []);
+      bySession.get(k.session_id).push(k.pose[3], k.pose[7], k.pose[11]);  // row-major 4×4: the translation
+    }
+    for (const [id, xyz] of bySession) {
+      const g = new THREE.BufferGeometry();
+      g.setAttribute('position', new THREE.BufferAttribute(new Float32Array(xyz), 3));
+      const dots = new THREE.Points(g, new THREE.PointsMaterial({ color: this.colourOf(id, sessions), size: 6, sizeAttenuation: false, depthTest: false }));
+      dots.frustumCulled = false;
+      this.keyframes.add(dots);
+    }
+    this.counts.keyframes = keyframes.length;
+
+    Overlays.clearGroup(this.loops);
+    if (loops.length) {
+      const xyz = new Float32Array(loops.length * 6);
+      loops.forEach((l, i) => { xyz.set(l.from_position, 6 * i); xyz.set(l.to_position, 6 * i + 3); });
+      const g = new THREE.BufferGeometry();
+      g.setAttribute('position', new THREE.BufferAttribute(xyz, 3));
+      const segs = new THREE.LineSegments(g, new THREE.LineBasicMaterial({ color: LOOP_COLOUR, depthTest: false }));
+      segs.frustumCulled = false;
+      this.loops.add(segs);
+    }
+    this.counts.loops = loops.length;
+    this.view.requestRender();
+  }
+
+  clear() {
+    for (const g of [this.trajectories, this.keyframes, this.loops]) Overlays.clearGroup(g);
+    this.counts = { trajectories: 0, trajectory_points: 0, keyframes: 0, loops: 0 };
+    this.view.requestRender();
+  }
+}

@@ -1,0 +1,225 @@
+// The web viewer in a real browser (issue 8): a throwaway artslam-server on loopback with its own store and
+// token, a small simulated drive uploaded while headless Chromium (Debian's, driven by playwright-core)
+// watches. Checks: the token is asked for, kept and used; the session is listed; its progress bar moves
+// up to done; the canvas draws (pixels not all background); trajectories, keyframes and loop edges are
+// drawn as the API lists them; a region download is a valid PCD inside the box; the accuracy report
+// shows. --measure also times the viewer on the map (first points, frame time while orbiting, memory).
+//
+// node tests/web/viewer_e2e.mjs --artslam BIN --server BIN --web-dir server/web --work DIR
+//      [--frames 120] [--scenario loop] [--screenshot FILE.png] [--measure] [--chromium /usr/bin/chromium]
+import { spawn, execFileSync } from 'node:child_process';
+import { mkdirSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
+import { join, resolve } from 'node:path';
+import { pathToFileURL } from 'node:url';
+
+const args = Object.fromEntries(process.argv.slice(2).reduce((acc, a, i, all) => {
+  if (a.startsWith('--')) acc.push([a.slice(2), all[i + 1] && !all[i + 1].startsWith('--') ? all[i + 1] : true]);
+  return acc;
+}, []));
+for (const need of ['artslam', 'server', 'web-dir', 'work'])
+  if (!args[need]) { console.error(`viewer_e2e: --${need} is required`); process.exit(2); }
+const webDir = resolve(args['web-dir']);
+const work = resolve(args.work);
+const frames = Number(args.frames || 120);
+const chromiumPath = args.chromium || '/usr/bin/chromium';
+const { chromium } = await import(pathToFileURL(join(webDir, 'node_modules', 'playwright-core', 'index.mjs')).href);
+const { parsePcd } = await import(pathToFileURL(join(webDir, 'src', 'pcd.js')).href);
+
+const log = (...m) => console.log('[viewer_e2e]', ...m);
+let failures = 0;
+function check(ok, what) {
+  console.log(`${ok ? 'ok  ' : 'FAIL'} ${what}`);
+  if (!ok) failures += 1;
+  return ok;
+}
+const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
+async function until(what, fn, timeoutMs = 60_000, everyMs = 200) {
+  const t0 = Date.now();
+  for (;;) {
+    const v = await fn();
+    if (v) return v;
+    if (Date.now() - t0 > timeoutMs) throw new Error(`timed out after ${timeoutMs} ms waiting for ${what}`);
+    await sleep(everyMs);
+  }
+}
+
+rmSync(work, { recursive: true, force: true });
+mkdirSync(work, { recursive: true });
+const drive = join(work, 'drive');
+log(`simulating ${frames} scans (${args.scenario || 'loop'})`);
+execFileSync(args.artslam, ['sim', '--scenario', args.scenario || 'loop', '--frames', String(frames), '--seed', '4', '-o', drive],
+             { stdio: ['ignore', 'ignore', 'inherit'] });
+
+const token = `viewer-${Math.random().toString(36).slice(2)}${Date.now()}`;
+const env = { ...process.env, ARTSLAM_TOKEN: token };
+const server = spawn(args.server, ['--port', '0', '--store', join(work, 'maps.db'), '--workers', '1'],
+                     { env, stdio: ['ignore', 'pipe', 'pipe'] });
+let serverOut = '', serverErr = '';
+server.stdout.on('data', (d) => { serverOut += d; });
+server.stderr.on('data', (d) => { serverErr += d; });
+const children = [server];
+let browser = null;
+async function cleanUp() {
+  if (browser) await browser.close().catch(() => {});
+  for (const c of children) if (c.exitCode === null) c.kill('SIGTERM');
+}
+process.on('uncaughtException', async (e) => { console.error(e); await cleanUp(); process.exit(1); });
+
+try {
+  const url = await until('the server to listen', () => /listening on (\S+)/.exec(serverOut)?.[1], 20_000, 50);
+  log(`server at ${url}`);
+  check(/viewer at \/ from/.test(serverErr), 'the server found the built viewer');
+
+  browser = await chromium.launch({
+    executablePath: chromiumPath,
+    headless: true,
+    args: ['--no-sandbox', '--disable-gpu-sandbox', '--use-angle=swiftshader', '--enable-unsafe-swiftshader',
+           '--ignore-gpu-blocklist', '--disable-background-networking', '--disable-component-update', '--disable-sync',
+           '--no-first-run', '--disable-quic'],
+  });
+  const context = await browser.newContext({ viewport: { width: 1400, height: 860 }, acceptDownloads: true });
+  const page = await context.newPage();
+  const consoleErrors = [];
+  page.on('console', (m) => { if (m.type() === 'error' && !/401|Unauthorized/.test(m.text())) consoleErrors.push(m.text()); });
+  page.on('pageerror', (e) => consoleErrors.push(String(e)));
+
+  // No token yet: the page must ask for one.
+  await page.goto(url);
+  await until('the token prompt', () => page.locator('#message').textContent().then((t) => /token/i.test(t)), 10_000);
+  check(true, 'without a token the page asks for one');
+  await page.fill('#token', token);
+  await page.click('#token-form button[type=submit]');
+  check(await page.evaluate(() => localStorage.getItem('artslam.token')) === token, 'the token is kept in the browser');
+
+  // Upload while the page watches; the page must list the session and show its progress moving.
+  const upload = spawn(args.artslam, ['upload', drive, '--server', url, '--map', 'town', '--session', 'drive1'],
+                       { env, stdio: ['ignore', 'pipe', 'pipe'] });
+  children.push(upload);
+  let uploadOut = '';
+  upload.stdout.on('data', (d) => { uploadOut += d; });
+  upload.stderr.on('data', (d) => { uploadOut += d; });
+  const uploaded = new Promise((r) => upload.on('exit', (code) => r(code)));
+
+  await page.reload();  // the kept token is used from now on
+  await until('the session in the list', () => page.locator('#sessions li[data-session]').count(), 30_000);
+  check(true, 'the session is listed');
+  const progress = [];
+  const states = new Set();
+  const t0 = Date.now();
+  await until('the session to be done', async () => {
+    const li = page.locator('#sessions li[data-session]').first();
+    const [value, state] = await Promise.all([li.locator('progress').evaluate((p) => p.value), li.getAttribute('data-state')]);
+    if (!progress.length || progress[progress.length - 1] !== value) progress.push(value);
+    states.add(state);
+    return state === 'done' || state === 'failed';
+  }, 240_000, 150);
+  log(`processed in ${((Date.now() - t0) / 1000).toFixed(1)} s; progress seen: ${progress.map((p) => p.toFixed(2)).join(' ')}; states: ${[...states].join(', ')}`);
+  check(await uploaded === 0, `artslam upload exited 0${uploadOut.includes('ground truth') ? ' (sent the ground truth)' : ''}`);
+  check(states.has('done'), 'the session ends done');
+  check(progress.length >= 3 && progress.every((p, i) => i === 0 || p >= progress[i - 1]) && progress.at(-1) === 1,
+        `the progress bar moved up to done in ${progress.length} steps`);
+
+  // The drawn map: points streamed, trajectories, keyframes, loops as the API has them.
+  const api = async (path) => (await fetch(url + path, { headers: { Authorization: `Bearer ${token}` } })).json();
+  const session = (await api('/v1/maps/town/sessions')).sessions[0];
+  const stats = await until('points, trajectory and keyframes drawn', async () => {
+    const s = await page.evaluate(() => window.__viewer.stats());
+    return s.points_drawn > 0 && s.in_flight === 0 && s.trajectories >= 1 && s.keyframes === session.keyframes ? s : null;
+  }, 60_000, 250);
+  log('viewer stats', JSON.stringify(stats));
+  check(stats.points_drawn > 1000, `points drawn (${stats.points_drawn}) from ${stats.requests} region requests`);
+  check(stats.trajectory_points === session.scans_processed, `the trajectory has every scan (${stats.trajectory_points})`);
+  check(stats.keyframes === session.keyframes, `every keyframe is drawn (${stats.keyframes})`);
+  const loops = await api('/v1/maps/town/loops');
+  check(stats.loops === loops.count && stats.loops === session.loops, `loop edges drawn as listed (${stats.loops})`);
+  check(stats.errors === 0, 'no region request failed');
+
+  // Pixels: the canvas as the user sees it, compared with the background colour.
+  const png = await page.locator('#canvas').screenshot();
+  const share = await page.evaluate(async (b64) => {
+    const img = new Image();
+    img.src = `data:image/png;base64,${b64}`;
+    await img.decode();
+    const c = document.createElement('canvas');
+    c.width = img.width; c.height = img.height;
+    const g = c.getContext('2d');
+    g.drawImage(img, 0, 0);
+    const d = g.getImageData(0, 0, c.width, c.height).data;
+    let drawn = 0;
+    for (let i = 0; i < d.length; i += 4)
+      if (Math.abs(d[i] - 0x10) + Math.abs(d[i + 1] - 0x13) + Math.abs(d[i + 2] - 0x18) > 24) drawn += 1;
+    return drawn / (d.length / 4);
+  }, png.toString('base64'));
+  check(share > 0.02, `the canvas draws: ${(100 * share).toFixed(1)} % of its pixels are not background`);
+
+  // A region typed in, downloaded through the page, read back.
+  const kf = (await api('/v1/maps/town/keyframes?bbox=-100000,-100000,100000,100000')).keyframes;
+  const centre = [kf[0].pose[3], kf[0].pose[7], kf[0].pose[11]];
+  const box = { xmin: centre[0] - 15, xmax: centre[0] + 15, ymin: centre[1] - 15, ymax: centre[1] + 15, zmin: centre[2] - 5, zmax: centre[2] + 10 };
+  for (const [k, v] of Object.entries(box)) await page.fill(`#box-${k}`, v.toFixed(2));
+  await page.locator('#box-zmax').dispatchEvent('change');
+  const [dl] = await Promise.all([page.waitForEvent('download', { timeout: 60_000 }), page.click('#box-download')]);
+  const file = join(work, 'region.pcd');
+  await dl.saveAs(file);
+  const bytes = readFileSync(file);
+  let pcd = null;
+  try { pcd = parsePcd(bytes.buffer.slice(bytes.byteOffset, bytes.byteOffset + bytes.length)); } catch (e) { log(`region PCD: ${e.message}`); }
+  check(pcd && pcd.points > 100, `the region download is a PCD (${dl.suggestedFilename()}, ${pcd?.points} points, ${bytes.length} bytes)`);
+  if (pcd) {
+    let outside = 0;
+    const tol = 0.01;
+    for (let i = 0; i < pcd.points; ++i) {
+      const [x, y, z] = pcd.positions.subarray(3 * i, 3 * i + 3);
+      if (x < box.xmin - tol || x > box.xmax + tol || y < box.ymin - tol || y > box.ymax + tol || z < box.zmin - tol || z > box.zmax + tol) outside += 1;
+    }
+    check(outside === 0, `every region point is inside the box (${outside} outside)`);
+  }
+
+  // The accuracy report of a session with ground truth.
+  await page.click(`#sessions li[data-session="${session.id}"]`);
+  const reportShown = await until('the accuracy report', () => page.evaluate(() => {
+    const panel = document.getElementById('report');
+    const imgs = [...panel.querySelectorAll('img')];
+    return !panel.hidden && panel.querySelectorAll('tr').length > 3 && imgs.length > 0 && imgs.every((i) => i.complete && i.naturalWidth > 0)
+      ? { rows: panel.querySelectorAll('tr').length, plots: imgs.length, text: panel.innerText } : null;
+  }), 30_000).catch((e) => { log(e.message); return null; });
+  check(reportShown, `the accuracy report shows (${reportShown?.rows} rows, ${reportShown?.plots} plots)`);
+  await until('the session view', async () => (await page.evaluate(() => window.__viewer.stats())).in_flight === 0, 30_000);
+  await sleep(500);
+  if (args.screenshot) {
+    await page.screenshot({ path: args.screenshot });
+    log(`screenshot ${args.screenshot}`);
+  }
+
+  if (args.measure) {
+    // Back to the whole map from a fresh page: time to the first points, then to a settled view.
+    const m = await context.newPage();
+    const start = Date.now();
+    await m.goto(`${url}/#map=${session.map_id}`);
+    const first = await until('first points', () => m.evaluate(() => window.__viewer?.stats().points_drawn > 0), 60_000, 20);
+    const tFirst = Date.now() - start;
+    await until('settled', async () => {
+      const s = await m.evaluate(() => window.__viewer.stats());
+      return s.in_flight === 0 && s.points_drawn > 0;
+    }, 120_000, 100);
+    await sleep(1500);
+    await until('settled again', async () => (await m.evaluate(() => window.__viewer.stats())).in_flight === 0, 120_000, 100);
+    const tSettled = Date.now() - start;
+    const orbit = await m.evaluate(() => window.__viewer.orbit(60));
+    const settled = await m.evaluate(() => window.__viewer.stats());
+    const heap = await m.evaluate(() => (performance.memory ? performance.memory.usedJSHeapSize : 0));
+    const result = { frames, first_points_ms: tFirst, settled_ms: tSettled, orbit_ms_per_frame: orbit, heap_mb: heap / 1e6, ...settled };
+    console.log('MEASURE ' + JSON.stringify(result));
+    writeFileSync(join(work, 'measure.json'), JSON.stringify(result, null, 2));
+    void first;
+  }
+  check(consoleErrors.length === 0, `no errors in the page${consoleErrors.length ? `: ${consoleErrors.slice(0, 3).join(' | ')}` : ''}`);
+} catch (e) {
+  console.error(e);
+  failures += 1;
+  if (serverErr) console.error(`--- server log (tail)\n${serverErr.split('\n').slice(-20).join('\n')}`);
+} finally {
+  await cleanUp();
+}
+console.log(failures ? `viewer_e2e: ${failures} checks failed` : 'viewer_e2e: all checks passed');
+process.exit(failures ? 1 : 0);
