@@ -74,3 +74,9 @@ elseif(ARTSLAM_REQUIRE_BROWSER_TESTS)
 else()
   message(STATUS "web_viewer test left out: no Chromium (tools/setup.sh installs it)")
 endif()
+
+# The viewer's plain-JavaScript parts, without a browser (node --test).
+if(ARTSLAM_BUILD_WEB)
+  add_test(NAME web_unit COMMAND ${ARTSLAM_NODE} --test ${CMAKE_CURRENT_SOURCE_DIR}/web/viewer_unit.test.mjs)
+  set_tests_properties(web_unit PROPERTIES LABELS web)
+endif()

@@ -31,6 +31,6 @@ export function colourPoints(positions, intensity, mode, range, colours) {
   const scale = 1 / (hi - lo);
   for (let i = 0; i < n; ++i) {
     const v = mode === 'intensity' && intensity ? intensity[i] : positions[3 * i + 2];
-    turbo((v - lo) * scale, colours, 3 * i);
+    turbo(0.08 + 0.92 * (v - lo) * scale, colours, 3 * i);  // Turbo's darkest end would vanish on the background
   }
 }

@@ -12,6 +12,7 @@ import { parsePcd } from './pcd.js';
 const kTileSize = 25.6;  // m, level 0
 const kVoxel = 0.1;      // m, level 0 (the server's default map voxel: nothing finer to show)
 const kMaxInFlight = 2;
+const kOverviewLevel = 4;  // 410 m squares at 1.6 m: loaded first, all of them
 const kPointBudget = 6_000_000;  // points kept in memory before the least recently drawn are dropped
 const kCellBias = 1 << 20;       // cell indices as one number: (ix + bias) · 2^21 + (iy + bias)
 
@@ -76,6 +77,8 @@ export class PointTiles {
     this.nodes.clear();
     this.loadedPoints = 0;
     this.ranges = null;
+    this.rangeSample = null;
+    this.rangeNodes = 0;
     this.version += 1;
   }
 
@@ -130,8 +133,7 @@ export class PointTiles {
     const now = performance.now();
     const drawn = new Set();
     for (const { n } of chosen) {
-      let d = n;
-      while (d && d.state !== 'loaded') d = this.parent(d);
+      const d = this.loadedSelfOrAncestor(n);
       if (d) drawn.add(d);
     }
     for (const n of this.nodes.values()) {
@@ -143,20 +145,39 @@ export class PointTiles {
     this.drawnPoints = 0;
     for (const d of drawn) this.drawnPoints += d.count;
 
-    // Fetch: missing before stale, coarse before fine, near before far.
-    const wanted = chosen.filter(({ n }) => n.state !== 'loading' && (n.state === 'empty' || n.version < this.version));
+    // Fetch: the overview first (every occupied node of kOverviewLevel: the stand-in everywhere and the
+    // colour range), then missing before stale, coarse before fine, near before far.
+    const overview = this.overviewNodes().filter((n) => n.state === 'empty').map((n) => ({ n, distance: 0 }));
+    const wanted = overview.concat(chosen.filter(({ n }) => n.state !== 'loading' && (n.state === 'empty' || n.version < this.version)));
     wanted.sort((a, b) => (a.n.state === 'empty') !== (b.n.state === 'empty') ? (a.n.state === 'empty' ? -1 : 1)
                         : b.n.l - a.n.l || a.distance - b.distance);
     for (const { n } of wanted) {
       if (this.inFlight >= kMaxInFlight) break;
-      this.load(n);
+      if (n.state !== 'loading') this.load(n);
     }
     this.evict(drawn);
   }
 
-  parent(n) {
-    if (n.l >= this.top) return null;
-    return this.nodes.get(`${n.l + 1}/${Math.floor(n.ix / 2)}/${Math.floor(n.iy / 2)}`) || null;
+  overviewNodes() {
+    const l = Math.min(this.top, kOverviewLevel);
+    if (this.overviewFor !== this.occupied) {  // recomputed when the occupancy changes
+      this.overviewFor = this.occupied;
+      this.overview = [...this.occupied[l]].map((key) => {
+        const ix = Math.floor(key / 2 ** 21) - kCellBias, iy = (key % 2 ** 21) - kCellBias;
+        return this.node(l, ix, iy);
+      });
+    }
+    return this.overview;
+  }
+
+  // The node itself when loaded, else its nearest loaded ancestor (levels never created are skipped).
+  loadedSelfOrAncestor(n) {
+    for (let l = n.l; l <= this.top; ++l) {
+      const f = 2 ** (l - n.l);
+      const a = this.nodes.get(`${l}/${Math.floor(n.ix / f)}/${Math.floor(n.iy / f)}`);
+      if (a && a.state === 'loaded') return a;
+    }
+    return null;
   }
 
   async load(n) {
@@ -191,10 +212,7 @@ export class PointTiles {
     n.state = 'loaded';
     n.count = pcd.points;
     if (pcd.points === 0) return;
-    if (!this.ranges) {
-      this.ranges = { height: robustRange(pcd.positions, 3, 2), intensity: pcd.intensity ? robustRange(pcd.intensity) : [0, 1] };
-      this.onRanges?.(this.ranges);
-    }
+    if (!this.ranges || (n.l === Math.min(this.top, kOverviewLevel) && this.rangeNodes < 16)) this.updateRanges(n, pcd);
     const g = new THREE.BufferGeometry();
     g.setAttribute('position', new THREE.BufferAttribute(pcd.positions, 3));
     g.setAttribute('color', new THREE.BufferAttribute(new Float32Array(pcd.points * 3), 3));
@@ -205,6 +223,20 @@ export class PointTiles {
     this.colour(n);
     this.group.add(n.points);
     this.loadedPoints += n.count;
+  }
+
+  // Colour ranges from a sample of the overview nodes' points (all of the map, not the first tile seen).
+  updateRanges(n, pcd) {
+    this.rangeSample = this.rangeSample || { z: [], i: [] };
+    const step = Math.max(1, Math.floor(pcd.points / 4000));
+    for (let p = 0; p < pcd.points; p += step) {
+      this.rangeSample.z.push(pcd.positions[3 * p + 2]);
+      if (pcd.intensity) this.rangeSample.i.push(pcd.intensity[p]);
+    }
+    this.rangeNodes = (this.rangeNodes || 0) + 1;
+    this.ranges = { height: robustRange(this.rangeSample.z), intensity: this.rangeSample.i.length ? robustRange(this.rangeSample.i) : [0, 1] };
+    for (const m of this.nodes.values()) if (m.points && m !== n) this.colour(m);
+    this.onRanges?.(this.ranges);
   }
 
   colour(n) {
@@ -224,7 +256,8 @@ export class PointTiles {
 
   evict(drawn) {
     if (this.loadedPoints <= kPointBudget) return;
-    const old = [...this.nodes.values()].filter((n) => n.points && !drawn.has(n)).sort((a, b) => a.lastUsed - b.lastUsed);
+    const keep = Math.min(this.top, kOverviewLevel);
+    const old = [...this.nodes.values()].filter((n) => n.points && !drawn.has(n) && n.l !== keep).sort((a, b) => a.lastUsed - b.lastUsed);
     for (const n of old) {
       if (this.loadedPoints <= 0.8 * kPointBudget) break;
       this.dispose(n);
