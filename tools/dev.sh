@@ -76,6 +76,9 @@ serve_demo() {
   "$artslam" download --server "$url" --map town --session loop --what trajectory --format geojson -o "$out/trajectory.geojson"
   "$artslam" download --server "$url" --map town --what map --format pcd --crs utm -o "$out/map_utm.pcd"
   "$artslam" download --server "$url" --map town --what map --format ply --crs ecef -o "$out/map_ecef.ply"
+  echo "== the web viewer (served at $url/): a picture of the map in headless Chromium -> $out/viewer.png"
+  node "$ROOT/tools/web/viewer_shot.mjs" --url "$url" --map town --session loop --web-dir "$ROOT/server/web" \
+    -o "$out/viewer.png"
   echo "== accuracy of the server's trajectory against the drive's truth (ENU)"
   "$artslam" eval --gt "$drive/groundtruth/poses_lidar_enu_kitti.txt" --est "$out/trajectory_kitti.txt" --align se3 \
     --json "$out/eval.json"

@@ -6,11 +6,12 @@
 // shows. --measure also times the viewer on the map (first points, frame time while orbiting, memory).
 //
 // node tests/web/viewer_e2e.mjs --artslam BIN --server BIN --web-dir server/web --work DIR
-//      [--frames 120] [--scenario loop] [--screenshot FILE.png] [--measure] [--chromium /usr/bin/chromium]
+//      [--frames 120] [--scenario loop] [--drive DIR (instead of simulating)] [--screenshot FILE.png] [--measure] [--chromium /usr/bin/chromium]
 import { spawn, execFileSync } from 'node:child_process';
 import { mkdirSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
 import { join, resolve } from 'node:path';
 import { pathToFileURL } from 'node:url';
+import { launchChromium, viewerSettled } from '../../tools/web/browser.mjs';
 
 const args = Object.fromEntries(process.argv.slice(2).reduce((acc, a, i, all) => {
   if (a.startsWith('--')) acc.push([a.slice(2), all[i + 1] && !all[i + 1].startsWith('--') ? all[i + 1] : true]);
@@ -22,7 +23,6 @@ const webDir = resolve(args['web-dir']);
 const work = resolve(args.work);
 const frames = Number(args.frames || 120);
 const chromiumPath = args.chromium || '/usr/bin/chromium';
-const { chromium } = await import(pathToFileURL(join(webDir, 'node_modules', 'playwright-core', 'index.mjs')).href);
 const { parsePcd } = await import(pathToFileURL(join(webDir, 'src', 'pcd.js')).href);
 
 const log = (...m) => console.log('[viewer_e2e]', ...m);
@@ -45,10 +45,12 @@ async function until(what, fn, timeoutMs = 60_000, everyMs = 200) {
 
 rmSync(work, { recursive: true, force: true });
 mkdirSync(work, { recursive: true });
-const drive = join(work, 'drive');
-log(`simulating ${frames} scans (${args.scenario || 'loop'})`);
-execFileSync(args.artslam, ['sim', '--scenario', args.scenario || 'loop', '--frames', String(frames), '--seed', '4', '-o', drive],
-             { stdio: ['ignore', 'ignore', 'inherit'] });
+const drive = args.drive ? resolve(args.drive) : join(work, 'drive');
+if (!args.drive) {
+  log(`simulating ${frames} scans (${args.scenario || 'loop'})`);
+  execFileSync(args.artslam, ['sim', '--scenario', args.scenario || 'loop', '--frames', String(frames), '--seed', '4', '-o', drive],
+               { stdio: ['ignore', 'ignore', 'inherit'] });
+}
 
 const token = `viewer-${Math.random().toString(36).slice(2)}${Date.now()}`;
 const env = { ...process.env, ARTSLAM_TOKEN: token };
@@ -70,13 +72,7 @@ try {
   log(`server at ${url}`);
   check(/viewer at \/ from/.test(serverErr), 'the server found the built viewer');
 
-  browser = await chromium.launch({
-    executablePath: chromiumPath,
-    headless: true,
-    args: ['--no-sandbox', '--disable-gpu-sandbox', '--use-angle=swiftshader', '--enable-unsafe-swiftshader',
-           '--ignore-gpu-blocklist', '--disable-background-networking', '--disable-component-update', '--disable-sync',
-           '--no-first-run', '--disable-quic'],
-  });
+  browser = await launchChromium(webDir, chromiumPath);
   const context = await browser.newContext({ viewport: { width: 1400, height: 860 }, acceptDownloads: true });
   const page = await context.newPage();
   const consoleErrors = [];
@@ -112,7 +108,7 @@ try {
     if (!progress.length || progress[progress.length - 1] !== value) progress.push(value);
     states.add(state);
     return state === 'done' || state === 'failed';
-  }, 240_000, 150);
+  }, Math.max(240_000, 1000 * frames), 150);
   log(`processed in ${((Date.now() - t0) / 1000).toFixed(1)} s; progress seen: ${progress.map((p) => p.toFixed(2)).join(' ')}; states: ${[...states].join(', ')}`);
   check(await uploaded === 0, `artslam upload exited 0${uploadOut.includes('ground truth') ? ' (sent the ground truth)' : ''}`);
   check(states.has('done'), 'the session ends done');
@@ -196,22 +192,16 @@ try {
     const m = await context.newPage();
     const start = Date.now();
     await m.goto(`${url}/#map=${session.map_id}`);
-    const first = await until('first points', () => m.evaluate(() => window.__viewer?.stats().points_drawn > 0), 60_000, 20);
+    await until('first points', () => m.evaluate(() => window.__viewer?.stats().points_drawn > 0), 60_000, 20);
     const tFirst = Date.now() - start;
-    await until('settled', async () => {
-      const s = await m.evaluate(() => window.__viewer.stats());
-      return s.in_flight === 0 && s.points_drawn > 0;
-    }, 120_000, 100);
-    await sleep(1500);
-    await until('settled again', async () => (await m.evaluate(() => window.__viewer.stats())).in_flight === 0, 120_000, 100);
-    const tSettled = Date.now() - start;
-    const orbit = await m.evaluate(() => window.__viewer.orbit(60));
+    await viewerSettled(m);
+    const tSettled = Date.now() - start - 1000;  // viewerSettled waits 1 s of quiet
+    const orbit = await m.evaluate(() => window.__viewer.orbit(120));
     const settled = await m.evaluate(() => window.__viewer.stats());
     const heap = await m.evaluate(() => (performance.memory ? performance.memory.usedJSHeapSize : 0));
-    const result = { frames, first_points_ms: tFirst, settled_ms: tSettled, orbit_ms_per_frame: orbit, heap_mb: heap / 1e6, ...settled };
+    const result = { scans: frames, first_points_ms: tFirst, settled_ms: tSettled, orbit_ms_per_frame: orbit, heap_mb: heap / 1e6, ...settled };
     console.log('MEASURE ' + JSON.stringify(result));
     writeFileSync(join(work, 'measure.json'), JSON.stringify(result, null, 2));
-    void first;
   }
   check(consoleErrors.length === 0, `no errors in the page${consoleErrors.length ? `: ${consoleErrors.slice(0, 3).join(' | ')}` : ''}`);
 } catch (e) {

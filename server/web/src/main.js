@@ -3,7 +3,7 @@
 // accuracy report of sessions with ground truth. Deep links: #map=ID[&session=ID].
 import { Api, boxParam, seg } from './api.js';
 import { Overlays, SESSION_COLOURS, LOOP_COLOUR } from './overlays.js';
-import { PointTiles } from './point_tiles.js';
+import { keyframeBounds, PointTiles } from './point_tiles.js';
 import { RegionBox } from './region.js';
 import { ReportPanel } from './report.js';
 import { View } from './scene.js';
@@ -140,6 +140,7 @@ async function selectMap(id) {
   state.map = state.maps.find((m) => m.id === id) || { id, name: String(id) };
   state.session = null;
   state.framed = false;
+  state.userMoved = false;
   state.loadedSignature = '';
   points.clear();
   overlays.clear();
@@ -169,17 +170,6 @@ async function selectSession(id) {
   }
 }
 
-function unionBounds(keyframes) {
-  if (!keyframes.length) return null;
-  const min = [Infinity, Infinity, Infinity], max = [-Infinity, -Infinity, -Infinity];
-  for (const k of keyframes)
-    for (let i = 0; i < 3; ++i) {
-      min[i] = Math.min(min[i], k.bounds.min[i]);
-      max[i] = Math.max(max[i], k.bounds.max[i]);
-    }
-  return { min, max };
-}
-
 // Keyframes (their bounds tell the point tiles where points are), then points, trajectories and loops.
 // `fresh`: a new map or session filter (drop what is drawn); otherwise a live refresh.
 async function loadMapContent(fresh) {
@@ -192,12 +182,12 @@ async function loadMapContent(fresh) {
   const keyframes = (await api.json(q)).keyframes;
   if (state.map?.id !== map) return;
   state.keyframes = keyframes;
-  const bounds = unionBounds(keyframes);
-  if (fresh) points.setMap(map, bounds, keyframes.map((k) => k.bounds), state.session);
-  else points.refresh(bounds, keyframes.map((k) => k.bounds));
+  const bounds = keyframeBounds(keyframes);
+  if (fresh) points.setMap(map, keyframes, state.session);
+  else points.refresh(keyframes);
   if (bounds) {
     region.setZRange(Math.floor(bounds.min[2]), Math.ceil(bounds.max[2]));
-    if (!state.framed) {
+    if (!state.framed || !state.userMoved) {  // a live map grows: keep it in view until the user takes over
       view.frame(bounds);
       state.framed = true;
     }
@@ -284,6 +274,7 @@ $('point-size').addEventListener('input', (e) => points.setPointSize(Number(e.ta
 $('detail').addEventListener('input', (e) => points.setDetail(Number(e.target.value)));
 $('report-close').addEventListener('click', () => report.hide());
 points.onRanges = () => renderLegend();
+view.controls.addEventListener('start', () => { state.userMoved = true; });
 
 $('token').value = api.token;
 $('token-form').addEventListener('submit', (e) => {
@@ -325,18 +316,27 @@ tick();
 window.__viewer = {
   stats: () => ({ ...points.stats(), ...overlays.counts, frames: view.frames, map: state.map?.id ?? null,
                   session: state.session, sessions: state.sessions.map((s) => ({ id: s.id, state: s.state, progress: progressOf(s) })) }),
-  // Orbits the camera `frames` steps around its target, rendering each; returns ms per frame.
+  // Orbits the camera once around its target in `frames` animation frames, each rendered and waited for
+  // (a one-pixel read makes the GPU finish); resolves to the mean ms per frame.
   orbit(frames = 120) {
-    const t0 = performance.now();
-    const target = view.controls.target;
-    const offset = view.camera.position.clone().sub(target);
-    for (let i = 0; i < frames; ++i) {
-      offset.applyAxisAngle(new Vector3(0, 0, 1), (2 * Math.PI) / frames);
-      view.camera.position.copy(target).add(offset);
-      view.camera.lookAt(target);
-      view.renderNow();
-      view.renderer.getContext().finish();
-    }
-    return (performance.now() - t0) / frames;
+    return new Promise((done) => {
+      const target = view.controls.target;
+      const offset = view.camera.position.clone().sub(target);
+      const axis = new Vector3(0, 0, 1);
+      const gl = view.renderer.getContext();
+      const pixel = new Uint8Array(4);
+      let i = 0;
+      const t0 = performance.now();
+      const step = () => {
+        offset.applyAxisAngle(axis, (2 * Math.PI) / frames);
+        view.camera.position.copy(target).add(offset);
+        view.camera.lookAt(target);
+        view.renderNow();
+        gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, pixel);
+        if (++i < frames) requestAnimationFrame(step);
+        else done((performance.now() - t0) / frames);
+      };
+      requestAnimationFrame(step);
+    });
   },
 };

@@ -16,7 +16,23 @@ const kOverviewLevel = 4;  // 410 m squares at 1.6 m: loaded first, all of them
 const kPointBudget = 6_000_000;  // points kept in memory before the least recently drawn are dropped
 const kCellBias = 1 << 20;       // cell indices as one number: (ix + bias) · 2^21 + (iy + bias)
 
+const kMoved = 0.05;              // m: a keyframe whose bounds moved more than this is redrawn
 const cellKey = (ix, iy) => (ix + kCellBias) * 2 ** 21 + (iy + kCellBias);
+
+const keyframeIndex = (keyframes) => new Map(keyframes.map((k) => [`${k.session_id}/${k.id}`, k.bounds]));
+const boundsMoved = (a, b) => [0, 1, 2].some((i) => Math.abs(a.min[i] - b.min[i]) > kMoved || Math.abs(a.max[i] - b.max[i]) > kMoved);
+
+// The map-frame box holding every keyframe's bounds, or null.
+export function keyframeBounds(keyframes) {
+  if (!keyframes.length) return null;
+  const min = [Infinity, Infinity, Infinity], max = [-Infinity, -Infinity, -Infinity];
+  for (const k of keyframes)
+    for (let i = 0; i < 3; ++i) {
+      min[i] = Math.min(min[i], k.bounds.min[i]);
+      max[i] = Math.max(max[i], k.bounds.max[i]);
+    }
+  return { min, max };
+}
 
 export class PointTiles {
   constructor(view, api) {
@@ -30,7 +46,6 @@ export class PointTiles {
     this.ranges = null;  // { height: [lo, hi], intensity: [lo, hi] }, from the first node loaded
     this.nodes = new Map();  // "L/ix/iy" -> node
     this.inFlight = 0;
-    this.version = 0;
     this.map = null;
     this.loadedPoints = 0;
     this.requests = 0;
@@ -40,18 +55,33 @@ export class PointTiles {
     view.onBeforeRender.push((camera) => this.update(camera));
   }
 
-  // A map (id), its bounds and its keyframes' bounds (where points can be); `session` limits to one.
-  setMap(map, bounds, keyframeBounds, session = null) {
+  // A map (id) and its keyframes as GET /keyframes lists them (their bounds tell where points are);
+  // `session` limits the points to one session.
+  setMap(map, keyframes, session = null) {
     this.clear();
     this.map = map;
     this.session = session;
-    this.setOccupancy(bounds, keyframeBounds);
+    this.known = keyframeIndex(keyframes);
+    this.setOccupancy(keyframeBounds(keyframes), keyframes.map((k) => k.bounds));
   }
 
-  // New keyframes or re-optimised poses: keep what is drawn, refetch what is chosen.
-  refresh(bounds, keyframeBounds) {
-    this.version += 1;
-    this.setOccupancy(bounds, keyframeBounds);
+  // The map changed (new keyframes, re-optimised or removed ones): what is drawn stays, and the nodes
+  // whose squares meet a changed keyframe's old or new bounds are fetched again.
+  refresh(keyframes) {
+    const now = keyframeIndex(keyframes);
+    const dirty = [];
+    for (const [key, b] of now) {
+      const old = this.known.get(key);
+      if (!old) dirty.push(b);
+      else if (boundsMoved(old, b)) dirty.push(old, b);
+    }
+    for (const [key, b] of this.known) if (!now.has(key)) dirty.push(b);
+    this.known = now;
+    this.setOccupancy(keyframeBounds(keyframes), keyframes.map((k) => k.bounds));
+    if (!dirty.length) return;
+    for (const n of this.nodes.values())
+      if (n.state !== 'empty' && dirty.some((b) => b.min[0] <= n.max[0] && b.max[0] >= n.min[0] && b.min[1] <= n.max[1] && b.max[1] >= n.min[1]))
+        n.stale = true;
     this.view.requestRender();
   }
 
@@ -79,7 +109,6 @@ export class PointTiles {
     this.ranges = null;
     this.rangeSample = null;
     this.rangeNodes = 0;
-    this.version += 1;
   }
 
   setDetail(pixels) { this.detail = pixels; this.view.requestRender(); }
@@ -97,7 +126,7 @@ export class PointTiles {
     if (!n) {
       const size = kTileSize * 2 ** l;
       n = { key, l, ix, iy, size, voxel: kVoxel * 2 ** l, min: [ix * size, iy * size], max: [(ix + 1) * size, (iy + 1) * size],
-            state: 'empty', version: -1, points: null, count: 0, lastUsed: 0 };
+            state: 'empty', stale: false, points: null, count: 0, lastUsed: 0 };
       this.nodes.set(key, n);
     }
     return n;
@@ -147,8 +176,8 @@ export class PointTiles {
 
     // Fetch: the overview first (every occupied node of kOverviewLevel: the stand-in everywhere and the
     // colour range), then missing before stale, coarse before fine, near before far.
-    const overview = this.overviewNodes().filter((n) => n.state === 'empty').map((n) => ({ n, distance: 0 }));
-    const wanted = overview.concat(chosen.filter(({ n }) => n.state !== 'loading' && (n.state === 'empty' || n.version < this.version)));
+    const overview = this.overviewNodes().filter((n) => n.state === 'empty' || (n.stale && n.state === 'loaded')).map((n) => ({ n, distance: 0 }));
+    const wanted = overview.concat(chosen.filter(({ n }) => n.state === 'empty' || (n.stale && n.state === 'loaded')));
     wanted.sort((a, b) => (a.n.state === 'empty') !== (b.n.state === 'empty') ? (a.n.state === 'empty' ? -1 : 1)
                         : b.n.l - a.n.l || a.distance - b.distance);
     for (const { n } of wanted) {
@@ -183,7 +212,8 @@ export class PointTiles {
   async load(n) {
     const wasEmpty = n.state === 'empty';
     n.state = 'loading';
-    const version = this.version, map = this.map;
+    n.stale = false;  // a change seen while this request runs marks it again
+    const map = this.map;
     this.inFlight += 1;
     const box = { min: [n.min[0], n.min[1], -1e6], max: [n.max[0], n.max[1], 1e6] };
     let path = `/v1/maps/${seg(map)}/points?bbox=${box.min[0]},${box.min[1]},${box.max[0]},${box.max[1]}&voxel=${n.voxel}&format=pcd`;
@@ -194,11 +224,12 @@ export class PointTiles {
       this.bytes += buffer.byteLength;
       if (map !== this.map) return;  // the user moved on
       const pcd = parsePcd(buffer);
-      this.install(n, pcd, version);
+      this.install(n, pcd);
     } catch (e) {
       this.errors += 1;
       this.lastError = e;
       n.state = wasEmpty ? 'empty' : 'loaded';
+      n.stale = !wasEmpty;
       if (map === this.map) setTimeout(() => this.view.requestRender(), 2000);  // try again later
     } finally {
       this.inFlight -= 1;
@@ -206,9 +237,8 @@ export class PointTiles {
     }
   }
 
-  install(n, pcd, version) {
+  install(n, pcd) {
     if (n.points) this.dispose(n);
-    n.version = version;
     n.state = 'loaded';
     n.count = pcd.points;
     if (pcd.points === 0) return;
