@@ -46,6 +46,18 @@ ScanUpload decode_scan_body(std::string_view body, CloudFormat format, std::uint
   return upload;
 }
 
+Trajectory ground_truth_from_kitti_text(std::string_view body) {
+  Trajectory truth;
+  try {
+    truth = parse_kitti_trajectory(body, "ground truth body");
+  } catch (const IoError& e) {
+    throw bad_request(e.what());
+  }
+  if (truth.poses.empty()) throw bad_request("the ground truth body holds no pose (one KITTI pose line per scan)");
+  make_relative_to_first(truth);
+  return truth;
+}
+
 namespace {
 
 template <class T, class Convert>

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "api/types.hpp"
+#include "core/io/trajectory_io.hpp"
 #include "core/types/sensors.hpp"
 
 // Request and response bodies that are not JSON: scan clouds, OXTS text, PCD answers.
@@ -14,6 +15,8 @@ namespace artslam::api {
 inline constexpr const char* kKittiBinType = "application/x-kitti-bin";
 inline constexpr const char* kPcdType = "application/x-pcd";
 inline constexpr const char* kOxtsType = "text/x-oxts";
+inline constexpr const char* kKittiPosesType = "text/x-kitti-poses";
+inline constexpr const char* kSvgType = "image/svg+xml";
 
 // The cloud format of a scan upload: the `format` query parameter if given, else the Content-Type
 // (application/x-kitti-bin, application/x-pcd). unsupported_media_type (415) otherwise.
@@ -28,6 +31,11 @@ ScanUpload decode_scan_body(std::string_view body, CloudFormat format, std::uint
 std::vector<GpsFix> gps_from_oxts_text(std::string_view body);
 std::vector<ImuSample> imu_from_oxts_text(std::string_view body);
 std::string oxts_text_line(double stamp, const std::string& oxts_values);  // what a client sends per packet
+
+// A ground-truth body: KITTI pose lines (12 numbers, row-major 3x4), line i the pose of scan seq i, parsed
+// by core's KITTI reader and made relative to the first pose. bad_request naming the line, or when the
+// body holds no pose.
+Trajectory ground_truth_from_kitti_text(std::string_view body);
 
 // A binary PCD (float32 x y z intensity), the same layout core's write_pcd(kBinary) writes.
 std::string encode_pcd_binary(const PointCloud& cloud);

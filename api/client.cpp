@@ -207,6 +207,11 @@ SessionStatus ApiClient::finish(const std::string& map, const std::string& sessi
   return session_status_from_json(parse_answer(a.body, "finish"));
 }
 
+std::size_t ApiClient::put_ground_truth(const std::string& map, const std::string& session, const Trajectory& truth) {
+  const auto a = call("PUT", ref_path(map, session) + "/groundtruth", kitti_trajectory_text(truth), kKittiPosesType);
+  return parse_answer(a.body, "ground truth").value("poses", std::size_t{0});
+}
+
 Download ApiClient::download(const std::string& path_and_query) {
   auto a = call("GET", path_and_query);
   Download d;

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "api/types.hpp"
+#include "core/io/trajectory_io.hpp"
 #include "core/types/sensors.hpp"
 
 namespace httplib {
@@ -55,6 +56,8 @@ class ApiClient {
   std::size_t put_gps(const std::string& map, const std::string& session, const std::vector<GpsFix>& fixes);
   std::size_t put_imu(const std::string& map, const std::string& session, const std::vector<ImuSample>& samples);
   SessionStatus finish(const std::string& map, const std::string& session, const FinishRequest& request);
+  // Replaces the session's ground truth (pose i = scan seq i, LiDAR frame); returns the poses stored.
+  std::size_t put_ground_truth(const std::string& map, const std::string& session, const Trajectory& truth);
 
   // A file answer (trajectory, export, points): GET `path_and_query` under the server URL.
   Download download(const std::string& path_and_query);

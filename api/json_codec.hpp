@@ -53,6 +53,11 @@ nlohmann::json to_json(const KeyframeView& keyframe);
 // {"points": [[x, y, z, intensity], ...], "keyframes", "points_read"}
 nlohmann::json to_json(const RegionPoints& points);
 nlohmann::json to_json(const Health& health);
+// {"session_id", "from", "to", "from_scan", "to_scan", "from_position": [3], "to_position": [3], "fitness"}
+nlohmann::json to_json(const LoopView& loop);
+// {"session_id", "state", "frames_compared", "evaluation": {...}, "plots", "series": {"distance_m", "ate_m"},
+//  "xy": {"estimate": [[x, y]], "truth": [[x, y]]}}
+nlohmann::json to_json(const AccuracyReport& report);
 
 nlohmann::json geo_point_to_json(const GeoPoint& p);  // {"latitude", "longitude", "altitude"}
 GeoPoint geo_point_from_json(const nlohmann::json& j, const std::string& what);

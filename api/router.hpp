@@ -54,5 +54,6 @@ void bind_system_routes(Router& router, MapService& service, HttpMetrics& metric
 void bind_map_routes(Router& router, MapService& service);
 void bind_session_routes(Router& router, MapService& service);
 void bind_query_routes(Router& router, MapService& service);
+void bind_truth_routes(Router& router, MapService& service);
 
 }  // namespace artslam::api

@@ -30,6 +30,7 @@ std::vector<RouteInfo> bind_routes(httplib::Server& server, MapService& service,
   bind_map_routes(router, service);
   bind_session_routes(router, service);
   bind_query_routes(router, service);
+  bind_truth_routes(router, service);
   return router.routes();
 }
 

@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "api/types.hpp"
+#include "core/io/trajectory_io.hpp"
 #include "core/types/sensors.hpp"
 
 namespace artslam::api {
@@ -41,6 +42,16 @@ class MapService {
   virtual std::vector<KeyframeView> region_keyframes(const std::string& map, const RegionQuery& query) = 0;
   virtual RegionPoints region_points(const std::string& map, const RegionQuery& query) = 0;
   virtual Download export_map(const std::string& map, const ExportRequest& request) = 0;
+  // Loop closures of every session of the map (or of `session`).
+  virtual std::vector<LoopView> loops(const std::string& map, const std::optional<std::string>& session) = 0;
+
+  // Replaces the session's ground truth (any state): pose i is scan seq i's, LiDAR frame, pose 0 = identity.
+  // Returns how many poses are stored.
+  virtual std::size_t put_ground_truth(const std::string& map, const std::string& session, const Trajectory& truth) = 0;
+  // The session's trajectory so far against its truth: not_found without truth, conflict without poses.
+  virtual AccuracyReport report(const std::string& map, const std::string& session) = 0;
+  // One plot of the report as SVG; `plot` is one of core/eval/report.hpp eval_plot_names().
+  virtual Download report_plot(const std::string& map, const std::string& session, const std::string& plot) = 0;
 
   virtual Health health() = 0;
   // Prometheus text exposition lines of the service's own gauges and counters (the routes add HTTP ones).

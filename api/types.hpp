@@ -15,6 +15,13 @@
 
 namespace artslam::api {
 
+// Boxes of region queries and exports: ENU metres in the map frame (z unbounded unless given), or
+// WGS84 degrees, longitude first as GeoJSON.
+struct EnuBox {
+  Eigen::Vector3d min = Eigen::Vector3d::Constant(-std::numeric_limits<double>::infinity());
+  Eigen::Vector3d max = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
+};
+
 // Maps and sessions are addressed in paths by id (digits) or by name (names are never all digits).
 struct MapView {
   std::int64_t id = 0;
@@ -22,6 +29,9 @@ struct MapView {
   std::optional<GeoPoint> origin;  // of the map's ENU frame; none until its first good GPS fix
   double created_at = 0;           // Unix seconds
   std::size_t sessions = 0;
+  std::uint64_t keyframes = 0;  // over every session
+  // The map-frame box of every keyframe's bounds (under its optimised pose); none without a keyframe.
+  std::optional<EnuBox> bounds;
 };
 
 struct CreateMapRequest {
@@ -47,6 +57,7 @@ struct SessionStatus {
   std::optional<std::uint64_t> expected_scans;
   std::uint64_t scans_received = 0, scans_processed = 0, keyframes = 0, loops = 0, gps_fixes = 0,
                 imu_samples = 0;
+  std::uint64_t ground_truth = 0;  // truth poses stored for the session (0: none)
   double scans_per_s = 0;  // processing rate (0 when no worker holds the session)
   std::string error;
   double created_at = 0, updated_at = 0;
@@ -79,12 +90,7 @@ struct FinishRequest {
   std::optional<std::uint64_t> expected_scans;  // refuse to finish while any of these seqs is missing
 };
 
-// Boxes of region queries and exports: ENU metres in the map frame (z unbounded unless given), or
-// WGS84 degrees, longitude first as GeoJSON.
-struct EnuBox {
-  Eigen::Vector3d min = Eigen::Vector3d::Constant(-std::numeric_limits<double>::infinity());
-  Eigen::Vector3d max = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
-};
+// A WGS84 box of region queries and exports, degrees.
 struct Wgs84Box {
   double west = 0, south = 0, east = 0, north = 0;
 };
@@ -103,6 +109,27 @@ struct KeyframeView {
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();  // optimised, map frame
   std::size_t points = 0;
   EnuBox bounds;  // map frame
+};
+
+// A loop closure: its session, its keyframes (ids and scan seqs) and their optimised map-frame positions.
+struct LoopView {
+  std::int64_t session_id = 0;
+  std::uint64_t from = 0, to = 0, from_scan = 0, to_scan = 0;
+  Eigen::Vector3d from_position = Eigen::Vector3d::Zero(), to_position = Eigen::Vector3d::Zero();
+  std::optional<double> fitness;  // registration fitness (m²)
+};
+
+// A session's trajectory against its ground truth (docs/api.md): core/eval's evaluation and what a
+// viewer draws, each series at most kReportMaxEntries entries (evenly spaced, first and last kept).
+struct AccuracyReport {
+  static constexpr std::size_t kReportMaxEntries = 2000;
+  std::int64_t session_id = 0;
+  std::string state;
+  std::size_t frames_compared = 0;
+  std::string evaluation;               // core/eval/report.hpp evaluation_json() text
+  std::vector<std::string> plots;       // names for GET …/report/{plot}
+  std::vector<double> distance_m, ate_m;  // along the truth; the ATE of each compared scan
+  std::vector<Eigen::Vector2d> estimate_xy, truth_xy;  // aligned estimate and truth, truth frame
 };
 
 struct RegionPoints {

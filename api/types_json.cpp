@@ -18,7 +18,9 @@ nlohmann::json to_json(const MapView& m) {
           {"name", m.name},
           {"origin", m.origin ? geo_point_to_json(*m.origin) : nlohmann::json()},
           {"created_at", m.created_at},
-          {"sessions", m.sessions}};
+          {"sessions", m.sessions},
+          {"keyframes", m.keyframes},
+          {"bounds", m.bounds ? to_json(*m.bounds) : nlohmann::json()}};
 }
 
 MapView map_view_from_json(const nlohmann::json& j) {
@@ -30,6 +32,20 @@ MapView map_view_from_json(const nlohmann::json& j) {
   if (j.contains("origin") && !j["origin"].is_null()) m.origin = geo_point_from_json(j["origin"], "map origin");
   m.created_at = jf::optional_number(j, "created_at", what).value_or(0);
   m.sessions = jf::optional_count(j, "sessions", what).value_or(0);
+  m.keyframes = jf::optional_count(j, "keyframes", what).value_or(0);
+  if (j.contains("bounds") && !j["bounds"].is_null()) {
+    const auto& b = j["bounds"];
+    jf::require_object(b, "map bounds");
+    EnuBox box;
+    for (const char* key : {"min", "max"}) {
+      const bool ok = b.contains(key) && b[key].is_array() && b[key].size() == 3 && b[key][0].is_number() &&
+                      b[key][1].is_number() && b[key][2].is_number();
+      if (!ok) throw std::invalid_argument(std::string("map bounds: field '") + key + "' must be 3 numbers");
+      Eigen::Vector3d& corner = std::string(key) == "min" ? box.min : box.max;
+      for (int a = 0; a < 3; ++a) corner[a] = b[key][a].get<double>();
+    }
+    m.bounds = box;
+  }
   return m;
 }
 
@@ -61,6 +77,7 @@ nlohmann::json to_json(const SessionStatus& s) {
           {"loops", s.loops},
           {"gps_fixes", s.gps_fixes},
           {"imu_samples", s.imu_samples},
+          {"ground_truth", s.ground_truth},
           {"scans_per_s", s.scans_per_s},
           {"error", s.error},
           {"created_at", s.created_at},
@@ -83,6 +100,7 @@ SessionStatus session_status_from_json(const nlohmann::json& j) {
   s.loops = jf::optional_count(j, "loops", what).value_or(0);
   s.gps_fixes = jf::optional_count(j, "gps_fixes", what).value_or(0);
   s.imu_samples = jf::optional_count(j, "imu_samples", what).value_or(0);
+  s.ground_truth = jf::optional_count(j, "ground_truth", what).value_or(0);
   s.scans_per_s = jf::optional_number(j, "scans_per_s", what).value_or(0);
   s.error = jf::optional_text(j, "error", what).value_or("");
   s.created_at = jf::optional_number(j, "created_at", what).value_or(0);
@@ -243,6 +261,33 @@ nlohmann::json to_json(const RegionPoints& p) {
 
 nlohmann::json to_json(const Health& h) {
   return {{"status", h.status}, {"version", h.version}, {"uptime_s", h.uptime_s}, {"store", h.store}};
+}
+
+nlohmann::json to_json(const LoopView& l) {
+  const auto xyz = [](const Eigen::Vector3d& p) { return nlohmann::json{p.x(), p.y(), p.z()}; };
+  return {{"session_id", l.session_id},
+          {"from", l.from},
+          {"to", l.to},
+          {"from_scan", l.from_scan},
+          {"to_scan", l.to_scan},
+          {"from_position", xyz(l.from_position)},
+          {"to_position", xyz(l.to_position)},
+          {"fitness", l.fitness ? nlohmann::json(*l.fitness) : nlohmann::json()}};
+}
+
+nlohmann::json to_json(const AccuracyReport& r) {
+  const auto xy = [](const std::vector<Eigen::Vector2d>& points) {
+    nlohmann::json list = nlohmann::json::array();
+    for (const auto& p : points) list.push_back({p.x(), p.y()});
+    return list;
+  };
+  return {{"session_id", r.session_id},
+          {"state", r.state},
+          {"frames_compared", r.frames_compared},
+          {"evaluation", nlohmann::json::parse(r.evaluation)},
+          {"plots", r.plots},
+          {"series", {{"distance_m", r.distance_m}, {"ate_m", r.ate_m}}},
+          {"xy", {{"estimate", xy(r.estimate_xy)}, {"truth", xy(r.truth_xy)}}}};
 }
 
 }  // namespace artslam::api

@@ -15,10 +15,6 @@ namespace artslam::server {
 
 namespace {
 
-api::MapView view_of(const storage::MapInfo& m) {
-  return {m.id, m.name, m.origin, m.created_at, m.sessions};
-}
-
 // Back-pressure: how long a client should wait before sending more, from the session's processing rate.
 int retry_after_for(std::uint64_t excess, double scans_per_s) {
   if (scans_per_s <= 0) return 5;
@@ -74,6 +70,13 @@ storage::SessionInfo StoreService::resolve_session(const storage::MapInfo& map, 
   });
 }
 
+api::MapView StoreService::view_of(const storage::MapInfo& m) const {
+  const storage::MapExtent extent = answer_errors([&] { return store_.map_extent(m.id); });
+  api::MapView v{m.id, m.name, m.origin, m.created_at, m.sessions, extent.keyframes, std::nullopt};
+  if (extent.bounds) v.bounds = api::EnuBox{extent.bounds->min, extent.bounds->max};
+  return v;
+}
+
 api::SessionStatus StoreService::status_of(const storage::SessionInfo& s, const storage::MapInfo& map) const {
   api::SessionStatus st;
   st.id = s.id;
@@ -88,6 +91,7 @@ api::SessionStatus StoreService::status_of(const storage::SessionInfo& s, const 
   st.loops = s.loops;
   st.gps_fixes = s.gps_fixes;
   st.imu_samples = s.imu_samples;
+  st.ground_truth = s.ground_truth;
   st.error = s.error;
   st.created_at = s.created_at;
   st.updated_at = s.updated_at;

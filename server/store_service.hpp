@@ -5,6 +5,7 @@
 
 #include "api/service.hpp"
 #include "core/config/slam_config.hpp"
+#include "core/eval/evaluation.hpp"
 #include "server/log.hpp"
 #include "server/session_workers.hpp"
 
@@ -44,6 +45,11 @@ class StoreService : public api::MapService {
   std::vector<api::KeyframeView> region_keyframes(const std::string& map, const api::RegionQuery& query) override;
   api::RegionPoints region_points(const std::string& map, const api::RegionQuery& query) override;
   api::Download export_map(const std::string& map, const api::ExportRequest& request) override;
+  std::vector<api::LoopView> loops(const std::string& map, const std::optional<std::string>& session) override;
+
+  std::size_t put_ground_truth(const std::string& map, const std::string& session, const Trajectory& truth) override;
+  api::AccuracyReport report(const std::string& map, const std::string& session) override;
+  api::Download report_plot(const std::string& map, const std::string& session, const std::string& plot) override;
 
   api::Health health() override;
   std::string metrics() override;
@@ -55,6 +61,8 @@ class StoreService : public api::MapService {
   storage::MapInfo resolve_map(const std::string& ref) const;
   storage::SessionInfo resolve_session(const storage::MapInfo& map, const std::string& ref) const;
   api::SessionStatus status_of(const storage::SessionInfo& info, const storage::MapInfo& map) const;
+  api::MapView view_of(const storage::MapInfo& map) const;  // with its keyframe count and bounds
+  Evaluation evaluate_against_truth(const storage::SessionInfo& session) const;
   void refuse_if_stopping() const;
 
   storage::MapStore& store_;

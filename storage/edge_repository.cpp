@@ -52,4 +52,29 @@ std::vector<EdgeRecord> select_edges(Database& db, SessionId session) {
   return out;
 }
 
+std::vector<LoopEdge> select_loop_edges(Database& db, MapId map, std::optional<SessionId> session) {
+  auto q = db.cached(
+      "SELECT e.session_id, e.from_keyframe, e.to_keyframe, e.fitness, a.scan_seq, a.optimized, b.scan_seq, "
+      "b.optimized FROM sessions s JOIN edges e ON e.session_id = s.id AND e.type = 'loop' "
+      "JOIN keyframes a ON a.session_id = e.session_id AND a.keyframe_id = e.from_keyframe "
+      "JOIN keyframes b ON b.session_id = e.session_id AND b.keyframe_id = e.to_keyframe "
+      "WHERE s.map_id = ?1 AND (?2 IS NULL OR s.id = ?2) ORDER BY e.session_id, e.id");
+  q->bind(1, map);
+  if (session) q->bind(2, *session);
+  std::vector<LoopEdge> out;
+  while (q->step()) {
+    LoopEdge l;
+    l.session_id = q->column_int(0);
+    l.from = static_cast<std::uint64_t>(q->column_int(1));
+    l.to = static_cast<std::uint64_t>(q->column_int(2));
+    if (!q->column_is_null(3)) l.fitness = q->column_double(3);
+    l.from_scan = static_cast<std::uint64_t>(q->column_int(4));
+    l.from_position = pose_from_blob(q->column_blob_view(5), "loop keyframe pose").translation();
+    l.to_scan = static_cast<std::uint64_t>(q->column_int(6));
+    l.to_position = pose_from_blob(q->column_blob_view(7), "loop keyframe pose").translation();
+    out.push_back(l);
+  }
+  return out;
+}
+
 }  // namespace artslam::storage

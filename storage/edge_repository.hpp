@@ -1,4 +1,5 @@
 #pragma once
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -11,5 +12,8 @@ namespace artslam::storage {
 
 void upsert_edges(Database& db, SessionId session, std::span<const EdgeRecord> edges);
 std::vector<EdgeRecord> select_edges(Database& db, SessionId session);
+// The loop edges of every session of a map (or of `session`) with their keyframes' scans and optimised
+// positions, by session then insertion order.
+std::vector<LoopEdge> select_loop_edges(Database& db, MapId map, std::optional<SessionId> session);
 
 }  // namespace artslam::storage

@@ -12,6 +12,7 @@
 #include "storage/scan_inbox.hpp"
 #include "storage/sensor_repository.hpp"
 #include "storage/session_repository.hpp"
+#include "storage/truth_repository.hpp"
 
 namespace artslam::storage {
 
@@ -58,6 +59,13 @@ void MapStore::delete_map(MapId map) {
   for (const SessionInfo& s : select_sessions(w.db(), map)) delete_session_row(w.db(), s.id);
   delete_map_row(w.db(), map);
   tx.commit();
+}
+
+MapExtent MapStore::map_extent(MapId map) const {
+  auto r = pool_.reader();
+  ReadTransaction snapshot(r.db());
+  require_map(r.db(), map);
+  return select_map_extent(r.db(), map);
 }
 
 // --- Sessions --------------------------------------------------------------------------------------
@@ -202,6 +210,22 @@ std::vector<ImuSample> MapStore::get_imu(SessionId session) const {
   return select_imu(r.db(), session);
 }
 
+// --- Ground truth ----------------------------------------------------------------------------------
+
+void MapStore::put_ground_truth(SessionId session, const Trajectory& truth) {
+  auto w = pool_.writer();
+  Transaction tx(w.db());
+  require_session_head(w.db(), session);
+  replace_ground_truth(w.db(), session, truth);
+  touch_session(w.db(), session);
+  tx.commit();
+}
+
+Trajectory MapStore::get_ground_truth(SessionId session) const {
+  auto r = pool_.reader();
+  return select_ground_truth(r.db(), session);
+}
+
 // --- Pipeline results ------------------------------------------------------------------------------
 
 void MapStore::put_results(SessionId session, const ResultBatch& batch) {
@@ -297,6 +321,13 @@ std::vector<FramePose> MapStore::optimized_frame_poses(SessionId session) const 
   for (FramePose& f : frames)
     if (const auto it = correction.find(f.keyframe_id); it != correction.end()) f.pose = it->second * f.pose;
   return frames;
+}
+
+std::vector<LoopEdge> MapStore::loop_edges(MapId map, std::optional<SessionId> session) const {
+  auto r = pool_.reader();
+  ReadTransaction snapshot(r.db());
+  require_map(r.db(), map);
+  return select_loop_edges(r.db(), map, session);
 }
 
 // --- Region queries --------------------------------------------------------------------------------

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "core/io/trajectory_io.hpp"
 #include "core/types/scan.hpp"
 #include "core/types/sensors.hpp"
 #include "storage/cloud_codec.hpp"
@@ -48,8 +49,10 @@ class MapStore {
   // Sets the origin of the map's ENU frame once (its first good GPS fix): true if set now, false if the
   // map already had exactly this origin, kConflict if it had another (moving it would move every pose).
   bool set_map_origin(MapId map, const GeoPoint& origin);
-  // The map and everything in it: sessions, scans, keyframes, their index rows, edges.
+  // The map and everything in it: sessions, scans, keyframes, their index rows, edges, ground truth.
   void delete_map(MapId map);
+  // Its keyframe count and map-frame box (kNotFound for an unknown map).
+  MapExtent map_extent(MapId map) const;
 
   // --- Sessions -------------------------------------------------------------------------------------
   SessionInfo create_session(MapId map, const SessionSpec& spec);  // state receiving; kConflict if the name is taken
@@ -85,6 +88,11 @@ class MapStore {
   std::size_t put_imu(SessionId session, std::span<const ImuSample> samples);
   std::vector<ImuSample> get_imu(SessionId session) const;
 
+  // --- Ground truth (an input: kept through a reprocess, gone with its session) ---------------------
+  // Replaces the session's truth in any state: pose i is the truth of scan seq i (LiDAR frame).
+  void put_ground_truth(SessionId session, const Trajectory& truth);
+  Trajectory get_ground_truth(SessionId session) const;  // empty when none; no stamps
+
   // --- Pipeline results (each call one transaction; re-putting the same item overwrites it) ----------
   // Accepted while the session is receiving or processing; a done or failed session's results are final
   // (kConflict).
@@ -104,6 +112,9 @@ class MapStore {
   // Every scan's pose in the map frame: its keyframe's optimised pose · odometry⁻¹ · the scan's odometry pose
   // (as the offline run does). Scans whose keyframe is not stored keep their odometry pose.
   std::vector<FramePose> optimized_frame_poses(SessionId session) const;
+  // Loop closures of every session of the map (or of `session`) with their keyframes' scans and
+  // optimised map-frame positions, by session then the order they were found.
+  std::vector<LoopEdge> loop_edges(MapId map, std::optional<SessionId> session = {}) const;
 
   // --- Region queries (map frame: ENU at the map's origin) ---------------------------------------------
   // Keyframes of every session of the map (or of `session`) whose map-frame bounds intersect the box,

@@ -49,6 +49,7 @@ struct SessionInfo {
   std::uint64_t scans_in_inbox = 0;  // raw scans held now
   std::uint64_t frames = 0;          // scans with a stored pose
   std::uint64_t keyframes = 0, edges = 0, loops = 0, gps_fixes = 0, imu_samples = 0;
+  std::uint64_t ground_truth = 0;    // truth poses stored (0: none)
   double created_at = 0, updated_at = 0;
 };
 
@@ -70,6 +71,22 @@ struct KeyframeSummary {
   std::size_t points = 0;
   BBox local_bounds;  // of the cloud, sensor frame
   BBox bounds;        // map frame, under `optimized` (transformed_bounds)
+};
+
+// How much of a map is mapped: its keyframes over every session and the map-frame box of their bounds
+// (none without a keyframe), read from the R*Tree, so it follows re-optimised poses as region queries do.
+struct MapExtent {
+  std::size_t keyframes = 0;
+  std::optional<BBox> bounds;
+};
+
+// A loop closure of a session with where its two keyframes are: their scans and optimised map-frame
+// positions.
+struct LoopEdge {
+  SessionId session_id = 0;
+  std::uint64_t from = 0, to = 0, from_scan = 0, to_scan = 0;
+  Eigen::Vector3d from_position = Eigen::Vector3d::Zero(), to_position = Eigen::Vector3d::Zero();
+  std::optional<double> fitness;
 };
 
 struct KeyframePose {

@@ -8,6 +8,21 @@
 
 namespace artslam::storage {
 
+MapExtent select_map_extent(Database& db, MapId map) {
+  auto q = db.cached(
+      "SELECT count(*), min(min_x), min(min_y), min(min_z), max(max_x), max(max_y), max(max_z) FROM keyframe_bounds "
+      "WHERE min_map <= ?1 AND max_map >= ?1");
+  q->bind(1, static_cast<double>(map));
+  MapExtent extent;
+  if (!q->step()) return extent;
+  extent.keyframes = static_cast<std::size_t>(q->column_int(0));
+  if (extent.keyframes == 0 || q->column_is_null(1)) return extent;
+  BBox b;
+  for (int a = 0; a < 3; ++a) b.min[a] = q->column_double(1 + a), b.max[a] = q->column_double(4 + a);
+  extent.bounds = b;
+  return extent;
+}
+
 std::vector<BoxHit> select_keyframes_in_box(Database& db, MapId map, const BBox& box, std::optional<SessionId> session) {
   validate(box);
   static const std::string sql =

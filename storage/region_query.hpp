@@ -16,6 +16,10 @@ struct BoxHit {
   std::int64_t kf = 0;  // the row key, to read its cloud
 };
 
+// The map's keyframe count and the box around their map-frame bounds, by SQL aggregates over the map's
+// R*Tree rows (one per keyframe): float32 bounds rounded outwards, so it holds every keyframe's exact box.
+MapExtent select_map_extent(Database& db, MapId map);
+
 std::vector<BoxHit> select_keyframes_in_box(Database& db, MapId map, const BBox& box, std::optional<SessionId> session);
 
 // The points of `hits` under their optimised poses that lie in `box` and pass `inside` (when given: the

@@ -153,7 +153,18 @@ CREATE TABLE frontend_state (
 );
 )sql";
 
-constexpr std::array<Migration, 1> kMigrations{{{1, kSchemaV1}}};
+// v2: a session's ground truth (what the client sent, LiDAR frame, pose 0 = identity), one pose per scan
+// seq, replaced as a whole; an input like the inbox, so a reprocess keeps it.
+constexpr std::string_view kSchemaV2 = R"sql(
+CREATE TABLE ground_truth (
+  session_id INTEGER NOT NULL REFERENCES sessions(id) ON DELETE CASCADE,
+  seq INTEGER NOT NULL CHECK (seq >= 0),
+  pose BLOB NOT NULL,  -- 12 doubles, as frame_poses
+  PRIMARY KEY (session_id, seq)
+) WITHOUT ROWID;
+)sql";
+
+constexpr std::array<Migration, 2> kMigrations{{{1, kSchemaV1}, {2, kSchemaV2}}};
 
 }  // namespace
 

@@ -16,7 +16,8 @@ constexpr std::string_view kSelect =
     "(SELECT count(*) FROM edges WHERE session_id = s.id AND type = 'loop'), "
     "(SELECT count(*) FROM gps_fixes WHERE session_id = s.id), "
     "(SELECT count(*) FROM imu_samples WHERE session_id = s.id), "
-    "s.created_at, s.updated_at FROM sessions s ";
+    "s.created_at, s.updated_at, "
+    "(SELECT count(*) FROM ground_truth WHERE session_id = s.id) FROM sessions s ";
 
 SessionInfo read_session(Statement& q) {
   SessionInfo s;
@@ -40,6 +41,7 @@ SessionInfo read_session(Statement& q) {
   s.imu_samples = count(16);
   s.created_at = q.column_double(17);
   s.updated_at = q.column_double(18);
+  s.ground_truth = count(19);
   return s;
 }
 

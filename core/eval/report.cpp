@@ -5,6 +5,7 @@
 #include <iomanip>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <stdexcept>
 
 #include "artslam/version.hpp"
 #include "core/eval/plot_svg.hpp"
@@ -130,26 +131,38 @@ std::string evaluation_table(const Evaluation& ev) {
   return out.str();
 }
 
+const std::vector<std::string>& eval_plot_names() {
+  static const std::vector<std::string> names = {"trajectory.svg", "error_over_distance.svg"};
+  return names;
+}
+
+std::string eval_plot_svg(const Evaluation& ev, const std::string& plot) {
+  // File names only: full paths do not fit a title.
+  const std::string name = std::filesystem::path(ev.est_name).filename().string() + " vs " +
+                           std::filesystem::path(ev.gt_name).filename().string();
+  if (plot == "trajectory.svg") {
+    std::vector<Eigen::Vector2d> gt_xy, est_xy;
+    for (const auto& p : ev.gt.poses) gt_xy.emplace_back(p.translation().head<2>());
+    for (const auto& p : ev.est_aligned.poses) est_xy.emplace_back(p.translation().head<2>());
+    return trajectory_svg(gt_xy, est_xy, ev.ate.errors,
+                          name + ": top view, align " + std::string(to_string(ev.align)) + ", ATE rmse " +
+                              fixed(ev.ate.stats.rmse, 3) + " m");
+  }
+  if (plot == "error_over_distance.svg")
+    return error_over_distance_svg(ev.distance_m, ev.ate.errors, name + ": ATE over distance");
+  throw std::invalid_argument("no evaluation plot named '" + plot + "'");
+}
+
 std::vector<std::filesystem::path> write_eval_plots(const Evaluation& ev, const std::filesystem::path& dir) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) throw IoError(dir, "cannot create folder: " + ec.message());
-
-  std::vector<Eigen::Vector2d> gt_xy, est_xy;
-  for (const auto& p : ev.gt.poses) gt_xy.emplace_back(p.translation().head<2>());
-  for (const auto& p : ev.est_aligned.poses) est_xy.emplace_back(p.translation().head<2>());
-  // File names only: full paths do not fit a title.
-  const std::string name = std::filesystem::path(ev.est_name).filename().string() + " vs " +
-                           std::filesystem::path(ev.gt_name).filename().string();
-
-  const auto trajectory = dir / "trajectory.svg";
-  write_file(trajectory, trajectory_svg(gt_xy, est_xy, ev.ate.errors,
-                                        name + ": top view, align " + std::string(to_string(ev.align)) +
-                                            ", ATE rmse " + fixed(ev.ate.stats.rmse, 3) + " m"));
-  const auto over_distance = dir / "error_over_distance.svg";
-  write_file(over_distance,
-             error_over_distance_svg(ev.distance_m, ev.ate.errors, name + ": ATE over distance"));
-  return {trajectory, over_distance};
+  std::vector<std::filesystem::path> files;
+  for (const auto& plot : eval_plot_names()) {
+    files.push_back(dir / plot);
+    write_file(files.back(), eval_plot_svg(ev, plot));
+  }
+  return files;
 }
 
 }  // namespace artslam

@@ -17,7 +17,13 @@ std::string evaluation_json(const Evaluation& evaluation);
 // The table `artslam eval` prints.
 std::string evaluation_table(const Evaluation& evaluation);
 
-// Writes trajectory.svg and error_over_distance.svg into dir (created if missing); returns their paths.
+// The plots of an evaluation, by file name: trajectory.svg (top view of truth and aligned estimate,
+// coloured by error) and error_over_distance.svg. A fixed list: callers match names against it.
+const std::vector<std::string>& eval_plot_names();
+// The SVG document of the plot `name` (one of eval_plot_names()); std::invalid_argument for another.
+std::string eval_plot_svg(const Evaluation& evaluation, const std::string& name);
+
+// Writes every plot of eval_plot_names() into dir (created if missing); returns their paths.
 // Throws IoError naming the file that cannot be written.
 std::vector<std::filesystem::path> write_eval_plots(const Evaluation& evaluation,
                                                     const std::filesystem::path& dir);

@@ -11,7 +11,9 @@ namespace artslam {
 // (std::from_chars: locale-independent, no silent partial parses).
 std::optional<std::vector<double>> parse_numbers(std::string_view line);
 
-// The lines of a text file, without trailing '\r'. Throws IoError if the file cannot be read.
+// The lines of a text, without trailing '\r' (a final line break ends the last line, it starts none).
+std::vector<std::string> split_lines(std::string_view text);
+// The lines of a text file, as split_lines. Throws IoError if the file cannot be read.
 std::vector<std::string> read_lines(const std::filesystem::path& file);
 
 bool is_blank(std::string_view line);

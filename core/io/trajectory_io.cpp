@@ -4,6 +4,7 @@
 #include <cmath>
 #include <fstream>
 #include <iomanip>
+#include <sstream>
 
 #include "core/io/io_error.hpp"
 #include "core/io/text_parse.hpp"
@@ -44,32 +45,48 @@ std::ofstream open_for_writing(const std::filesystem::path& file) {
 
 }  // namespace
 
-Trajectory read_kitti_trajectory(const std::filesystem::path& file) {
+namespace {
+
+Trajectory parse_kitti_lines(const std::vector<std::string>& lines, const std::filesystem::path& source) {
   Trajectory trajectory;
-  const auto lines = read_lines(file);
   for (std::size_t i = 0; i < lines.size(); ++i) {
     if (is_blank(lines[i])) continue;
     const auto values = parse_numbers(lines[i]);
-    if (!values) throw IoError(file, i + 1, "not a line of numbers");
+    if (!values) throw IoError(source, i + 1, "not a line of numbers");
     if (values->size() != 12)
-      throw IoError(file, i + 1, "expected 12 numbers (3x4 pose), found " + std::to_string(values->size()));
-    if (!all_finite(*values)) throw IoError(file, i + 1, "pose holds NaN or Inf");
+      throw IoError(source, i + 1, "expected 12 numbers (3x4 pose), found " + std::to_string(values->size()));
+    if (!all_finite(*values)) throw IoError(source, i + 1, "pose holds NaN or Inf");
     Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
     for (int r = 0; r < 3; ++r)
       for (int c = 0; c < 4; ++c) pose.matrix()(r, c) = (*values)[static_cast<std::size_t>(4 * r + c)];
-    check_rotation(file, i + 1, pose.linear());
+    check_rotation(source, i + 1, pose.linear());
     pose.linear() = nearest_rotation(pose.linear());
     trajectory.poses.push_back(pose);
   }
   return trajectory;
 }
 
-void write_kitti_trajectory(const std::filesystem::path& file, const Trajectory& trajectory) {
-  auto out = open_for_writing(file);
+}  // namespace
+
+Trajectory parse_kitti_trajectory(std::string_view text, const std::filesystem::path& source) {
+  return parse_kitti_lines(split_lines(text), source);
+}
+
+Trajectory read_kitti_trajectory(const std::filesystem::path& file) { return parse_kitti_lines(read_lines(file), file); }
+
+std::string kitti_trajectory_text(const Trajectory& trajectory) {
+  std::ostringstream out;
+  out << std::setprecision(12);
   for (const auto& pose : trajectory.poses) {
     for (int r = 0; r < 3; ++r)
       for (int c = 0; c < 4; ++c) out << pose.matrix()(r, c) << (r == 2 && c == 3 ? '\n' : ' ');
   }
+  return out.str();
+}
+
+void write_kitti_trajectory(const std::filesystem::path& file, const Trajectory& trajectory) {
+  auto out = open_for_writing(file);
+  out << kitti_trajectory_text(trajectory);
   if (!out) throw IoError(file, "write failed");
 }
 

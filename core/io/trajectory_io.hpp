@@ -1,6 +1,8 @@
 #pragma once
 #include <Eigen/Geometry>
 #include <filesystem>
+#include <string>
+#include <string_view>
 #include <vector>
 
 namespace artslam {
@@ -16,8 +18,11 @@ struct Trajectory {
 // trajectories and of every trajectory this project writes. An empty trajectory stays empty.
 void make_relative_to_first(Trajectory& trajectory);
 
-// KITTI: one pose a line, the 12 numbers of the row-major 3x4 [R|t].
+// KITTI: one pose a line, the 12 numbers of the row-major 3x4 [R|t]; blank lines are skipped.
+// Errors are IoError naming `source` (the file, or what the text is) and the line.
+Trajectory parse_kitti_trajectory(std::string_view text, const std::filesystem::path& source);
 Trajectory read_kitti_trajectory(const std::filesystem::path& file);
+std::string kitti_trajectory_text(const Trajectory& trajectory);
 void write_kitti_trajectory(const std::filesystem::path& file, const Trajectory& trajectory);
 
 // TUM: "timestamp tx ty tz qx qy qz qw" a line; lines starting with '#' are comments.
