@@ -56,21 +56,30 @@ json schemas() {
   const json geo = {{"type", "object"},
                     {"properties", {{"latitude", number}, {"longitude", number}, {"altitude", number}}},
                     {"required", {"latitude", "longitude"}}};
+  const json xyz = {{"type", "array"}, {"items", number}, {"minItems", 3}, {"maxItems", 3}};
+  const json xy_list = {{"type", "array"}, {"items", {{"type", "array"}, {"items", number}, {"minItems", 2}, {"maxItems", 2}}}};
+  const json numbers = {{"type", "array"}, {"items", number}};
   const json pose = {{"type", "array"}, {"items", number}, {"minItems", 16}, {"maxItems", 16},
                      {"description", "row-major 4x4 matrix"}};
   return {
       {"Error", {{"type", "object"}, {"properties", {{"error", string}, {"detail", string}}}, {"required", {"error", "detail"}}}},
       {"GeoPoint", geo},
+      {"Box", {{"type", "object"},
+               {"properties", {{"min", xyz}, {"max", xyz}}},
+               {"description", "map frame (ENU at the map origin), metres"}}},
       {"Map", {{"type", "object"},
                {"properties", {{"id", integer}, {"name", string}, {"origin", ref("GeoPoint")}, {"created_at", number},
-                               {"sessions", integer}}}}},
+                               {"sessions", integer}, {"keyframes", integer},
+                               {"bounds", {{"allOf", {ref("Box")}}, {"nullable", true},
+                                           {"description", "every keyframe's map-frame bounds; null without keyframes"}}}}}}},
       {"NewMap", {{"type", "object"}, {"properties", {{"name", string}, {"origin", ref("GeoPoint")}}}, {"required", {"name"}}}},
       {"Session", {{"type", "object"},
                    {"properties", {{"id", integer}, {"map_id", integer}, {"map", string}, {"name", string},
                                    {"state", {{"type", "string"}, {"enum", {"receiving", "processing", "done", "failed"}}}},
                                    {"expected_scans", integer}, {"scans_received", integer}, {"scans_processed", integer},
                                    {"keyframes", integer}, {"loops", integer}, {"gps_fixes", integer},
-                                   {"imu_samples", integer}, {"scans_per_s", number}, {"error", string},
+                                   {"imu_samples", integer}, {"ground_truth", integer}, {"scans_per_s", number},
+                                   {"error", string},
                                    {"created_at", number}, {"updated_at", number}}}}},
       {"NewSession", {{"type", "object"},
                       {"properties", {{"name", string},
@@ -106,6 +115,19 @@ json schemas() {
       {"Points", {{"type", "object"},
                   {"properties", {{"points", {{"type", "array"}, {"items", {{"type", "array"}, {"items", number}}}}},
                                   {"count", integer}, {"keyframes", integer}, {"points_read", integer}}}}},
+      {"Loop", {{"type", "object"},
+                {"properties", {{"session_id", integer}, {"from", integer}, {"to", integer}, {"from_scan", integer},
+                                {"to_scan", integer}, {"from_position", xyz}, {"to_position", xyz},
+                                {"fitness", {{"type", "number"}, {"nullable", true}}}}}}},
+      {"Loops", {{"type", "object"},
+                 {"properties", {{"loops", {{"type", "array"}, {"items", ref("Loop")}}}, {"count", integer}}}}},
+      {"TruthStored", {{"type", "object"}, {"properties", {{"poses", integer}}}}},
+      {"Report", {{"type", "object"},
+                  {"properties", {{"session_id", integer}, {"state", string}, {"frames_compared", integer},
+                                  {"evaluation", {{"type", "object"}, {"description", "as artslam run's report.json eval"}}},
+                                  {"plots", {{"type", "array"}, {"items", string}}},
+                                  {"series", {{"type", "object"}, {"properties", {{"distance_m", numbers}, {"ate_m", numbers}}}}},
+                                  {"xy", {{"type", "object"}, {"properties", {{"estimate", xy_list}, {"truth", xy_list}}}}}}}}},
       {"Health", {{"type", "object"},
                   {"properties", {{"status", string}, {"version", string}, {"uptime_s", number}, {"store", string}}}}},
   };
@@ -202,6 +224,22 @@ json build() {
   for (const auto& e : export_params) map_export_params.push_back(e);
   paths["/v1/maps/{map}/export"]["get"] = op("The whole map (every session) as a file", map_export_params,
                                              {{"200", export_files}, {"409", reply("nothing to export yet", ref("Error"))}}, false);
+  paths["/v1/maps/{map}/loops"]["get"] =
+      op("Loop closures of every session (or one)", {map, session_q}, {{"200", reply("loops", ref("Loops"))}}, false);
+  paths[s + "/loops"]["get"] = op("A session's loop closures", {map, session}, {{"200", reply("loops", ref("Loops"))}}, false);
+  paths[s + "/groundtruth"]["put"] =
+      op("Replace the session's ground truth (line i: the LiDAR pose of scan i; made relative to the first)", {map, session},
+         {{"200", reply("stored", ref("TruthStored"))}, {"415", reply("not KITTI pose text", ref("Error"))}}, true, true,
+         {{"required", true},
+          {"content", {{"text/x-kitti-poses", {{"schema", {{"type", "string"}, {"description", "KITTI pose lines: 12 numbers, row-major 3x4"}}}}},
+                       {"text/plain", {{"schema", {{"type", "string"}}}}}}}});
+  paths[s + "/report"]["get"] =
+      op("The session's accuracy against its ground truth, on the scans so far", {map, session},
+         {{"200", reply("report", ref("Report"))}, {"409", reply("no scan poses yet", ref("Error"))}}, false);
+  paths[s + "/report/{plot}"]["get"] =
+      op("A plot of the report", {map, session, path_param("plot", "a name listed in the report's plots")},
+         {{"200", file_reply("SVG document", {"image/svg+xml"})}, {"409", reply("no scan poses yet", ref("Error"))}},
+         false);
 
   return {{"openapi", "3.0.3"},
           {"info", {{"title", "ART-SLAM map server"},

@@ -24,6 +24,8 @@ class FakeService : public api::MapService {
   std::vector<ImuSample> imu;
   api::RegionQuery last_query;
   api::ExportRequest last_export;
+  std::optional<std::string> last_loops_session;
+  std::map<std::pair<std::string, std::string>, Trajectory> truths;
 
   api::MapView create_map(const api::CreateMapRequest& r) override {
     std::lock_guard lock(mutex);
@@ -151,6 +153,56 @@ class FakeService : public api::MapService {
     find_map(map);
     last_export = r;
     return {"application/octet-stream", "map." + r.format, "bytes", {{"X-Test", "1"}}};
+  }
+  std::vector<api::LoopView> loops(const std::string& map, const std::optional<std::string>& session) override {
+    std::lock_guard lock(mutex);
+    find_map(map);
+    if (session) find_session(map, *session);
+    last_loops_session = session;
+    api::LoopView l;
+    l.session_id = 1;
+    l.from = 2;
+    l.to = 9;
+    l.from_scan = 20;
+    l.to_scan = 90;
+    l.from_position = {1, 2, 3};
+    l.to_position = {4, 5, 6};
+    api::LoopView unmeasured = l;
+    unmeasured.fitness.reset();
+    l.fitness = 0.25;
+    return {l, unmeasured};
+  }
+  std::size_t put_ground_truth(const std::string& map, const std::string& session, const Trajectory& truth) override {
+    std::lock_guard lock(mutex);
+    ++writes;
+    auto& s = find_session(map, session);
+    truths[{s.map, s.name}] = truth;
+    s.ground_truth = truth.size();
+    return truth.size();
+  }
+  // A fixed report once the session has truth (404 before, as the server).
+  api::AccuracyReport report(const std::string& map, const std::string& session) override {
+    std::lock_guard lock(mutex);
+    auto& s = find_session(map, session);
+    if (!truths.count({s.map, s.name})) throw api::not_found("session " + s.name + " has no ground truth");
+    api::AccuracyReport r;
+    r.session_id = s.id;
+    r.state = s.state;
+    r.frames_compared = 3;
+    r.evaluation = R"({"frames": 3, "ate": {"rmse": 0.5}})";
+    r.plots = {"trajectory.svg"};
+    r.distance_m = {0, 1, 2};
+    r.ate_m = {0.1, 0.2, 0.3};
+    r.estimate_xy = {{0, 0}, {1, 0}, {2, 0}};
+    r.truth_xy = {{0, 0}, {1, 0.5}, {2, 1}};
+    return r;
+  }
+  std::string last_plot;
+  api::Download report_plot(const std::string& map, const std::string& session, const std::string& plot) override {
+    std::lock_guard lock(mutex);
+    find_session(map, session);
+    last_plot = plot;
+    return {"image/svg+xml", "", "<svg/>", {}};
   }
   api::Health health() override { return {}; }
   std::string metrics() override { return "artslam_fake_up 1\n"; }

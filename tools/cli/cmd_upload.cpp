@@ -22,7 +22,8 @@
 
 // artslam upload DATASET --server URL --map M [--session S] [--token T] [--wait]: streams a drive to
 // artslam-server (scans in order, GPS, IMU), resumes what an earlier attempt left (the server says which
-// seqs it lacks), finishes the session and optionally waits for its map (issue 7).
+// seqs it lacks), sends the drive's ground truth when it has one (unless --no-truth), finishes the session
+// and optionally waits for its map (issue 7).
 
 namespace artslam::cli {
 
@@ -34,7 +35,7 @@ struct UploadOptions {
   ServerOptions server;
   std::string dataset, map, session;
   std::vector<std::string> configs;
-  bool wait = false, json = false;
+  bool wait = false, json = false, no_truth = false;
   int parallel = 2;
   std::optional<std::uint64_t> limit;
 };
@@ -161,6 +162,20 @@ int run_upload(const UploadOptions& o) {
   std::cerr << "map '" << map.name << "' (id " << map.id << "), session '" << session.name << "' (id " << session.id
             << "), " << session.state << '\n';
 
+  // The drive's ground truth (LiDAR frame, frame 0 = identity), so the server can report the accuracy.
+  // Sent whatever the session's state: a PUT replaces it, so a resumed upload sends it again harmlessly.
+  if (d.ground_truth && !o.no_truth) {
+    try {
+      Trajectory truth = d.load_ground_truth();
+      truth.poses.resize(std::min<std::size_t>(truth.poses.size(), frames));
+      truth.stamps.clear();
+      const std::size_t stored = client.put_ground_truth(map.name, ref, truth);
+      std::cerr << "ground truth: " << stored << " poses sent (" << d.ground_truth->kind << ")\n";
+    } catch (const IoError& e) {
+      std::cerr << "warning: ground truth not sent: " << e.what() << '\n';  // the drive still maps
+    }
+  }
+
   const auto start = std::chrono::steady_clock::now();
   Sent sent;
   if (session.state == "receiving") {
@@ -209,6 +224,7 @@ void add_upload_command(CLI::App& app) {
   cmd->add_flag("--json", o->json, "Print the final status as JSON");
   cmd->add_option("--parallel", o->parallel, "Concurrent uploads")->check(CLI::Range(1, 16))->capture_default_str();
   cmd->add_option("--frames", o->limit, "Upload only the first N scans");
+  cmd->add_flag("--no-truth", o->no_truth, "Do not send the drive's ground truth (sent by default when it has one)");
   cmd->callback([o] {
     const int code = run_upload(*o);
     if (code != 0) throw CLI::RuntimeError(code);
