@@ -139,12 +139,13 @@ TEST(StoreOpen, MigratesForwardKeepingData) {
   TempDir dir;
   const auto path = dir / "old.db";
   { MapStore store(path); store.create_map("kept"); }
-  // A future build's migrations: v1 as today, then a v2 that adds a column.
-  const std::vector<Migration> future{artslam::storage::schema_migrations()[0],
-                                      {2, "ALTER TABLE maps ADD COLUMN note TEXT NOT NULL DEFAULT 'v2';"}};
+  // A future build's migrations: today's, then one more that adds a column.
+  const int next = current_schema_version() + 1;
+  std::vector<Migration> future(artslam::storage::schema_migrations().begin(), artslam::storage::schema_migrations().end());
+  future.push_back({next, "ALTER TABLE maps ADD COLUMN note TEXT NOT NULL DEFAULT 'v2';"});
   {
     auto db = open_store(path, false, 1000, future);
-    EXPECT_EQ(db->query_int("PRAGMA user_version"), 2);
+    EXPECT_EQ(db->query_int("PRAGMA user_version"), next);
     auto q = db->prepare("SELECT name, note FROM maps");
     ASSERT_TRUE(q.step());
     EXPECT_EQ(q.column_text(0), "kept");
@@ -158,14 +159,15 @@ TEST(StoreOpen, AFailedMigrationChangesNothing) {
   TempDir dir;
   const auto path = dir / "old.db";
   { MapStore store(path); store.create_map("kept"); }
-  const std::vector<Migration> broken{artslam::storage::schema_migrations()[0],
-                                      {2, "ALTER TABLE maps ADD COLUMN note TEXT; ALTER TABLE no_such ADD COLUMN x;"}};
+  const int next = current_schema_version() + 1;
+  std::vector<Migration> broken(artslam::storage::schema_migrations().begin(), artslam::storage::schema_migrations().end());
+  broken.push_back({next, "ALTER TABLE maps ADD COLUMN note TEXT; ALTER TABLE no_such ADD COLUMN x;"});
   const auto f = failure_of([&] { open_store(path, false, 1000, broken); });
   EXPECT_TRUE(f.thrown);
-  EXPECT_NE(f.message.find("migration to schema version 2"), std::string::npos) << f.message;
-  MapStore store(path);  // still a valid v1 store, without the half-added column
+  EXPECT_NE(f.message.find("migration to schema version " + std::to_string(next)), std::string::npos) << f.message;
+  MapStore store(path);  // still a valid store of today's version, without the half-added column
   EXPECT_TRUE(store.find_map("kept"));
   Database db(path.string(), OpenMode::kReadOnly);
-  EXPECT_EQ(db.query_int("PRAGMA user_version"), 1);
+  EXPECT_EQ(db.query_int("PRAGMA user_version"), current_schema_version());
   EXPECT_THROW(db.prepare("SELECT note FROM maps"), artslam::storage::StoreError);
 }
