@@ -14,7 +14,8 @@
 #include <httplib.h>
 
 // The real programs: a throwaway artslam-server on 127.0.0.1 (port 0), a simulated drive uploaded with
-// `artslam upload`, then status, trajectory, a region query and an export; SIGTERM and a restart that
+// `artslam upload` (with its ground truth), then status, the accuracy report, trajectory, a region query
+// and an export; SIGTERM and a restart that
 // resumes the unfinished session; an upload killed half-way and resumed without resending.
 
 using namespace artslam;
@@ -99,6 +100,7 @@ TEST_F(ServerProcess, UploadWaitThenStatusTrajectoryRegionAndExport) {
   auto upload = cli("upload", {"upload", drive(), "--server", url, "--map", "town", "--session", "loop", "--wait"});
   ASSERT_EQ(upload->wait(300s), 0) << upload->err() << upload->out();
   EXPECT_THAT(upload->err(), HasSubstr("uploaded 60 scans (0 already stored)"));
+  EXPECT_THAT(upload->err(), HasSubstr("ground truth: 60 poses sent"));
   EXPECT_THAT(upload->out(), HasSubstr("'loop' of map 'town': done"));
 
   auto status = cli("status", {"status", "--server", url, "--map", "town", "--session", "loop", "--json"});
@@ -124,8 +126,18 @@ TEST_F(ServerProcess, UploadWaitThenStatusTrajectoryRegionAndExport) {
   for (std::size_t i = 0; i < truth.size(); ++i)
     EXPECT_LT((truth.poses[i].translation() - trajectory.poses[i].translation() - offset).norm(), 1.0) << "scan " << i;
 
-  // A region query around the start of the drive, through HTTP.
+  // The truth `artslam upload` sent, and the accuracy report against it.
   auto c = http(url);
+  EXPECT_EQ(s["ground_truth"], kFrames);
+  const auto report = c.Get("/v1/maps/town/sessions/loop/report");
+  ASSERT_TRUE(report);
+  ASSERT_EQ(report->status, 200) << report->body;
+  const auto r = nlohmann::json::parse(report->body);
+  EXPECT_EQ(r["frames_compared"], kFrames);
+  EXPECT_LT(r["evaluation"]["ate"]["rmse"].get<double>(), 1.0);
+  EXPECT_EQ(c.Get("/v1/maps/town/sessions/loop/report/trajectory.svg")->get_header_value("Content-Type"), "image/svg+xml");
+
+  // A region query around the start of the drive, through HTTP.
   const Eigen::Vector3d p0 = trajectory.poses[0].translation();
   const std::string box = std::to_string(p0.x() - 30) + "," + std::to_string(p0.y() - 30) + "," +
                           std::to_string(p0.x() + 30) + "," + std::to_string(p0.y() + 30);
@@ -162,11 +174,13 @@ TEST_F(ServerProcess, SigtermStopsCleanlyAndARestartResumesTheUnfinishedSession)
   std::string url;
   auto first = start_server("first", url);
   ASSERT_FALSE(url.empty()) << first->err();
-  auto upload = cli("upload", {"upload", drive(), "--server", url, "--map", "town", "--session", "loop"});
+  auto upload = cli("upload", {"upload", drive(), "--server", url, "--map", "town", "--session", "loop", "--no-truth"});
   ASSERT_EQ(upload->wait(300s), 0) << upload->err();  // every scan acknowledged, the session finished
+  EXPECT_THAT(upload->err(), ::testing::Not(HasSubstr("ground truth")));
   const auto before = session_json(url, "loop");
   ASSERT_FALSE(before.empty());
   EXPECT_EQ(before["scans_received"], kFrames);
+  EXPECT_EQ(before["ground_truth"], 0);
 
   const auto sent = std::chrono::steady_clock::now();
   first->signal(SIGTERM);
