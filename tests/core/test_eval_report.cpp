@@ -133,6 +133,19 @@ TEST(Eval, PlotsAreWellFormedSvg) {
   EXPECT_THAT(read_all(files[1]), HasSubstr("distance travelled along the truth [m]"));
 }
 
+// The plots by name (what the server answers) are the files' documents; no other name is a plot.
+TEST(Eval, PlotsByNameAreTheFilesDocuments) {
+  TempDir dir;
+  const auto ev = sample_evaluation();
+  const auto files = write_eval_plots(ev, dir.path());
+  ASSERT_EQ(files.size(), eval_plot_names().size());
+  for (std::size_t i = 0; i < files.size(); ++i) {
+    EXPECT_EQ(files[i].filename().string(), eval_plot_names()[i]);
+    EXPECT_EQ(read_all(files[i]), eval_plot_svg(ev, eval_plot_names()[i]));
+  }
+  EXPECT_THROW(eval_plot_svg(ev, "../trajectory.svg"), std::invalid_argument);
+}
+
 TEST(Eval, PlotsOfIdenticalTrajectoriesAreStillValid) {
   TempDir dir;
   const auto ev = evaluate(wiggly_path(3), wiggly_path(3));

@@ -7,6 +7,9 @@
 #include "core/io/trajectory_io.hpp"
 #include "temp_dir.hpp"
 
+#include <fstream>
+#include <iterator>
+
 using namespace artslam;
 using artslam::test::TempDir;
 using artslam::test::error_of;
@@ -41,6 +44,30 @@ TEST(TrajectoryIo, KittiRoundTrip) {
   ASSERT_EQ(back.size(), t.size());
   EXPECT_TRUE(back.stamps.empty());
   for (std::size_t i = 0; i < t.size(); ++i) EXPECT_TRUE(back.poses[i].isApprox(t.poses[i], 1e-9)) << i;
+}
+
+// The text forms are what the files hold: one parser and one writer behind both.
+TEST(TrajectoryIo, KittiTextIsTheFileAndParsesAlike) {
+  TempDir dir;
+  const auto t = sample_trajectory();
+  write_kitti_trajectory(dir / "p.txt", t);
+  const std::string text = kitti_trajectory_text(t);
+  std::ifstream in(dir / "p.txt");
+  EXPECT_EQ(std::string(std::istreambuf_iterator<char>(in), {}), text);
+  const auto back = parse_kitti_trajectory(text, "body");
+  ASSERT_EQ(back.size(), t.size());
+  for (std::size_t i = 0; i < t.size(); ++i) EXPECT_TRUE(back.poses[i].isApprox(t.poses[i], 1e-9)) << i;
+  // CRLF, blank lines and no final line break; errors name the source and the line.
+  EXPECT_EQ(parse_kitti_trajectory("1 0 0 0 0 1 0 0 0 0 1 0\r\n\n1 0 0 5 0 1 0 0 0 0 1 0", "x").size(), 2u);
+  EXPECT_THAT(error_of([] { parse_kitti_trajectory("1 0 0 0 0 1 0 0 0 0 1 0\n1 0 0 0 0 1 0 0 0 0 1\n", "body"); }),
+              HasSubstr("body:2: expected 12 numbers (3x4 pose), found 11"));
+  EXPECT_TRUE(parse_kitti_trajectory("", "empty").poses.empty());
+}
+
+TEST(TextParse, SplitLinesAsGetlineDoes) {
+  EXPECT_EQ(split_lines("a\nb\r\n\nc"), (std::vector<std::string>{"a", "b", "", "c"}));
+  EXPECT_EQ(split_lines("a\n"), (std::vector<std::string>{"a"}));
+  EXPECT_TRUE(split_lines("").empty());
 }
 
 TEST(TrajectoryIo, TumRoundTripKeepsMicrosecondStamps) {
