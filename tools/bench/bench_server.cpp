@@ -1,7 +1,8 @@
 // artslam-server over loopback (docs/api.md, Measured): scan ingest through the API client (KITTI-size scans,
 // 1, 2 and 4 connections; the SLAM pipeline replaced by a runner that does nothing, so the figure is the
 // server's: decode, encode, commit, answer), and request latency (p50/p95) of session status, keyframe
-// region queries and point region queries on a 1k-keyframe map.
+// region queries and point region queries on a 1k-keyframe map; the viewer's calls: the map with its bounds,
+// 2000 loop edges of that map, and the accuracy report (and a plot) of a 1000-scan session with truth.
 //
 // Scans: the 64 KITTI raw 0013 scans from ../shared/data when present (measurements only; tests never
 // read it), else simulated HDL-64 sweeps. The 1k map: a random walk on a street grid, a keyframe every 5 m,
@@ -16,12 +17,14 @@
 #include <fstream>
 #include <iterator>
 #include <random>
+#include <set>
 #include <thread>
 
 #include "api/client.hpp"
 #include "core/config/slam_config.hpp"
 #include "core/filter/prefilter.hpp"
 #include "core/io/dataset.hpp"
+#include "core/io/trajectory_io.hpp"
 #include "server/server_app.hpp"
 #include "storage/map_store.hpp"
 #include "tools/sim/lidar_model.hpp"
@@ -188,6 +191,7 @@ BENCHMARK(BM_Ingest)->Name("ingest/connections")->Arg(1)->Arg(2)->Arg(4)->Iterat
     ->Unit(benchmark::kMillisecond);
 
 // The 1k-keyframe map, written straight into the store, then served.
+constexpr std::size_t kLoops = 2000, kReportScans = 1000;
 struct QueryServer {
   QueryServer() : server("query_1k") {
     const auto& s = scans();
@@ -215,6 +219,41 @@ struct QueryServer {
         batch.clear();
       }
     }
+    // Many loops: 2000 loop edges between random keyframes of the walk (the viewer draws them all).
+    std::mt19937_64 rng(11);
+    std::vector<storage::EdgeRecord> loops;
+    std::set<std::pair<std::uint64_t, std::uint64_t>> pairs;
+    while (loops.size() < kLoops) {
+      const std::uint64_t a = rng() % n, b = rng() % n;
+      if (a == b || !pairs.insert({a, b}).second) continue;
+      loops.push_back(storage::relative_edge(storage::EdgeType::kLoop, a, b, poses[a].inverse() * poses[b],
+                                             Matrix6d::Identity(), 0.05));
+    }
+    store.put_edges(session.id, loops);
+    // A 1000-scan session with ground truth for the report: truth a scan every 1 m along the walk, the
+    // estimate drifting from it (0.5° of yaw per 100 m, 1 cm of noise); no keyframes, so the frames'
+    // poses are the map-frame ones.
+    spec.name = "drive1k";
+    const auto drive = store.create_session(map.id, spec);
+    Trajectory truth;
+    std::vector<FramePose> frames;
+    std::normal_distribution<double> noise(0, 0.01);
+    const auto walk = street_walk(kReportScans / 5 + 1, side, 3);
+    for (std::size_t i = 0; i < kReportScans; ++i) {
+      Eigen::Isometry3d t = walk[i / 5];
+      t.translation() += (static_cast<double>(i % 5) / 5.0) * (walk[i / 5 + 1].translation() - walk[i / 5].translation());
+      truth.poses.push_back(t);
+      FramePose f;
+      f.seq = i;
+      f.stamp = 0.1 * static_cast<double>(i);
+      f.keyframe_id = 1u << 30;  // no such keyframe: the pose stands as given
+      f.pose = Eigen::AngleAxisd(0.5 * M_PI / 180 * static_cast<double>(i) / 100, Eigen::Vector3d::UnitZ()) * t;
+      f.pose.translation() += Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
+      frames.push_back(f);
+    }
+    store.put_frame_poses(drive.id, frames);
+    make_relative_to_first(truth);
+    store.put_ground_truth(drive.id, truth);
     for (std::size_t i = 0; i < 300; ++i) {
       const auto& p = poses[(i * 7919) % n].translation();
       boxes.push_back(std::to_string(p.x() - 50) + "," + std::to_string(p.y() - 50) + "," + std::to_string(p.x() + 50) +
@@ -281,6 +320,30 @@ void BM_Points(benchmark::State& state) {
   latency(state, paths);
 }
 BENCHMARK(BM_Points)->Name("latency/region_points_100m_1k_voxel0.5_pcd")->Iterations(1)->Unit(benchmark::kMillisecond);
+
+void BM_MapView(benchmark::State& state) {
+  query_server();
+  latency(state, std::vector<std::string>(1000, "/v1/maps/m"));  // with its keyframe count and bounds
+}
+BENCHMARK(BM_MapView)->Name("latency/map_with_bounds_1k")->Iterations(1)->Unit(benchmark::kMillisecond);
+
+void BM_Loops(benchmark::State& state) {
+  query_server();
+  latency(state, std::vector<std::string>(100, "/v1/maps/m/loops"));
+}
+BENCHMARK(BM_Loops)->Name("latency/loops_2k_of_map_1k")->Iterations(1)->Unit(benchmark::kMillisecond);
+
+void BM_Report(benchmark::State& state) {
+  query_server();
+  latency(state, std::vector<std::string>(30, "/v1/maps/m/sessions/drive1k/report"));
+}
+BENCHMARK(BM_Report)->Name("latency/report_1k_scans")->Iterations(1)->Unit(benchmark::kMillisecond);
+
+void BM_ReportPlot(benchmark::State& state) {
+  query_server();
+  latency(state, std::vector<std::string>(30, "/v1/maps/m/sessions/drive1k/report/trajectory.svg"));
+}
+BENCHMARK(BM_ReportPlot)->Name("latency/report_plot_trajectory_1k_scans")->Iterations(1)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
