@@ -36,7 +36,7 @@ if(ARTSLAM_BUILD_WEB)
   add_custom_command(OUTPUT ${ARTSLAM_WEB_DIR}/index.html ${ARTSLAM_WEB_DIR}/viewer.js ${ARTSLAM_WEB_DIR}/viewer.css
                      COMMAND ${ARTSLAM_NODE} ${web}/build.mjs ${ARTSLAM_WEB_DIR}
                      WORKING_DIRECTORY ${web}
-                     DEPENDS ${ARTSLAM_WEB_SOURCES} ${web}/index.html ${web}/viewer.css ${web}/build.mjs
+                     DEPENDS ${ARTSLAM_WEB_SOURCES} ${web}/index.html ${web}/viewer.css ${web}/favicon.svg ${web}/build.mjs
                              ${web}/node_modules/.package-lock.json
                      COMMENT "Building the web viewer")
   add_custom_target(artslam_web ALL DEPENDS ${ARTSLAM_WEB_DIR}/index.html)

@@ -66,7 +66,7 @@ if(ARTSLAM_BUILD_WEB AND ARTSLAM_CHROMIUM)
            COMMAND ${ARTSLAM_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/web/viewer_e2e.mjs
                    --artslam $<TARGET_FILE:artslam> --server $<TARGET_FILE:artslam-server>
                    --web-dir ${PROJECT_SOURCE_DIR}/server/web --work ${CMAKE_CURRENT_BINARY_DIR}/web_viewer
-                   --chromium ${ARTSLAM_CHROMIUM} --frames 100
+                   --chromium ${ARTSLAM_CHROMIUM} --frames 150 --speed 15 --min-loops 1
                    --screenshot ${CMAKE_CURRENT_BINARY_DIR}/web_viewer.png)
   set_tests_properties(web_viewer PROPERTIES LABELS browser TIMEOUT 400)
 elseif(ARTSLAM_REQUIRE_BROWSER_TESTS)

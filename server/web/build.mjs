@@ -23,5 +23,5 @@ await build({
   logLevel: 'warning',
   legalComments: 'eof',
 });
-for (const f of ['index.html', 'viewer.css']) copyFileSync(join(here, f), join(out, f));
+for (const f of ['index.html', 'viewer.css', 'favicon.svg']) copyFileSync(join(here, f), join(out, f));
 console.log(`viewer built in ${out}`);

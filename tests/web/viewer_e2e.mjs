@@ -6,7 +6,7 @@
 // shows. --measure also times the viewer on the map (first points, frame time while orbiting, memory).
 //
 // node tests/web/viewer_e2e.mjs --artslam BIN --server BIN --web-dir server/web --work DIR
-//      [--frames 120] [--scenario loop] [--drive DIR (instead of simulating)] [--screenshot FILE.png] [--measure] [--chromium /usr/bin/chromium]
+//      [--frames 120] [--speed 8] [--scenario loop] [--drive DIR (instead of simulating)] [--screenshot FILE.png] [--measure] [--chromium /usr/bin/chromium]
 import { spawn, execFileSync } from 'node:child_process';
 import { mkdirSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
 import { join, resolve } from 'node:path';
@@ -48,7 +48,8 @@ mkdirSync(work, { recursive: true });
 const drive = args.drive ? resolve(args.drive) : join(work, 'drive');
 if (!args.drive) {
   log(`simulating ${frames} scans (${args.scenario || 'loop'})`);
-  execFileSync(args.artslam, ['sim', '--scenario', args.scenario || 'loop', '--frames', String(frames), '--seed', '4', '-o', drive],
+  execFileSync(args.artslam, ['sim', '--scenario', args.scenario || 'loop', '--frames', String(frames), '--speed', String(args.speed || 8),
+                              '--seed', '4', '-o', drive],
                { stdio: ['ignore', 'ignore', 'inherit'] });
 }
 
@@ -127,7 +128,8 @@ try {
   check(stats.trajectory_points === session.scans_processed, `the trajectory has every scan (${stats.trajectory_points})`);
   check(stats.keyframes === session.keyframes, `every keyframe is drawn (${stats.keyframes})`);
   const loops = await api('/v1/maps/town/loops');
-  check(stats.loops === loops.count && stats.loops === session.loops, `loop edges drawn as listed (${stats.loops})`);
+  check(stats.loops === loops.count && stats.loops === session.loops && (args['min-loops'] === undefined || stats.loops >= Number(args['min-loops'])),
+        `loop edges drawn as listed (${stats.loops})`);
   check(stats.errors === 0, 'no region request failed');
 
   // Pixels: the canvas as the user sees it, compared with the background colour.
