@@ -3,12 +3,12 @@
 // watches. Checks: the token is asked for, kept and used; the session is listed; its progress bar moves
 // up to done; the canvas draws (pixels not all background); trajectories, keyframes and loop edges are
 // drawn as the API lists them; a region download is a valid PCD inside the box; the accuracy report
-// shows. --measure also times the viewer on the map (first points, frame time while orbiting, memory).
+// shows. (tools/web/viewer_shot.mjs --measure times the viewer on a map.)
 //
 // node tests/web/viewer_e2e.mjs --artslam BIN --server BIN --web-dir server/web --work DIR
-//      [--frames 120] [--speed 8] [--scenario loop] [--drive DIR (instead of simulating)] [--screenshot FILE.png] [--measure] [--chromium /usr/bin/chromium]
+//      [--frames 120] [--speed 8] [--scenario loop] [--drive DIR (instead of simulating)] [--screenshot FILE.png] [--min-loops N] [--chromium /usr/bin/chromium]
 import { spawn, execFileSync } from 'node:child_process';
-import { mkdirSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
+import { mkdirSync, readFileSync, rmSync } from 'node:fs';
 import { join, resolve } from 'node:path';
 import { pathToFileURL } from 'node:url';
 import { launchChromium, viewerSettled } from '../../tools/web/browser.mjs';
@@ -40,6 +40,34 @@ async function until(what, fn, timeoutMs = 60_000, everyMs = 200) {
     if (v) return v;
     if (Date.now() - t0 > timeoutMs) throw new Error(`timed out after ${timeoutMs} ms waiting for ${what}`);
     await sleep(everyMs);
+  }
+}
+
+// The share of a canvas screenshot's pixels that differ from the viewer's background colour (#101318).
+function drawnShare(page, png) {
+  return page.evaluate(async (b64) => {
+    const img = new Image();
+    img.src = `data:image/png;base64,${b64}`;
+    await img.decode();
+    const c = document.createElement('canvas');
+    c.width = img.width; c.height = img.height;
+    const g = c.getContext('2d');
+    g.drawImage(img, 0, 0);
+    const d = g.getImageData(0, 0, c.width, c.height).data;
+    let drawn = 0;
+    for (let i = 0; i < d.length; i += 4)
+      if (Math.abs(d[i] - 0x10) + Math.abs(d[i + 1] - 0x13) + Math.abs(d[i + 2] - 0x18) > 24) drawn += 1;
+    return drawn / (d.length / 4);
+  }, png.toString('base64'));
+}
+
+function readPcd(file) {
+  const bytes = readFileSync(file);
+  try {
+    return { pcd: parsePcd(bytes.buffer.slice(bytes.byteOffset, bytes.byteOffset + bytes.length)), bytes: bytes.length };
+  } catch (e) {
+    log(`${file}: ${e.message}`);
+    return { pcd: null, bytes: bytes.length };
   }
 }
 
@@ -134,21 +162,45 @@ try {
 
   // Pixels: the canvas as the user sees it, compared with the background colour.
   const png = await page.locator('#canvas').screenshot();
-  const share = await page.evaluate(async (b64) => {
-    const img = new Image();
-    img.src = `data:image/png;base64,${b64}`;
-    await img.decode();
-    const c = document.createElement('canvas');
-    c.width = img.width; c.height = img.height;
-    const g = c.getContext('2d');
-    g.drawImage(img, 0, 0);
-    const d = g.getImageData(0, 0, c.width, c.height).data;
-    let drawn = 0;
-    for (let i = 0; i < d.length; i += 4)
-      if (Math.abs(d[i] - 0x10) + Math.abs(d[i + 1] - 0x13) + Math.abs(d[i + 2] - 0x18) > 24) drawn += 1;
-    return drawn / (d.length / 4);
-  }, png.toString('base64'));
+  const share = await drawnShare(page, png);
   check(share > 0.02, `the canvas draws: ${(100 * share).toFixed(1)} % of its pixels are not background`);
+
+  // Colour by intensity: the same view, other colours.
+  await page.selectOption('#colour-by', 'intensity');
+  await sleep(300);
+  const pngIntensity = await page.locator('#canvas').screenshot();
+  check(!pngIntensity.equals(png) && (await drawnShare(page, pngIntensity)) > 0.02, 'colouring by intensity redraws the points');
+  await page.selectOption('#colour-by', 'height');
+
+  // Orbit, pan and zoom with the mouse move the camera.
+  const canvasBox = await page.locator('#canvas').boundingBox();
+  const cx = canvasBox.x + canvasBox.width / 2, cy = canvasBox.y + canvasBox.height / 2;
+  const camera = async () => (await page.evaluate(() => window.__viewer.stats())).camera;
+  const c0 = await camera();
+  await page.mouse.move(cx, cy);
+  await page.mouse.down();
+  await page.mouse.move(cx + 150, cy + 20, { steps: 5 });
+  await page.mouse.up();
+  const c1 = await camera();
+  await page.mouse.wheel(0, -600);
+  await sleep(300);
+  const c2 = await camera();
+  const dist = (c) => Math.hypot(c.position[0] - c.target[0], c.position[1] - c.target[1], c.position[2] - c.target[2]);
+  check(Math.hypot(...c1.position.map((v, i) => v - c0.position[i])) > 1 && Math.abs(dist(c1) - dist(c0)) < 0.01 * dist(c0),
+        'dragging orbits the camera around its target');
+  check(dist(c2) < 0.95 * dist(c1), `the wheel zooms in (${dist(c1).toFixed(1)} -> ${dist(c2).toFixed(1)} m)`);
+
+  // A region drawn with the mouse fills the box fields.
+  await page.click('#box-draw');
+  await page.mouse.move(cx - 80, cy - 40);
+  await page.mouse.down();
+  await page.mouse.move(cx + 80, cy + 40, { steps: 5 });
+  await page.mouse.up();
+  const drawnBox = await page.evaluate(() => ['xmin', 'xmax', 'ymin', 'ymax', 'zmin', 'zmax'].map((f) => Number(document.getElementById(`box-${f}`).value)));
+  check(drawnBox.every(Number.isFinite) && drawnBox[0] < drawnBox[1] && drawnBox[2] < drawnBox[3] && drawnBox[4] < drawnBox[5],
+        `a box drawn on the map fills the region (${drawnBox.map((v) => v.toFixed(1)).join(', ')})`);
+  const cameraAfterDraw = await camera();
+  check(cameraAfterDraw.position.every((v, i) => Math.abs(v - c2.position[i]) < 1e-6), 'drawing the box does not move the camera');
 
   // A region typed in, downloaded through the page, read back.
   const kf = (await api('/v1/maps/town/keyframes?bbox=-100000,-100000,100000,100000')).keyframes;
@@ -159,10 +211,8 @@ try {
   const [dl] = await Promise.all([page.waitForEvent('download', { timeout: 60_000 }), page.click('#box-download')]);
   const file = join(work, 'region.pcd');
   await dl.saveAs(file);
-  const bytes = readFileSync(file);
-  let pcd = null;
-  try { pcd = parsePcd(bytes.buffer.slice(bytes.byteOffset, bytes.byteOffset + bytes.length)); } catch (e) { log(`region PCD: ${e.message}`); }
-  check(pcd && pcd.points > 100, `the region download is a PCD (${dl.suggestedFilename()}, ${pcd?.points} points, ${bytes.length} bytes)`);
+  const { pcd, bytes } = readPcd(file);
+  check(pcd && pcd.points > 100, `the region download is a PCD (${dl.suggestedFilename()}, ${pcd?.points} points, ${bytes} bytes)`);
   if (pcd) {
     let outside = 0;
     const tol = 0.01;
@@ -172,6 +222,12 @@ try {
     }
     check(outside === 0, `every region point is inside the box (${outside} outside)`);
   }
+
+  // The whole map, as the Exports section downloads it (PCD, map frame).
+  const [full] = await Promise.all([page.waitForEvent('download', { timeout: 120_000 }), page.click('#export-map')]);
+  await full.saveAs(join(work, 'map.pcd'));
+  const whole = readPcd(join(work, 'map.pcd'));
+  check(whole.pcd && whole.pcd.points > (pcd?.points ?? 0), `the map download is a PCD with more points than the region (${whole.pcd?.points})`);
 
   // The accuracy report of a session with ground truth.
   await page.click(`#sessions li[data-session="${session.id}"]`);
@@ -189,22 +245,6 @@ try {
     log(`screenshot ${args.screenshot}`);
   }
 
-  if (args.measure) {
-    // Back to the whole map from a fresh page: time to the first points, then to a settled view.
-    const m = await context.newPage();
-    const start = Date.now();
-    await m.goto(`${url}/#map=${session.map_id}`);
-    await until('first points', () => m.evaluate(() => window.__viewer?.stats().points_drawn > 0), 60_000, 20);
-    const tFirst = Date.now() - start;
-    await viewerSettled(m);
-    const tSettled = Date.now() - start - 1000;  // viewerSettled waits 1 s of quiet
-    const orbit = await m.evaluate(() => window.__viewer.orbit(120));
-    const settled = await m.evaluate(() => window.__viewer.stats());
-    const heap = await m.evaluate(() => (performance.memory ? performance.memory.usedJSHeapSize : 0));
-    const result = { scans: frames, first_points_ms: tFirst, settled_ms: tSettled, orbit_ms_per_frame: orbit, heap_mb: heap / 1e6, ...settled };
-    console.log('MEASURE ' + JSON.stringify(result));
-    writeFileSync(join(work, 'measure.json'), JSON.stringify(result, null, 2));
-  }
   check(consoleErrors.length === 0, `no errors in the page${consoleErrors.length ? `: ${consoleErrors.slice(0, 3).join(' | ')}` : ''}`);
 } catch (e) {
   console.error(e);

@@ -147,11 +147,12 @@ async function selectMap(id) {
   report.hide();
   region.clear();
   renderMaps();
+  const linked = location.hash;
   history.replaceState(null, '', `#map=${id}`);
   const list = await api.json(`/v1/maps/${id}/sessions`);
   state.sessions = list.sessions;
-  const wanted = Number(new URLSearchParams(location.hash.slice(1)).get('session'));
-  if (state.sessions.some((s) => s.id === wanted)) state.session = wanted;
+  const wanted = Number(new URLSearchParams(linked.slice(1)).get('session'));
+  if (state.sessions.some((s) => s.id === wanted)) return selectSession(wanted);  // a deep link
   renderSessions();
   await loadMapContent(true);
 }
@@ -312,12 +313,21 @@ setInterval(() => { if (live() || !state.map || state.polls % 5 === 0) tick(); e
 setInterval(updateStats, 1000);
 tick();
 
+// Main-thread tasks over 50 ms (parsing a large tile, say): what would make the page feel stuck.
+const longTasks = [];
+try {
+  new PerformanceObserver((list) => { for (const e of list.getEntries()) longTasks.push(e.duration); }).observe({ entryTypes: ['longtask'] });
+} catch { /* not in every browser */ }
+
 // For the browser tests and for measuring: counts, not controls.
 window.__viewer = {
   stats: () => ({ ...points.stats(), ...overlays.counts, frames: view.frames, map: state.map?.id ?? null,
+                  camera: { position: view.camera.position.toArray(), target: view.controls.target.toArray() },
+                  long_tasks: longTasks.length, longest_task_ms: longTasks.length ? Math.max(...longTasks) : 0,
                   session: state.session, sessions: state.sessions.map((s) => ({ id: s.id, state: s.state, progress: progressOf(s) })) }),
   // Orbits the camera once around its target in `frames` animation frames, each rendered and waited for
-  // (a one-pixel read makes the GPU finish); resolves to the mean ms per frame.
+  // (a one-pixel read makes the GPU finish); resolves to the mean ms per frame, and the part of it spent
+  // in the page's own JavaScript.
   orbit(frames = 120) {
     return new Promise((done) => {
       const target = view.controls.target;
@@ -325,16 +335,18 @@ window.__viewer = {
       const axis = new Vector3(0, 0, 1);
       const gl = view.renderer.getContext();
       const pixel = new Uint8Array(4);
-      let i = 0;
+      let i = 0, js = 0;
       const t0 = performance.now();
       const step = () => {
         offset.applyAxisAngle(axis, (2 * Math.PI) / frames);
         view.camera.position.copy(target).add(offset);
         view.camera.lookAt(target);
-        view.renderNow();
+        const t = performance.now();
+        view.renderNow();  // the page's own work: level-of-detail choice and the draw calls
+        js += performance.now() - t;
         gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, pixel);
         if (++i < frames) requestAnimationFrame(step);
-        else done((performance.now() - t0) / frames);
+        else done({ frame_ms: (performance.now() - t0) / frames, js_ms: js / frames });
       };
       requestAnimationFrame(step);
     });

@@ -53,7 +53,7 @@ export class View {
     const c = new THREE.Vector3((box.min[0] + box.max[0]) / 2, (box.min[1] + box.max[1]) / 2, box.min[2]);
     const size = Math.max(box.max[0] - box.min[0], box.max[1] - box.min[1], 20);
     this.controls.target.copy(c);
-    this.camera.position.set(c.x - 0.35 * size, c.y - 0.55 * size, c.z + 0.75 * size);
+    this.camera.position.set(c.x - 0.28 * size, c.y - 0.44 * size, c.z + 0.6 * size);
     this.camera.far = Math.max(20000, 6 * size);
     this.camera.updateProjectionMatrix();
     this.controls.update();
