@@ -228,6 +228,12 @@ try {
   await full.saveAs(join(work, 'map.pcd'));
   const whole = readPcd(join(work, 'map.pcd'));
   check(whole.pcd && whole.pcd.points > (pcd?.points ?? 0), `the map download is a PCD with more points than the region (${whole.pcd?.points})`);
+  // The server's PCD (PCL's binary_compressed writer) as three.js's own PCDLoader reads it: the same points.
+  const { PCDLoader } = await import(pathToFileURL(join(webDir, 'node_modules', 'three', 'examples', 'jsm', 'loaders', 'PCDLoader.js')).href);
+  const mapBytes = readFileSync(join(work, 'map.pcd'));
+  const theirs = new PCDLoader().parse(mapBytes.buffer.slice(mapBytes.byteOffset, mapBytes.byteOffset + mapBytes.length)).geometry.getAttribute('position').array;
+  check(whole.pcd && theirs.length === whole.pcd.positions.length && theirs.every((v, i) => v === whole.pcd.positions[i]),
+        'three.js PCDLoader reads the same map points');
 
   // The accuracy report of a session with ground truth.
   await page.click(`#sessions li[data-session="${session.id}"]`);

@@ -6,6 +6,13 @@ import { robustRange, turbo } from '../../server/web/src/colour.js';
 import { lzfDecompress, parsePcd, PcdError } from '../../server/web/src/pcd.js';
 import { flatten } from '../../server/web/src/report.js';
 import { tumPositions } from '../../server/web/src/overlays.js';
+import { PCDLoader } from '../../server/web/node_modules/three/examples/jsm/loaders/PCDLoader.js';
+
+// three.js's reader on the same bytes: an independent implementation to agree with.
+function threeReads(buffer) {
+  const g = new PCDLoader().parse(buffer).geometry;
+  return { positions: [...g.getAttribute('position').array], intensity: [...(g.getAttribute('intensity')?.array ?? [])] };
+}
 
 const header = (data, n, fields = 'x y z intensity') =>
   `# .PCD v0.7\nVERSION 0.7\nFIELDS ${fields}\nSIZE 4 4 4 4\nTYPE F F F F\nCOUNT 1 1 1 1\nWIDTH ${n}\nHEIGHT 1\n` +
@@ -23,6 +30,7 @@ test('an ascii PCD gives its points and intensities', () => {
   assert.equal(pcd.points, 2);
   assert.deepEqual([...pcd.positions], [1, 2, 3, -4, 5.5, 6]);
   assert.deepEqual([...pcd.intensity], [0.5, 7]);
+  assert.deepEqual(threeReads(bytesOf(header('ascii', 2) + '1 2 3 0.5\n-4 5.5 6 7\n')), { positions: [...pcd.positions], intensity: [...pcd.intensity] });
 });
 
 test('a binary PCD is read point by point, little-endian', () => {
@@ -30,6 +38,7 @@ test('a binary PCD is read point by point, little-endian', () => {
   const pcd = parsePcd(bytesOf(header('binary', 2), body));
   assert.deepEqual([...pcd.positions], [1.5, -2, 3, 4, 5, -6.25]);
   assert.deepEqual([...pcd.intensity], [10, 20]);
+  assert.deepEqual(threeReads(bytesOf(header('binary', 2), body)), { positions: [...pcd.positions], intensity: [...pcd.intensity] });
 });
 
 test('a truncated binary PCD is refused with the sizes', () => {
@@ -64,6 +73,7 @@ test('a binary_compressed PCD is read field by field', () => {
   const pcd = parsePcd(bytesOf(header('binary_compressed', 2), sizes, lzf));
   assert.deepEqual([...pcd.positions], [1, 2, 3, 4, 5, 6]);
   assert.deepEqual([...pcd.intensity], [7, 8]);
+  assert.deepEqual(threeReads(bytesOf(header('binary_compressed', 2), sizes, lzf)), { positions: [...pcd.positions], intensity: [...pcd.intensity] });
 });
 
 test('colour ranges ignore the outer 2 % on each side', () => {

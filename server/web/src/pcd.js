@@ -1,5 +1,8 @@
-// Reads a PCD (v0.7, DATA ascii or binary) into typed arrays: what the server's region queries and
-// exports send. Plain JavaScript without DOM or three.js, so the browser test can check downloads in Node.
+// Reads a PCD (v0.7, DATA ascii, binary or binary_compressed) into typed arrays: what the server's region
+// queries and exports send. Not three.js's PCDLoader: that one grows JS arrays value by value and takes
+// 2.6× as long (250 vs 97 ms for 522k points in Node), and tiles are read on the page's main thread while
+// the user moves; the tests check both give the same points. No DOM, so the browser test reads downloads
+// with it in Node.
 
 export class PcdError extends Error {}
 
