@@ -251,6 +251,20 @@ try {
     log(`screenshot ${args.screenshot}`);
   }
 
+  // A second session of the same map: listed, and both trajectories drawn once the whole map is shown.
+  const second = spawn(args.artslam, ['upload', drive, '--server', url, '--map', 'town', '--session', 'drive2', '--no-truth', '--wait'],
+                       { env, stdio: ['ignore', 'ignore', 'pipe'] });
+  children.push(second);
+  const secondDone = new Promise((r) => second.on('exit', (code) => r(code)));
+  await until('two sessions listed', () => page.locator('#sessions li[data-session]').count().then((n) => n === 2), 60_000);
+  check(await secondDone === 0, 'a second session uploaded');
+  await page.click(`#sessions li[data-session="${session.id}"]`);  // deselect: the whole map
+  const both = await until('both trajectories', async () => {
+    const s = await page.evaluate(() => window.__viewer.stats());
+    return s.session === null && s.trajectories === 2 && s.sessions.every((x) => x.state === 'done') && s.in_flight === 0 ? s : null;
+  }, Math.max(120_000, 1000 * frames), 250).catch((e) => { log(e.message); return null; });
+  check(both, `the map shows both sessions' trajectories (${both?.trajectories}) and keyframes (${both?.keyframes})`);
+
   check(consoleErrors.length === 0, `no errors in the page${consoleErrors.length ? `: ${consoleErrors.slice(0, 3).join(' | ')}` : ''}`);
 } catch (e) {
   console.error(e);
