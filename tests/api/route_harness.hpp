@@ -12,6 +12,20 @@
 
 namespace artslam::test {
 
+inline const std::string kWriter = "w-token-0123456789";
+inline const std::string kReader = "r-token-0123456789";
+
+// The route tests' options: one read-write and one read-only token, small limits to reach them.
+inline api::RouteOptions test_route_options() {
+  api::RouteOptions o;
+  o.tokens.read_write = {kWriter};
+  o.tokens.read_only = {kReader};
+  o.max_scan_bytes = 64 * 1024;
+  o.max_json_bytes = 4 * 1024;
+  o.max_json_points = 3;
+  return o;
+}
+
 class RouteHarness {
  public:
   RouteHarness(api::MapService& service, api::RouteOptions options) : options_(std::move(options)) {

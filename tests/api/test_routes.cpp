@@ -19,23 +19,14 @@
 
 using namespace artslam;
 using artslam::test::FakeService;
+using artslam::test::kReader;
+using artslam::test::kWriter;
 using artslam::test::RouteHarness;
+using artslam::test::test_route_options;
 using ::testing::HasSubstr;
 
 namespace {
 
-const std::string kWriter = "w-token-0123456789";
-const std::string kReader = "r-token-0123456789";
-
-api::RouteOptions options() {
-  api::RouteOptions o;
-  o.tokens.read_write = {kWriter};
-  o.tokens.read_only = {kReader};
-  o.max_scan_bytes = 64 * 1024;
-  o.max_json_bytes = 4 * 1024;
-  o.max_json_points = 3;
-  return o;
-}
 
 api::ClientOptions client_options(const std::string& url, const std::string& token) {
   api::ClientOptions o;
@@ -71,7 +62,7 @@ class Routes : public ::testing::Test {
     service.writes = 0;
   }
   FakeService service;
-  RouteHarness harness{service, options()};
+  RouteHarness harness{service, test_route_options()};
   const std::string session = "/v1/maps/town/sessions/drive1";
 };
 

@@ -15,21 +15,14 @@
 
 using namespace artslam;
 using artslam::test::FakeService;
+using artslam::test::kReader;
+using artslam::test::kWriter;
 using artslam::test::RouteHarness;
+using artslam::test::test_route_options;
 using ::testing::HasSubstr;
 
 namespace {
 
-const std::string kWriter = "w-token-0123456789";
-const std::string kReader = "r-token-0123456789";
-
-api::RouteOptions options() {
-  api::RouteOptions o;
-  o.tokens.read_write = {kWriter};
-  o.tokens.read_only = {kReader};
-  o.max_json_bytes = 4 * 1024;
-  return o;
-}
 
 httplib::Headers bearer(const std::string& token) { return {{"Authorization", "Bearer " + token}}; }
 
@@ -58,7 +51,7 @@ class ViewerRoutes : public ::testing::Test {
     service.writes = 0;
   }
   FakeService service;
-  RouteHarness harness{service, options()};
+  RouteHarness harness{service, test_route_options()};
   const std::string session = "/v1/maps/town/sessions/drive1";
 };
 

@@ -128,9 +128,12 @@ async function pollSessions() {
   renderLegend();
   // Reload the 3D content when the map changed (new keyframes, loops, re-optimised poses), not more
   // often than LIVE_REFRESH_MS while it is being mapped.
-  const signature = state.sessions.map((s) => `${s.id}:${s.state}:${s.keyframes}:${s.loops}:${s.scans_processed}`).join('|');
+  const signature = mapSignature();
   if (signature !== state.loadedSignature && performance.now() - state.lastLoad > LIVE_REFRESH_MS) await loadMapContent(false);
 }
+
+// What the sessions say of the map's content: when it changes, the 3D content is fetched again.
+const mapSignature = () => state.sessions.map((s) => `${s.id}:${s.state}:${s.keyframes}:${s.loops}:${s.scans_processed}`).join('|');
 
 function live() { return state.sessions.some((s) => s.state === 'receiving' || s.state === 'processing'); }
 
@@ -176,7 +179,7 @@ async function selectSession(id) {
 async function loadMapContent(fresh) {
   const map = state.map.id;
   state.lastLoad = performance.now();
-  state.loadedSignature = state.sessions.map((s) => `${s.id}:${s.state}:${s.keyframes}:${s.loops}:${s.scans_processed}`).join('|');
+  state.loadedSignature = mapSignature();
   const box = state.map.bounds ? { min: state.map.bounds.min.map((v) => v - 1), max: state.map.bounds.max.map((v) => v + 1) } : EVERYWHERE;
   let q = `/v1/maps/${map}/keyframes?bbox=${boxParam(box)}`;
   if (state.session) q += `&session=${state.session}`;
