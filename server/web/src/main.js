@@ -12,6 +12,7 @@ import { Vector3 } from 'three';
 const $ = (id) => document.getElementById(id);
 const EVERYWHERE = { min: [-1e7, -1e7, -1e5], max: [1e7, 1e7, 1e5] };
 const LIVE_REFRESH_MS = 3000;  // at most this often, the live map's points and overlays are fetched again
+const LIVE_BUSY_SHARE = 0.1;  // ... and at most this share of the time (a large map's lists take longer)
 
 const api = new Api();
 const view = new View($('canvas'));
@@ -127,9 +128,10 @@ async function pollSessions() {
   renderSessions();
   renderLegend();
   // Reload the 3D content when the map changed (new keyframes, loops, re-optimised poses), not more
-  // often than LIVE_REFRESH_MS while it is being mapped.
+  // often than LIVE_REFRESH_MS, nor for more than LIVE_BUSY_SHARE of the time, while it is being mapped.
   const signature = mapSignature();
-  if (signature !== state.loadedSignature && performance.now() - state.lastLoad > LIVE_REFRESH_MS) await loadMapContent(false);
+  const wait = Math.max(LIVE_REFRESH_MS, (state.loadMs || 0) / LIVE_BUSY_SHARE);
+  if (signature !== state.loadedSignature && performance.now() - state.lastLoad > wait) await loadMapContent(false);
 }
 
 // What the sessions say of the map's content: when it changes, the 3D content is fetched again.
@@ -197,6 +199,7 @@ async function loadMapContent(fresh) {
     }
   }
   await overlays.load(map, state.sessions, keyframes, state.session);
+  state.loadMs = performance.now() - state.lastLoad;
   updateStats();
   if (report.shown && state.session === report.shown) {
     const s = state.sessions.find((x) => x.id === state.session);
