@@ -176,8 +176,9 @@ export class PointTiles {
 
     // Fetch: the overview first (every occupied node of kOverviewLevel: the stand-in everywhere and the
     // colour range), then missing before stale, coarse before fine, near before far.
-    const overview = this.overviewNodes().filter((n) => n.state === 'empty' || (n.stale && n.state === 'loaded')).map((n) => ({ n, distance: 0 }));
-    const wanted = overview.concat(chosen.filter(({ n }) => n.state === 'empty' || (n.stale && n.state === 'loaded')));
+    const due = (n) => (n.state === 'empty' || (n.stale && n.state === 'loaded')) && !(n.retryAt > now);
+    const overview = this.overviewNodes().filter(due).map((n) => ({ n, distance: 0 }));
+    const wanted = overview.concat(chosen.filter(({ n }) => due(n)));
     wanted.sort((a, b) => (a.n.state === 'empty') !== (b.n.state === 'empty') ? (a.n.state === 'empty' ? -1 : 1)
                         : b.n.l - a.n.l || a.distance - b.distance);
     for (const { n } of wanted) {
@@ -230,7 +231,11 @@ export class PointTiles {
       this.lastError = e;
       n.state = wasEmpty ? 'empty' : 'loaded';
       n.stale = !wasEmpty;
-      if (map === this.map) setTimeout(() => this.view.requestRender(), 2000);  // try again later
+      // Try again later, backing off (1, 2, 4 … 30 s): a failing server is not asked on every frame.
+      n.failures = (n.failures || 0) + 1;
+      const delay = Math.min(30_000, 1000 * 2 ** (n.failures - 1));
+      n.retryAt = performance.now() + delay;
+      if (map === this.map) setTimeout(() => this.view.requestRender(), delay);
     } finally {
       this.inFlight -= 1;
       if (map === this.map) this.view.requestRender();
@@ -240,6 +245,7 @@ export class PointTiles {
   install(n, pcd) {
     if (n.points) this.dispose(n);
     n.state = 'loaded';
+    n.failures = 0;
     n.count = pcd.points;
     if (pcd.points === 0) return;
     if (!this.ranges || (n.l === Math.min(this.top, kOverviewLevel) && this.rangeNodes < 16)) this.updateRanges(n, pcd);
