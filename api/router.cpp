@@ -75,7 +75,8 @@ void Router::add(const std::string& method, const std::string& path, Access acce
       for (std::size_t i = 0; i < names.size() && i + 1 < req.matches.size(); ++i) ex.path[names[i]] = req.matches[i + 1];
       handler(ex);
     } catch (const ApiError& e) {
-      if (e.status() >= 500) log("error", e.what());
+      // 503 is back-pressure or shutdown, answered by design (and counted in /metrics), not a fault.
+      if (e.status() >= 500 && e.status() != 503) log("error", e.what());
       reply_error(res, e);
     } catch (const std::invalid_argument& e) {
       reply_error(res, bad_request(e.what()));

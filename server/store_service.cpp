@@ -286,6 +286,8 @@ std::string StoreService::metrics() {
          "# TYPE artslam_backpressure_total counter\n"
       << "artslam_backpressure_total{reason=\"pending_scans\"} " << refused_pending_ << '\n'
       << "artslam_backpressure_total{reason=\"inflight_uploads\"} " << refused_inflight_ << '\n';
+  gauge("artslam_uploads_inflight", "Scan uploads being stored now (limits.max_inflight_uploads above: 503).",
+        static_cast<double>(inflight_.load()));
   const WorkerStats w = workers_.stats();
   gauge("artslam_worker_queue_depth", "Sessions waiting for a worker.", static_cast<double>(w.queued));
   gauge("artslam_workers_busy", "Workers stepping a session now.", static_cast<double>(w.running));

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cstring>
 #include <nlohmann/json.hpp>
+#include <sqlite3.h>
 #include <thread>
 
 #include "api/bodies.hpp"
@@ -220,4 +221,60 @@ TEST(ServerUploads, AFailingPipelineFailsItsSessionWithTheMessage) {
   EXPECT_EQ(app.store().get_session(s.id).state, storage::SessionState::kFailed);
   app.stop();
   t.join();
+}
+
+TEST(ServerUploads, UploadsBeyondTheInflightLimitAre503AndAStoreBusyElsewhereLosesNothing) {
+  TempDir dir;
+  FakeRunnerControl control;
+  auto config = test::test_config(dir / "store.db");
+  config.limits.max_inflight_uploads = 1;
+  AppHarness h(config, control);
+  auto c = client_for(h);
+  make_session(c, "town", "drive");
+  c.put_scan("town", "drive", 0, 0.0, kitti_body(10, 0), api::CloudFormat::kKittiBin);
+
+  // Another process holds the store's write lock: the next upload waits inside the store, in flight.
+  sqlite3* other = nullptr;
+  ASSERT_EQ(sqlite3_open((dir / "store.db").c_str(), &other), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(other, "BEGIN IMMEDIATE", nullptr, nullptr, nullptr), SQLITE_OK);
+  httplib::Client http("127.0.0.1", h.port());
+  http.set_read_timeout(30);
+  const httplib::Headers auth = {{"Authorization", "Bearer " + kWriteToken}};
+  const std::string path = "/v1/maps/town/sessions/drive/scans/";
+  int first_status = 0;
+  std::thread first([&] {
+    httplib::Client c1("127.0.0.1", h.port());
+    c1.set_read_timeout(30);
+    const auto r = c1.Put(path + "1?stamp=0.1", auth, kitti_body(10, 1), "application/x-kitti-bin");
+    first_status = r ? r->status : -1;
+  });
+  const auto inflight = [&] {
+    const auto m = http.Get("/metrics");
+    return m && m->body.find("artslam_uploads_inflight 1\n") != std::string::npos;
+  };
+  const bool waiting = eventually(inflight);
+  EXPECT_TRUE(waiting) << "the first upload never waited in the store";
+
+  // The second one is refused at once, with Retry-After, and stores nothing.
+  const auto refused = http.Put(path + "2?stamp=0.2", auth, kitti_body(10, 2), "application/x-kitti-bin");
+  ASSERT_TRUE(refused);
+  EXPECT_EQ(refused->status, 503);
+  EXPECT_EQ(refused->get_header_value("Retry-After"), "1");
+  EXPECT_THAT(refused->body, HasSubstr("storing 1 uploads already"));
+
+  // The lock goes: the waiting upload is stored and acknowledged; the refused one, sent again, too.
+  ASSERT_EQ(sqlite3_exec(other, "ROLLBACK", nullptr, nullptr, nullptr), SQLITE_OK);
+  sqlite3_close(other);
+  first.join();
+  EXPECT_EQ(first_status, 201);
+  const auto again = http.Put(path + "2?stamp=0.2", auth, kitti_body(10, 2), "application/x-kitti-bin");
+  ASSERT_TRUE(again);
+  EXPECT_EQ(again->status, 201);
+  const auto inv = c.scan_inventory("town", "drive");
+  EXPECT_EQ(inv.received, 3u);
+  EXPECT_TRUE(inv.missing.empty());
+  const auto metrics = http.Get("/metrics");
+  ASSERT_TRUE(metrics);
+  EXPECT_THAT(metrics->body, HasSubstr("artslam_backpressure_total{reason=\"inflight_uploads\"} 1"));
+  EXPECT_THAT(metrics->body, HasSubstr("artslam_uploads_inflight 0"));
 }
