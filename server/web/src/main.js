@@ -55,7 +55,18 @@ function progressOf(s) {
   return Math.min(1, s.scans_processed / total);
 }
 
+function hint(text) {
+  const li = document.createElement('li');
+  li.className = 'muted small hint';
+  li.textContent = text;
+  return li;
+}
+
 function renderMaps() {
+  if (!state.maps.length) {
+    $('maps').replaceChildren(hint('No maps yet. Upload a drive: artslam upload DRIVE --server ' + location.origin + ' --map NAME'));
+    return;
+  }
   $('maps').replaceChildren(...state.maps.map((m) => {
     const li = document.createElement('li');
     li.dataset.map = m.id;
@@ -71,6 +82,10 @@ function renderMaps() {
 
 function renderSessions() {
   $('map-title').textContent = state.map ? `of ${state.map.name}` : '';
+  if (state.map && !state.sessions.length) {
+    $('sessions').replaceChildren(hint('No sessions in this map yet.'));
+    return;
+  }
   $('sessions').replaceChildren(...state.sessions.map((s, i) => {
     const li = document.createElement('li');
     li.dataset.session = s.id;
