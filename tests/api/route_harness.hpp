@@ -4,7 +4,11 @@
 #include <string>
 #include <thread>
 
+#include <gtest/gtest.h>
+#include <optional>
+
 #include "api/routes.hpp"
+#include "fake_service.hpp"
 // After Eigen (api/routes.hpp): httplib's <resolv.h> defines a `_res` macro that breaks Eigen.
 #include <httplib.h>
 
@@ -56,6 +60,23 @@ class RouteHarness {
   std::vector<api::RouteInfo> routes_;
   int port_ = 0;
   std::thread thread_;
+};
+
+// The route tests' fixture: a fake service holding map "town" with session "drive1" (expecting
+// `expected_scans`), its routes bound with test_route_options(), and `writes` counted from zero.
+class FakeServiceRoutes : public ::testing::Test {
+ protected:
+  explicit FakeServiceRoutes(std::optional<std::uint64_t> expected_scans = std::nullopt) {
+    service.create_map({"town", std::nullopt});
+    api::CreateSessionRequest s;
+    s.name = "drive1";
+    s.expected_scans = expected_scans;
+    service.create_session("town", s);
+    service.writes = 0;
+  }
+  FakeService service;
+  RouteHarness harness{service, test_route_options()};
+  const std::string session = "/v1/maps/town/sessions/drive1";
 };
 
 }  // namespace artslam::test

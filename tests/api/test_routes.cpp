@@ -11,6 +11,7 @@
 #include "api/openapi.hpp"
 #include "core/io/cloud_io.hpp"
 #include "fake_service.hpp"
+#include "http_headers.hpp"
 #include "route_harness.hpp"
 
 // The routes against a fake service on loopback: every safety rule (tokens, sizes, malformed bodies,
@@ -18,6 +19,7 @@
 // reaches the service.
 
 using namespace artslam;
+using artslam::test::bearer;
 using artslam::test::FakeService;
 using artslam::test::kReader;
 using artslam::test::kWriter;
@@ -27,7 +29,6 @@ using ::testing::HasSubstr;
 
 namespace {
 
-
 api::ClientOptions client_options(const std::string& url, const std::string& token) {
   api::ClientOptions o;
   o.url = url;
@@ -35,7 +36,6 @@ api::ClientOptions client_options(const std::string& url, const std::string& tok
   return o;
 }
 
-httplib::Headers bearer(const std::string& token) { return {{"Authorization", "Bearer " + token}}; }
 
 // The JSON error of an answer: its status and {error, detail}.
 struct ErrorAnswer {
@@ -51,19 +51,9 @@ ErrorAnswer error_of(const httplib::Result& r) {
   return {r->status, j["error"].get<std::string>(), j["detail"].get<std::string>()};
 }
 
-class Routes : public ::testing::Test {
+class Routes : public test::FakeServiceRoutes {
  protected:
-  void SetUp() override {
-    service.create_map({"town", std::nullopt});
-    api::CreateSessionRequest s;
-    s.name = "drive1";
-    s.expected_scans = 4;
-    service.create_session("town", s);
-    service.writes = 0;
-  }
-  FakeService service;
-  RouteHarness harness{service, test_route_options()};
-  const std::string session = "/v1/maps/town/sessions/drive1";
+  Routes() : FakeServiceRoutes(4) {}
 };
 
 }  // namespace

@@ -8,12 +8,14 @@
 #include "api/json_codec.hpp"
 #include "api/openapi.hpp"
 #include "fake_service.hpp"
+#include "http_headers.hpp"
 #include "route_harness.hpp"
 
 // The calls a map viewer makes beyond the region queries, on the fake service: map bounds, loop edges,
 // ground truth (KITTI pose text) and the accuracy report with its plots. Shapes, errors, access.
 
 using namespace artslam;
+using artslam::test::bearer;
 using artslam::test::FakeService;
 using artslam::test::kReader;
 using artslam::test::kWriter;
@@ -23,8 +25,6 @@ using ::testing::HasSubstr;
 
 namespace {
 
-
-httplib::Headers bearer(const std::string& token) { return {{"Authorization", "Bearer " + token}}; }
 
 nlohmann::json body_of(const httplib::Result& r, int status) {
   EXPECT_TRUE(r);
@@ -41,19 +41,7 @@ std::string kitti_lines(int n) {
   return text;
 }
 
-class ViewerRoutes : public ::testing::Test {
- protected:
-  void SetUp() override {
-    service.create_map({"town", std::nullopt});
-    api::CreateSessionRequest s;
-    s.name = "drive1";
-    service.create_session("town", s);
-    service.writes = 0;
-  }
-  FakeService service;
-  RouteHarness harness{service, test_route_options()};
-  const std::string session = "/v1/maps/town/sessions/drive1";
-};
+class ViewerRoutes : public test::FakeServiceRoutes {};
 
 }  // namespace
 

@@ -12,14 +12,14 @@
 #include "app_harness.hpp"
 #include "core/temp_dir.hpp"
 #include "server/server_config.hpp"
-// After Eigen: httplib's <resolv.h> defines a `_res` macro that breaks Eigen.
-#include <httplib.h>
+#include "http_headers.hpp"
 
 // The Safety rules of issue 7 against the real server (store, pool, routes) on loopback: each bad request
 // class gets its status and a JSON {error, detail}, and the store is unchanged by a refused request.
 
 using namespace artslam;
 using artslam::test::AppHarness;
+using artslam::test::bearer;
 using artslam::test::FakeRunnerControl;
 using artslam::test::kReadToken;
 using artslam::test::kWriteToken;
@@ -27,8 +27,6 @@ using artslam::test::TempDir;
 using ::testing::HasSubstr;
 
 namespace {
-
-httplib::Headers bearer(const std::string& token) { return {{"Authorization", "Bearer " + token}}; }
 
 std::string kitti_body(std::size_t points) {
   std::string body(16 * points, '\0');

@@ -12,14 +12,14 @@
 #include "api/errors.hpp"
 #include "app_harness.hpp"
 #include "core/temp_dir.hpp"
-// After Eigen: httplib's <resolv.h> defines a `_res` macro that breaks Eigen.
-#include <httplib.h>
+#include "http_headers.hpp"
 
 // Uploads into the real server with the fake pipeline: idempotent scans, back-pressure without loss,
 // several sessions at once, and a restart that resumes every unfinished session.
 
 using namespace artslam;
 using artslam::test::AppHarness;
+using artslam::test::bearer;
 using artslam::test::FakeRunnerControl;
 using artslam::test::kWriteToken;
 using artslam::test::TempDir;
@@ -104,7 +104,7 @@ TEST(ServerUploads, ASlowPipelineGetsBackPressureAndNoUploadIsLost) {
                            api::CloudFormat::kKittiBin).stored);
   httplib::Client raw("127.0.0.1", h.app().port());
   const auto refused = raw.Put("/v1/maps/town/sessions/drive/scans/3?stamp=0.3",
-                               {{"Authorization", "Bearer " + kWriteToken}}, kitti_body(4, 0.f), api::kKittiBinType);
+                               bearer(kWriteToken), kitti_body(4, 0.f), api::kKittiBinType);
   ASSERT_TRUE(refused);
   EXPECT_EQ(refused->status, 429);
   EXPECT_GE(std::stoi(refused->get_header_value("Retry-After")), 1);
@@ -239,7 +239,7 @@ TEST(ServerUploads, UploadsBeyondTheInflightLimitAre503AndAStoreBusyElsewhereLos
   ASSERT_EQ(sqlite3_exec(other, "BEGIN IMMEDIATE", nullptr, nullptr, nullptr), SQLITE_OK);
   httplib::Client http("127.0.0.1", h.port());
   http.set_read_timeout(30);
-  const httplib::Headers auth = {{"Authorization", "Bearer " + kWriteToken}};
+  const httplib::Headers auth = bearer(kWriteToken);
   const std::string path = "/v1/maps/town/sessions/drive/scans/";
   int first_status = 0;
   std::thread first([&] {
