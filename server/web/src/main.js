@@ -2,7 +2,7 @@
 // points, trajectories, keyframes and loop closures in 3D, region and whole-map downloads, and the
 // accuracy report of sessions with ground truth. Deep links: #map=ID[&session=ID].
 import { Api, boxParam, seg } from './api.js';
-import { Overlays, SESSION_COLOURS, LOOP_COLOUR } from './overlays.js';
+import { cssColour, LOOP_COLOUR, Overlays, sessionColour } from './overlays.js';
 import { keyframeBounds, PointTiles } from './point_tiles.js';
 import { RegionBox } from './region.js';
 import { ReportPanel } from './report.js';
@@ -91,7 +91,7 @@ function renderSessions() {
     li.dataset.session = s.id;
     li.dataset.state = s.state;
     li.classList.toggle('selected', state.session === s.id);
-    const colour = `#${SESSION_COLOURS[i % SESSION_COLOURS.length].toString(16).padStart(6, '0')}`;
+    const colour = cssColour(sessionColour(i));
     li.innerHTML = `<span class="swatch-dot" style="color:${colour}">●</span> <span class="name"></span>` +
       `<span class="state ${s.state}">${s.state}</span><progress max="1"></progress>` +
       `<div class="muted small detail"></div>`;
@@ -112,8 +112,8 @@ function renderSessions() {
 function renderLegend() {
   const rows = [];
   if (state.sessions.length) rows.push(...state.sessions.map((s, i) =>
-    `<span class="swatch" style="background:#${SESSION_COLOURS[i % SESSION_COLOURS.length].toString(16).padStart(6, '0')}"></span>${escapeHtml(s.name)}`));
-  rows.push(`<span class="swatch" style="background:#${LOOP_COLOUR.toString(16)}"></span>loop closures`);
+    `<span class="swatch" style="background:${cssColour(sessionColour(i))}"></span>${escapeHtml(s.name)}`));
+  rows.push(`<span class="swatch" style="background:${cssColour(LOOP_COLOUR)}"></span>loop closures`);
   if (points.ranges) {
     const mode = $('colour-by').value;
     const [lo, hi] = points.ranges[mode];

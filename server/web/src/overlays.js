@@ -3,8 +3,11 @@
 import * as THREE from 'three';
 import { seg } from './api.js';
 
-export const SESSION_COLOURS = [0xffd23f, 0x4fa3ff, 0x3fbf7f, 0xff7f50, 0xc080ff, 0x40e0d0, 0xff6fb0, 0xb0b0b0];
+const SESSION_COLOURS = [0xffd23f, 0x4fa3ff, 0x3fbf7f, 0xff7f50, 0xc080ff, 0x40e0d0, 0xff6fb0, 0xb0b0b0];
 export const LOOP_COLOUR = 0xff3fd0;
+// The colour of the i-th session of a map's list (the 3D lines and dots, the list and the legend).
+export const sessionColour = (i) => SESSION_COLOURS[Math.max(0, i) % SESSION_COLOURS.length];
+export const cssColour = (c) => `#${c.toString(16).padStart(6, '0')}`;
 
 // TUM lines "stamp x y z qx qy qz qw" -> Float32Array of positions.
 export function tumPositions(text) {
@@ -30,11 +33,11 @@ export class Overlays {
       view.scene.add(g);
     }
     this.counts = { trajectories: 0, trajectory_points: 0, keyframes: 0, loops: 0 };
+    this.trajectoryCache = new Map();  // "map/session" -> { signature, positions }
   }
 
   colourOf(sessionId, sessions) {
-    const i = sessions.findIndex((s) => s.id === sessionId);
-    return SESSION_COLOURS[(i < 0 ? 0 : i) % SESSION_COLOURS.length];
+    return sessionColour(sessions.findIndex((s) => s.id === sessionId));
   }
 
   static clearGroup(g) {
@@ -49,13 +52,19 @@ export class Overlays {
   async load(map, sessions, keyframes, only = null) {
     const shown = only ? sessions.filter((s) => s.id === only) : sessions;
     const lines = await Promise.all(shown.map(async (s) => {
+      // A session's poses change only while it is processed: its trajectory is fetched again only then.
+      const key = `${map}/${s.id}`, signature = `${s.state}:${s.scans_processed}:${s.keyframes}:${s.loops}`;
+      const cached = this.trajectoryCache.get(key);
+      if (cached && cached.signature === signature) return { s, positions: cached.positions };
+      let positions;
       try {
-        const text = await this.api.text(`/v1/maps/${seg(map)}/sessions/${s.id}/trajectory?format=tum`);
-        return { s, positions: tumPositions(text) };
+        positions = tumPositions(await this.api.text(`/v1/maps/${seg(map)}/sessions/${s.id}/trajectory?format=tum`));
       } catch (e) {
-        if (e.status === 409 || e.status === 404) return { s, positions: new Float32Array(0) };  // nothing mapped yet
-        throw e;
+        if (e.status !== 409 && e.status !== 404) throw e;
+        positions = new Float32Array(0);  // nothing mapped yet
       }
+      this.trajectoryCache.set(key, { signature, positions });
+      return { s, positions };
     }));
     let loops = [];
     try {
@@ -110,6 +119,7 @@ export class Overlays {
 
   clear() {
     for (const g of [this.trajectories, this.keyframes, this.loops]) Overlays.clearGroup(g);
+    this.trajectoryCache.clear();
     this.counts = { trajectories: 0, trajectory_points: 0, keyframes: 0, loops: 0 };
     this.view.requestRender();
   }
