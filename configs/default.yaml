@@ -105,7 +105,16 @@ loop:                             # loop closure detection
 graph:                            # pose graph construction and optimisation
   optimize_every_keyframes: 10    # optimise after this many new keyframes
   max_iterations: 50              # solver iterations per optimisation
-  odometry_information_scale: 1.0  # multiplies the odometry edge information
+  # Edge weights come from the registrations (docs/backend-information.md): covariance = scale ·
+  # (Hessian / reduced chi²)^-1 + floor², so a corridor's weak direction stays weak.
+  odometry_noise_scale: 10.0      # covariance multiplier (pairs' errors are correlated, not independent)
+  odometry_min_stddev_rotation: 0.0001   # rad; floor per keyframe-to-keyframe edge
+  odometry_min_stddev_translation: 0.005 # m; likewise
+  odometry_stddev_rotation: 0.005 # rad; an edge no registration measured (motion guess)
+  odometry_stddev_translation: 0.05  # m; likewise
+  loop_noise_scale: 10.0          # loops: the same model, their own floor
+  loop_min_stddev_rotation: 0.0002  # rad
+  loop_min_stddev_translation: 0.01  # m
   fix_first_node: true            # anchor the first keyframe
   use_floor: false                # floor plane edges; off by default: they cost accuracy on town drives
   floor_stddev_height: 0.1        # m; floor plane distance
@@ -121,7 +130,10 @@ graph:                            # pose graph construction and optimisation
   gps_bias_tau: 60.0              # s; correlation time of that bias
   gps_align_min_distance: 20.0    # m of travel spanned by fixes before odometry is aligned to ENU (no IMU)
   use_imu: true
-  imu_orientation_stddev: 0.1     # rad
+  imu_stddev_tilt: 0.01           # rad; INS roll and pitch
+  imu_stddev_yaw: 0.05            # rad; INS heading
+  gps_estimate_noise: true        # estimate the GPS noise from its agreement with the LiDAR (per axis group)
+  gps_noise_max_scale: 10000.0    # largest variance multiplier that estimate may reach
 
 map:                              # map export
   voxel_resolution: 0.1           # m; voxel grid of the exported point cloud

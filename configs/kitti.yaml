@@ -15,3 +15,8 @@ loop:
 # Unchanged on purpose: at 10 Hz keyframe_delta_time 1.0 s still means at most one keyframe
 # every 10 scans; ~120K raw points is above pretracker.large_cloud_points, so pre-tracking uses
 # the coarse scale only, as the paper does for dense scanners.
+graph:
+  # KITTI's INS is an OXTS RT3003: 0.03° roll/pitch and 0.1° heading (its datasheet; the OXTS records carry
+  # position and velocity accuracies, not orientation ones).
+  imu_stddev_tilt: 0.0005
+  imu_stddev_yaw: 0.0017

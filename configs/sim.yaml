@@ -5,3 +5,7 @@
 run:
   threaded: false  # one scan at a time, in order: simulated runs are compared run to run,
                    # so they must be reproducible
+graph:
+  # The simulator's INS (tools/sim/gps_model.cpp): 0.02° roll/pitch and 0.08° heading, white.
+  imu_stddev_tilt: 0.00035
+  imu_stddev_yaw: 0.0014

@@ -21,7 +21,7 @@ void write_bounds(Database& db, std::int64_t kf, MapId map, const BBox& b) {
 }
 
 KeyframeRecord read_record(Statement& q, SessionId session) {
-  // Columns: summary (0..14), cloud (15), scan_context (16), imu (17).
+  // Columns: summary (0..14), cloud (15), scan_context (16), imu (17), odom_information (18).
   const KeyframeSummary s = read_summary(q, 0);
   const std::string what = keyframe_name(session, s.id);
   auto kf = std::make_shared<Keyframe>();
@@ -33,6 +33,12 @@ KeyframeRecord read_record(Statement& q, SessionId session) {
   kf->cloud = std::make_shared<const PointCloud>(decode_cloud(q.column_blob_view(15), (what + " cloud").c_str()));
   if (s.floor) kf->floor = FloorCoeffs{s.stamp, s.scan_seq, *s.floor};
   if (!q.column_is_null(17)) kf->imu = imu_from_blob(q.column_blob_view(17), (what + " imu").c_str());
+  if (!q.column_is_null(18)) {
+    const Eigen::MatrixXd m = matrix_from_blob(q.column_blob_view(18), (what + " odometry information").c_str());
+    if (m.rows() != 6 || m.cols() != 6 || !m.allFinite())
+      throw StoreError(what + " odometry information is not a finite 6×6 matrix", StoreErrc::kBadFile);
+    kf->odom_information = Matrix6d(m);
+  }
   KeyframeRecord r;
   r.keyframe = kf;
   r.optimized = s.optimized;
@@ -44,7 +50,8 @@ KeyframeRecord read_record(Statement& q, SessionId session) {
 
 const std::string& record_query(bool one) {
   static const std::string base = "SELECT " + std::string(kSummaryColumns) +
-                                  ", d.cloud, d.scan_context, k.imu FROM keyframes k JOIN keyframe_data d ON d.kf = k.kf "
+                                  ", d.cloud, d.scan_context, k.imu, k.odom_information FROM keyframes k "
+                                  "JOIN keyframe_data d ON d.kf = k.kf "
                                   "WHERE k.session_id = ?1 ";
   static const std::string single = base + "AND k.keyframe_id = ?2", all = base + "ORDER BY k.keyframe_id";
   return one ? single : all;
@@ -105,6 +112,7 @@ EncodedKeyframe encode_keyframe(const KeyframeRecord& record, const CloudCodecOp
   }
   if (k.floor) e.floor = doubles_blob(std::span<const double>(k.floor->coeffs.data(), 4));
   if (k.imu) e.imu = imu_blob(*k.imu);
+  if (k.odom_information) e.odom_information = matrix_blob(*k.odom_information);
   if (record.scan_context) e.scan_context = scan_context_blob(*record.scan_context);
   return e;
 }
@@ -115,18 +123,20 @@ void upsert_keyframes(Database& db, const SessionHead& session, std::span<const 
     {
       auto q = db.cached(
           "INSERT INTO keyframes (session_id, keyframe_id, scan_seq, stamp, accum_distance, odom, optimized, floor, imu, "
-          "points, min_x, min_y, min_z, max_x, max_y, max_z) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?) "
+          "points, min_x, min_y, min_z, max_x, max_y, max_z, odom_information) "
+          "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?) "
           "ON CONFLICT (session_id, keyframe_id) DO UPDATE SET scan_seq = excluded.scan_seq, stamp = excluded.stamp, "
           "accum_distance = excluded.accum_distance, odom = excluded.odom, optimized = excluded.optimized, "
           "floor = excluded.floor, imu = excluded.imu, points = excluded.points, min_x = excluded.min_x, "
           "min_y = excluded.min_y, min_z = excluded.min_z, max_x = excluded.max_x, max_y = excluded.max_y, "
-          "max_z = excluded.max_z RETURNING kf");
+          "max_z = excluded.max_z, odom_information = excluded.odom_information RETURNING kf");
       q->bind(1, session.id).bind(2, static_cast<std::int64_t>(e.id)).bind(3, static_cast<std::int64_t>(e.scan_seq));
       q->bind(4, e.stamp).bind(5, e.accum_distance).bind_blob(6, e.odom).bind_blob(7, e.optimized);
       if (e.floor) q->bind_blob(8, *e.floor);
       if (e.imu) q->bind_blob(9, *e.imu);
       q->bind(10, static_cast<std::int64_t>(e.points));
       for (int a = 0; a < 3; ++a) q->bind(11 + a, e.local_bounds.min[a]).bind(14 + a, e.local_bounds.max[a]);
+      if (e.odom_information) q->bind_blob(17, *e.odom_information);
       if (!q->step()) throw StoreError("inserting " + keyframe_name(session.id, e.id) + " returned no row");
       kf = q->column_int(0);
     }

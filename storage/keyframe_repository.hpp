@@ -21,7 +21,7 @@ struct EncodedKeyframe {
   std::uint64_t id = 0, scan_seq = 0;
   double stamp = 0, accum_distance = 0;
   Blob odom, optimized, cloud;
-  std::optional<Blob> floor, imu, scan_context;
+  std::optional<Blob> floor, imu, scan_context, odom_information;
   std::size_t points = 0;
   BBox local_bounds;
   Eigen::Isometry3d optimized_pose = Eigen::Isometry3d::Identity();

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <map>
 
+#include "core/graph/scan_correction.hpp"
 #include "storage/backup.hpp"
 #include "storage/edge_repository.hpp"
 #include "storage/frontend_repository.hpp"
@@ -191,9 +192,9 @@ std::size_t MapStore::put_gps(SessionId session, std::span<const GpsFix> fixes) 
   return added;
 }
 
-std::vector<GpsFix> MapStore::get_gps(SessionId session) const {
+std::vector<GpsFix> MapStore::get_gps(SessionId session, std::optional<double> after) const {
   auto r = pool_.reader();
-  return select_gps(r.db(), session);
+  return select_gps(r.db(), session, after);
 }
 
 std::size_t MapStore::put_imu(SessionId session, std::span<const ImuSample> samples) {
@@ -205,9 +206,9 @@ std::size_t MapStore::put_imu(SessionId session, std::span<const ImuSample> samp
   return added;
 }
 
-std::vector<ImuSample> MapStore::get_imu(SessionId session) const {
+std::vector<ImuSample> MapStore::get_imu(SessionId session, std::optional<double> after) const {
   auto r = pool_.reader();
-  return select_imu(r.db(), session);
+  return select_imu(r.db(), session, after);
 }
 
 // --- Ground truth ----------------------------------------------------------------------------------
@@ -310,17 +311,15 @@ std::vector<FramePose> MapStore::get_frame_poses(SessionId session) const {
 
 std::vector<FramePose> MapStore::optimized_frame_poses(SessionId session) const {
   std::vector<FramePose> frames;
-  std::map<std::uint64_t, Eigen::Isometry3d> correction;  // keyframe id -> optimised · odometry⁻¹
+  std::vector<KeyframeAnchor> anchors;
   {
     auto r = pool_.reader();
     ReadTransaction snapshot(r.db());
     frames = select_frame_poses(r.db(), session);
     for (const KeyframeSummary& k : select_keyframe_summaries(r.db(), session))
-      correction[k.id] = k.optimized * k.odom.inverse();
+      anchors.push_back(KeyframeAnchor{k.scan_seq, k.odom, k.optimized});
   }
-  for (FramePose& f : frames)
-    if (const auto it = correction.find(f.keyframe_id); it != correction.end()) f.pose = it->second * f.pose;
-  return frames;
+  return corrected_scan_poses(std::move(frames), anchors);
 }
 
 std::vector<LoopEdge> MapStore::loop_edges(MapId map, std::optional<SessionId> session) const {

@@ -84,9 +84,10 @@ class MapStore {
 
   // --- GPS and IMU (idempotent per stamp: a re-sent batch stores nothing twice) -----------------------
   std::size_t put_gps(SessionId session, std::span<const GpsFix> fixes);  // returns how many were new
-  std::vector<GpsFix> get_gps(SessionId session) const;                  // in stamp order
+  // In stamp order; with `after`, only those stamped later (an incremental reader's next part).
+  std::vector<GpsFix> get_gps(SessionId session, std::optional<double> after = {}) const;
   std::size_t put_imu(SessionId session, std::span<const ImuSample> samples);
-  std::vector<ImuSample> get_imu(SessionId session) const;
+  std::vector<ImuSample> get_imu(SessionId session, std::optional<double> after = {}) const;
 
   // --- Ground truth (an input: kept through a reprocess, gone with its session) ---------------------
   // Replaces the session's truth in any state: pose i is the truth of scan seq i (LiDAR frame).
@@ -109,8 +110,8 @@ class MapStore {
   std::vector<KeyframeRecord> load_keyframes(SessionId session) const;   // with clouds, in id order (resume)
   std::vector<EdgeRecord> get_edges(SessionId session) const;            // in insertion order
   std::vector<FramePose> get_frame_poses(SessionId session) const;       // odometry frame, in seq order
-  // Every scan's pose in the map frame: its keyframe's optimised pose · odometry⁻¹ · the scan's odometry pose
-  // (as the offline run does). Scans whose keyframe is not stored keep their odometry pose.
+  // Every scan's pose in the map frame: its odometry pose under the correction interpolated between its
+  // neighbouring keyframes (core/graph/scan_correction.hpp, as the offline run does).
   std::vector<FramePose> optimized_frame_poses(SessionId session) const;
   // Loop closures of every session of the map (or of `session`) with their keyframes' scans and
   // optimised map-frame positions, by session then the order they were found.

@@ -164,7 +164,13 @@ CREATE TABLE ground_truth (
 ) WITHOUT ROWID;
 )sql";
 
-constexpr std::array<Migration, 2> kMigrations{{{1, kSchemaV1}, {2, kSchemaV2}}};
+// v3: the metric information of the registration that placed each keyframe against the previous one (6×6
+// doubles, NULL when none did), so a resumed session weights its odometry edges as the first run did.
+constexpr std::string_view kSchemaV3 = R"sql(
+ALTER TABLE keyframes ADD COLUMN odom_information BLOB;
+)sql";
+
+constexpr std::array<Migration, 3> kMigrations{{{1, kSchemaV1}, {2, kSchemaV2}, {3, kSchemaV3}}};
 
 }  // namespace
 

@@ -1,6 +1,7 @@
 #include "storage/sensor_repository.hpp"
 
 #include <cmath>
+#include <limits>
 
 #include "storage/blob_codec.hpp"
 
@@ -30,11 +31,11 @@ std::size_t insert_gps(Database& db, SessionId session, std::span<const GpsFix> 
   return added;
 }
 
-std::vector<GpsFix> select_gps(Database& db, SessionId session) {
+std::vector<GpsFix> select_gps(Database& db, SessionId session, std::optional<double> after) {
   auto q = db.cached(
       "SELECT stamp, latitude, longitude, altitude, covariance, status, satellites FROM gps_fixes "
-      "WHERE session_id = ? ORDER BY stamp");
-  q->bind(1, session);
+      "WHERE session_id = ? AND stamp > ? ORDER BY stamp");
+  q->bind(1, session).bind(2, after.value_or(-std::numeric_limits<double>::infinity()));
   std::vector<GpsFix> out;
   while (q->step()) {
     GpsFix f;
@@ -72,10 +73,11 @@ std::size_t insert_imu(Database& db, SessionId session, std::span<const ImuSampl
   return added;
 }
 
-std::vector<ImuSample> select_imu(Database& db, SessionId session) {
+std::vector<ImuSample> select_imu(Database& db, SessionId session, std::optional<double> after) {
   auto q = db.cached(
-      "SELECT stamp, ax, ay, az, wx, wy, wz, qw, qx, qy, qz FROM imu_samples WHERE session_id = ? ORDER BY stamp");
-  q->bind(1, session);
+      "SELECT stamp, ax, ay, az, wx, wy, wz, qw, qx, qy, qz FROM imu_samples WHERE session_id = ? AND stamp > ? "
+      "ORDER BY stamp");
+  q->bind(1, session).bind(2, after.value_or(-std::numeric_limits<double>::infinity()));
   std::vector<ImuSample> out;
   while (q->step()) {
     ImuSample s;

@@ -1,4 +1,5 @@
 #pragma once
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -11,8 +12,9 @@
 namespace artslam::storage {
 
 std::size_t insert_gps(Database& db, SessionId session, std::span<const GpsFix> fixes);  // how many were new
-std::vector<GpsFix> select_gps(Database& db, SessionId session);
+// In stamp order; with `after`, only those stamped later (what a reader that has the rest needs).
+std::vector<GpsFix> select_gps(Database& db, SessionId session, std::optional<double> after = {});
 std::size_t insert_imu(Database& db, SessionId session, std::span<const ImuSample> samples);
-std::vector<ImuSample> select_imu(Database& db, SessionId session);
+std::vector<ImuSample> select_imu(Database& db, SessionId session, std::optional<double> after = {});
 
 }  // namespace artslam::storage

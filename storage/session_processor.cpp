@@ -1,15 +1,15 @@
 #include "storage/session_processor.hpp"
 
+#include <atomic>
 #include <chrono>
 #include <map>
 #include <mutex>
+#include <set>
 #include <nlohmann/json.hpp>
 
 #include "core/config/config.hpp"
-#include "core/geo/gps_screen.hpp"
 #include "core/map/map_products.hpp"
-#include "core/pipeline/backend.hpp"
-#include "core/pipeline/frontend.hpp"
+#include "core/pipeline/pipeline.hpp"
 #include "storage/frontend_state_codec.hpp"
 
 namespace artslam::storage {
@@ -34,11 +34,111 @@ Eigen::Isometry3d lidar_from_imu(const SessionInfo& info) {
   return T;
 }
 
+// How many GPS fixes / IMU samples the uploader said it would send ({"gps_fixes": n, "imu_samples": n} in the
+// dataset description), if it said: once that many are stored the pipeline need not wait for more.
+std::optional<std::uint64_t> declared(const SessionInfo& info, const char* key) {
+  if (info.dataset.empty()) return std::nullopt;
+  const auto j = nlohmann::json::parse(info.dataset, nullptr, false);
+  if (j.is_discarded() || !j.is_object() || !j.contains(key) || !j[key].is_number_unsigned()) return std::nullopt;
+  return j[key].get<std::uint64_t>();
+}
+
 SlamConfig config_of(const SessionInfo& info) {
   SlamConfig config;
   if (!info.config.empty()) apply_yaml(config, info.config, "session " + info.name + " config");
   return config;
 }
+
+EdgeType edge_type(EdgeKind kind) {
+  switch (kind) {
+    case EdgeKind::kOdometry: return EdgeType::kOdometry;
+    case EdgeKind::kLoop: return EdgeType::kLoop;
+    case EdgeKind::kGps: return EdgeType::kGps;
+    case EdgeKind::kImu: return EdgeType::kImu;
+    case EdgeKind::kFloor: return EdgeType::kFloor;
+    case EdgeKind::kGpsBias: break;  // not emitted: it follows from the GPS edges, the stamps and the config
+  }
+  throw StoreError("an edge of kind " + std::string(to_string(kind)) + " has no stored type", StoreErrc::kInvalid);
+}
+
+// What the pipeline emitted since the last step, gathered for one transaction. Thread safe: the pipeline calls
+// it from its threads, the processor takes the batch from its own.
+class BatchSink : public PipelineSink {
+ public:
+  void on_frame(const FramePose& f) override {
+    std::lock_guard lock(mutex_);
+    batch_.frames.push_back(f);
+  }
+  void on_keyframe(const KeyframeConstPtr& kf) override {
+    // Stored as the front end made it, so that a resume finds it even before the back end took it; placed by
+    // the latest correction the back end gave (its own pose follows with on_poses).
+    std::lock_guard lock(mutex_);
+    odom_.push_back(kf->odom);
+    batch_.keyframes.push_back(KeyframeRecord{kf, correction_ * kf->odom, nullptr});
+    ++keyframes;
+  }
+  void on_edge(const GraphEdge& e) override {
+    EdgeRecord r;
+    r.type = edge_type(e.kind);
+    r.from = e.from;
+    r.to = e.to;
+    r.measurement = e.measurement;
+    r.information = e.information;
+    r.fitness = e.fitness;
+    std::lock_guard lock(mutex_);
+    batch_.edges.push_back(std::move(r));
+    if (e.kind == EdgeKind::kGps) gps_from_.insert(e.from), gps_priors = gps_from_.size();
+  }
+  void on_loop(const LoopClosure&) override { ++loops; }
+  void on_poses(std::uint64_t first, const std::vector<Eigen::Isometry3d>& poses) override {
+    std::lock_guard lock(mutex_);
+    for (std::size_t i = 0; i < poses.size(); ++i) optimized_[first + i] = poses[i];
+    const std::uint64_t last = first + poses.size() - 1;
+    if (!poses.empty() && last < odom_.size()) correction_ = poses.back() * odom_[last].inverse();
+  }
+  void on_anchored(const EnuFrame& enu) override {
+    std::lock_guard lock(mutex_);
+    anchor_ = enu.origin();
+  }
+
+  // Keyframes the processor resumed with (their odometry poses, by id).
+  void resumed(const std::vector<KeyframeConstPtr>& keyframes_so_far) {
+    std::lock_guard lock(mutex_);
+    for (const auto& kf : keyframes_so_far) odom_.push_back(kf->odom);
+    keyframes = keyframes_so_far.size();
+  }
+
+  // The batch so far (emptied): a keyframe made in it is stored with its latest pose, the others updated.
+  ResultBatch take() {
+    std::lock_guard lock(mutex_);
+    ResultBatch out = std::move(batch_);
+    batch_ = {};
+    for (auto& k : out.keyframes)
+      if (const auto it = optimized_.find(k.keyframe->id); it != optimized_.end()) k.optimized = it->second, optimized_.erase(it);
+    for (const auto& [id, pose] : optimized_) out.optimized.push_back(KeyframePose{id, pose});
+    optimized_.clear();
+    return out;
+  }
+  std::optional<GeoPoint> take_anchor() {
+    std::lock_guard lock(mutex_);
+    auto a = anchor_;
+    anchor_.reset();
+    return a;
+  }
+
+  std::atomic<std::uint64_t> keyframes{0}, loops{0}, gps_priors{0};
+
+ private:
+  std::mutex mutex_;
+  ResultBatch batch_;
+  std::map<std::uint64_t, Eigen::Isometry3d> optimized_;
+  std::vector<Eigen::Isometry3d> odom_;  // every keyframe's odometry pose, by id
+  Eigen::Isometry3d correction_ = Eigen::Isometry3d::Identity();  // the back end's latest: map · odometry⁻¹
+  std::set<std::uint64_t> gps_from_;
+  std::optional<GeoPoint> anchor_;
+};
+
+bool empty(const ResultBatch& b) { return b.keyframes.empty() && b.edges.empty() && b.frames.empty() && b.optimized.empty(); }
 
 }  // namespace
 
@@ -48,34 +148,21 @@ struct SessionProcessor::Impl {
         session(id),
         info(store.get_session(id)),
         config(config_of(info)),
-        frontend(config, config.run.threaded ? ExecutionMode::kThreaded : ExecutionMode::kSequential),
-        backend(config, lidar_from_imu(info), store.get_map(info.map_id).origin) {
-    frames_sub = frontend.frames.subscribe([this](const FramePoseConstPtr& f) {
-      std::lock_guard lock(mutex);
-      step_frames.push_back(*f);
-    });
-    keyframes_sub = frontend.keyframes.subscribe([this](const KeyframeConstPtr& kf) {
-      std::lock_guard lock(mutex);
-      step_keyframes.push_back(kf);
-    });
-    floors_sub = frontend.floors.subscribe([this](const FloorCoeffsConstPtr& f) {
-      std::lock_guard lock(mutex);
-      step_floors[f->scan_seq] = *f;
-    });
+        pipeline(config, DriveSetup{lidar_from_imu(info), store.get_map(info.map_id).origin}, sink),
+        gps_declared(declared(info, "gps_fixes")),
+        imu_declared(declared(info, "imu_samples")) {
     resume();
   }
 
-  // Picks up what an earlier processor acknowledged: the keyframes (into the back end again, which finds the
-  // same loops), the front end's state, and the last scan for the pre-tracker.
+  // Picks up what an earlier processor acknowledged: the sensors, the keyframes (into the back end again, which
+  // takes the same decisions), the front end's state, and the last scan for the pre-tracker.
   void resume() {
     feed_sensors();
     const auto saved = store.load_frontend_state(session);
     if (!saved) return;
     const DecodedFrontEndState decoded = decode_frontend_state(saved->bytes);
-    for (const auto& record : store.load_keyframes(session)) {
-      keyframes.push_back(record.keyframe);
-      add_to_backend(record.keyframe);
-    }
+    std::vector<KeyframeConstPtr> keyframes;
+    for (const auto& record : store.load_keyframes(session)) keyframes.push_back(record.keyframe);
     FrontEnd::State state = decoded.state;
     if (decoded.keyframe_id) {
       for (const auto& kf : keyframes)
@@ -87,40 +174,29 @@ struct SessionProcessor::Impl {
     }
     std::optional<Scan> previous;
     if (saved->last_seq) previous = store.get_scan(session, *saved->last_seq);
-    frontend.restore(state, previous ? &*previous : nullptr);
+    sink.resumed(keyframes);
+    pipeline.restore(state, previous ? &*previous : nullptr, keyframes);
     next_seq = state.next_seq;
+    last_seq = saved->last_seq;
     processed = saved->last_seq ? *saved->last_seq + 1 : 0;
-    optimizations_seen = backend.graph_ms().size();
-    loops_seen = backend.loops().size();
   }
 
-  // New GPS fixes (screened together with the earlier ones) and IMU samples go to the back end.
+  // GPS fixes and IMU samples stored since the last look (stamp order, read incrementally); once the upload
+  // has finished, or sent as many as it said it would, the pipeline stops waiting for more.
   void feed_sensors() {
-    const auto fixes = store.get_gps(session);
-    if (fixes.size() != gps_seen) {
-      gps_seen = fixes.size();
-      std::vector<GpsFix> fresh;
-      for (const auto& f : screen_gps(fixes, config.graph.gps_max_jump))
-        if (!last_gps_stamp || f.stamp > *last_gps_stamp) fresh.push_back(f);
-      if (!fresh.empty()) last_gps_stamp = fresh.back().stamp;
-      backend.add_gps(fresh);
+    if (!gps_closed) {
+      const auto fixes = store.get_gps(session, last_gps);
+      if (!fixes.empty()) last_gps = fixes.back().stamp, gps_seen += fixes.size();
+      pipeline.add_gps(fixes);
     }
-    const auto imu = store.get_imu(session);
-    if (imu.size() != imu_seen) {
-      std::vector<ImuSample> fresh(imu.begin() + static_cast<std::ptrdiff_t>(imu_seen), imu.end());
-      imu_seen = imu.size();
-      backend.add_imu(fresh);
+    if (!imu_closed) {
+      const auto imu = store.get_imu(session, last_imu);
+      if (!imu.empty()) last_imu = imu.back().stamp, imu_seen += imu.size();
+      pipeline.add_imu(imu);
     }
-  }
-
-  void add_to_backend(const KeyframeConstPtr& kf) {
-    if (!backend_keyframes.empty()) {
-      const KeyframeConstPtr& prev = backend_keyframes.back();
-      pending_edges.push_back(relative_edge(EdgeType::kOdometry, prev->id, kf->id, prev->odom.inverse() * kf->odom,
-                                            backend.odometry_information()));
-    }
-    backend.add(kf);
-    backend_keyframes.push_back(kf);
+    const bool uploaded = store.get_session(session).state != SessionState::kReceiving;
+    if (!gps_closed && (uploaded || (gps_declared && gps_seen >= *gps_declared))) pipeline.close_gps(), gps_closed = true;
+    if (!imu_closed && (uploaded || (imu_declared && imu_seen >= *imu_declared))) pipeline.close_imu(), imu_closed = true;
   }
 
   std::size_t step(std::size_t max_scans) {
@@ -133,88 +209,41 @@ struct SessionProcessor::Impl {
       if (!next_seq && scan.seq != 0) break;
       next_seq = scan.seq + 1;
       last_seq = scan.seq;
-      frontend.push(std::make_shared<const Scan>(std::move(scan)));
-      if (!config.run.threaded) frontend.run_until_idle();
+      pipeline.push(std::make_shared<const Scan>(std::move(scan)));
+      if (!config.run.threaded) pipeline.run_until_idle();
       ++taken;
     }
-    if (taken == 0) return 0;
-    frontend.run_until_idle();
-
-    ResultBatch batch;
-    {
-      std::lock_guard lock(mutex);
-      batch.frames = std::move(step_frames);
-      step_frames.clear();
-      for (auto kf : step_keyframes) {
-        if (const auto f = step_floors.find(kf->scan_seq); f != step_floors.end() && !kf->floor) {
-          auto with_floor = std::make_shared<Keyframe>(*kf);
-          with_floor->floor = f->second;
-          kf = with_floor;
-        }
-        keyframes.push_back(kf);
-        add_to_backend(kf);
-        batch.keyframes.push_back(KeyframeRecord{kf, backend.pose(kf->id), nullptr});
-      }
-      step_keyframes.clear();
-      step_floors.clear();
-    }
-    take_new_loops();
-    batch.edges = std::move(pending_edges);
-    pending_edges.clear();
-    collect_optimized(batch);
-    batch.frontend = FrontEndState{last_seq, encode_frontend_state(frontend.state()), 0};
-    store.put_results(session, batch);
-    anchor_map();
+    pipeline.run_until_idle();
+    // Nothing new from the scans may still leave news: keyframes the sensors that came let the back end take.
+    ResultBatch batch = sink.take();
+    if (taken == 0 && empty(batch)) return 0;
+    batch.frontend = FrontEndState{last_seq, encode_frontend_state(pipeline.frontend_state()), 0};
+    persist(std::move(batch));
     processed += taken;
     processing_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
     return taken;
   }
 
-  // Loops the back end accepted since the last call become edges of the next batch.
-  void take_new_loops() {
-    for (std::size_t i = loops_seen; i < backend.loops().size(); ++i) pending_edges.push_back(loop_edge(backend.loops()[i]));
-    loops_seen = backend.loops().size();
-  }
-
-  // After an optimisation every keyframe may have moved: all their poses go with the batch.
-  void collect_optimized(ResultBatch& batch) {
-    if (backend.graph_ms().size() == optimizations_seen && !anchored_now()) return;
-    optimizations_seen = backend.graph_ms().size();
-    std::map<std::uint64_t, bool> in_batch;
-    for (const auto& r : batch.keyframes) in_batch[r.keyframe->id] = true;
-    for (const auto& kf : keyframes)
-      if (!in_batch.count(kf->id)) batch.optimized.push_back(KeyframePose{kf->id, backend.pose(kf->id)});
-  }
-
-  bool anchored_now() const { return backend.enu() && !map_anchored; }
-
-  // The first session that places the map on the Earth sets its origin; later ones share it.
-  void anchor_map() {
-    if (!backend.enu() || map_anchored) return;
-    store.set_map_origin(info.map_id, backend.enu()->origin());
-    map_anchored = true;
+  // One transaction: what the pipeline emitted (and the front-end state that follows it); then the map's origin.
+  void persist(ResultBatch batch) {
+    store.put_results(session, batch);
+    if (const auto anchor = sink.take_anchor()) store.set_map_origin(info.map_id, *anchor);
   }
 
   MapStore& store;
   SessionId session;
   SessionInfo info;
   SlamConfig config;
-  FrontEnd frontend;
-  BackEnd backend;
-  std::mutex mutex;  // the notifiers may call from front-end threads
-  std::vector<FramePose> step_frames;
-  std::vector<KeyframeConstPtr> step_keyframes;
-  std::map<std::uint64_t, FloorCoeffs> step_floors;
-  Subscription frames_sub, keyframes_sub, floors_sub;
+  BatchSink sink;
+  Pipeline pipeline;
+  std::optional<std::uint64_t> gps_declared, imu_declared;
 
-  std::vector<KeyframeConstPtr> keyframes, backend_keyframes;
-  std::vector<EdgeRecord> pending_edges;
   std::optional<std::uint64_t> next_seq, last_seq;
-  std::optional<double> last_gps_stamp;
-  std::size_t gps_seen = 0, imu_seen = 0, optimizations_seen = 0, loops_seen = 0;
+  std::optional<double> last_gps, last_imu;
+  std::uint64_t gps_seen = 0, imu_seen = 0;
+  bool gps_closed = false, imu_closed = false;
   std::uint64_t processed = 0;
   double processing_s = 0;
-  bool map_anchored = false;
 };
 
 SessionProcessor::SessionProcessor(MapStore& store, SessionId session)
@@ -240,21 +269,15 @@ void SessionProcessor::finish(const std::optional<std::filesystem::path>& produc
   Impl& d = *impl_;
   try {
     d.feed_sensors();
-    d.backend.finish();
-    ResultBatch batch;
-    for (const auto& kf : d.keyframes) batch.optimized.push_back(KeyframePose{kf->id, d.backend.pose(kf->id)});
-    d.take_new_loops();
-    batch.edges = std::move(d.pending_edges);
-    d.pending_edges.clear();
-    d.store.put_results(d.session, batch);
-    d.anchor_map();
+    d.pipeline.finish();
+    d.persist(d.sink.take());
     if (products_dir) {
+      const BackEnd& backend = d.pipeline.backend();
       std::vector<Eigen::Isometry3d> poses, scans;
-      for (const auto& kf : d.keyframes) poses.push_back(d.backend.pose(kf->id));
+      for (const auto& kf : backend.keyframes()) poses.push_back(backend.pose(kf->id));
       for (const auto& f : d.store.optimized_frame_poses(d.session)) scans.push_back(f.pose);
-      const auto input = map_products_input(d.keyframes, poses, scans,
-                                            d.backend.enu() ? d.backend.enu() : std::optional<EnuFrame>());
-      write_map_products(*products_dir, input, d.config.map);
+      const auto enu = backend.gps_usage().aligned ? backend.enu() : std::optional<EnuFrame>();
+      write_map_products(*products_dir, map_products_input(backend.keyframes(), poses, scans, enu), d.config.map);
     }
     d.store.transition(d.session, SessionState::kDone);
   } catch (const std::exception& e) {
@@ -269,9 +292,9 @@ SessionProgress SessionProcessor::progress() const {
   p.state = info.state;
   p.scans_received = info.scans_received;
   p.scans_processed = impl_->processed;
-  p.keyframes = impl_->keyframes.size();
-  p.loops = impl_->backend.loops().size();
-  p.gps_fixes_used = impl_->backend.gps_usage().priors;
+  p.keyframes = impl_->sink.keyframes;
+  p.loops = impl_->sink.loops;
+  p.gps_fixes_used = impl_->sink.gps_priors;
   p.scans_per_s = impl_->processing_s > 0 ? static_cast<double>(impl_->processed) / impl_->processing_s : 0.0;
   p.error = info.error;
   return p;

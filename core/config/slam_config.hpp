@@ -304,7 +304,16 @@ struct LoopConfig {
 struct GraphConfig {
   int optimize_every_keyframes = 10;        // optimise after this many new keyframes
   int max_iterations = 50;                  // solver iterations per optimisation
-  double odometry_information_scale = 1.0;  // multiplies the information of odometry edges
+  // Edge weights from the registrations themselves (core/graph/edge_information.hpp): covariance = scale ·
+  // (Hessian / reduced χ²)⁻¹ + floor², per edge type. docs/backend-information.md has the measurements.
+  double odometry_noise_scale = 10.0;         // covariance multiplier: the pairs' errors are correlated
+  double odometry_min_stddev_rotation = 1e-4;  // rad; floor per keyframe-to-keyframe edge
+  double odometry_min_stddev_translation = 0.005;  // m; likewise
+  double odometry_stddev_rotation = 0.005;     // rad; an edge no registration measured (the motion guess)
+  double odometry_stddev_translation = 0.05;   // m; likewise
+  double loop_noise_scale = 10.0;              // loops: registered from farther apart
+  double loop_min_stddev_rotation = 2e-4;      // rad
+  double loop_min_stddev_translation = 0.01;   // m
   bool fix_first_node = true;               // anchor the first keyframe (no GPS: gauge freedom)
   bool use_floor = false;  // off: on the simulated town drives the floor edges cost accuracy (docs/backend-loops-floor.md)
   double floor_stddev_height = 0.1;  // m; floor plane distance
@@ -320,15 +329,33 @@ struct GraphConfig {
   double gps_bias_tau = 60.0;     // s; its correlation time
   double gps_align_min_distance = 20.0;  // m of travel spanned by fixes before the odometry is turned into ENU
   bool use_imu = true;
-  double imu_orientation_stddev = 0.1;  // rad
+  double imu_stddev_tilt = 0.01;  // rad; roll and pitch of the INS orientation (gravity makes them good)
+  double imu_stddev_yaw = 0.05;   // rad; its heading (a magnetometer or a GNSS-aided filter)
+  // GPS noise estimated from its agreement with the LiDAR (variance components, horizontal and vertical apart):
+  // a receiver worse than it says is down-weighted, so loops and odometry win. Never trusted beyond its word.
+  bool gps_estimate_noise = true;
+  double gps_noise_max_scale = 1e4;  // largest variance multiplier the estimate may reach
 
   template <class V>
   void visit(V& v) {
     v("optimize_every_keyframes", optimize_every_keyframes, "optimise after this many new keyframes",
       at_least(1));
     v("max_iterations", max_iterations, "solver iterations per optimisation", at_least(1));
-    v("odometry_information_scale", odometry_information_scale, "multiplies the odometry edge information",
+    v("odometry_noise_scale", odometry_noise_scale, "covariance multiplier of registration-weighted odometry edges",
       positive());
+    v("odometry_min_stddev_rotation", odometry_min_stddev_rotation, "rad; floor of an odometry edge's rotation sigma",
+      at_least(0.0));
+    v("odometry_min_stddev_translation", odometry_min_stddev_translation,
+      "m; floor of an odometry edge's translation sigma", at_least(0.0));
+    v("odometry_stddev_rotation", odometry_stddev_rotation, "rad; odometry edge without a usable registration",
+      positive());
+    v("odometry_stddev_translation", odometry_stddev_translation, "m; odometry edge without a usable registration",
+      positive());
+    v("loop_noise_scale", loop_noise_scale, "covariance multiplier of loop edges", positive());
+    v("loop_min_stddev_rotation", loop_min_stddev_rotation, "rad; floor of a loop edge's rotation sigma",
+      at_least(0.0));
+    v("loop_min_stddev_translation", loop_min_stddev_translation, "m; floor of a loop edge's translation sigma",
+      at_least(0.0));
     v("fix_first_node", fix_first_node, "anchor the first keyframe");
     v("use_floor", use_floor, "add floor plane constraints");
     v("floor_stddev_height", floor_stddev_height, "m; floor constraint, plane distance", positive());
@@ -345,7 +372,11 @@ struct GraphConfig {
     v("gps_align_min_distance", gps_align_min_distance, "m of travel before odometry is aligned to ENU",
       positive());
     v("use_imu", use_imu, "add IMU orientation constraints");
-    v("imu_orientation_stddev", imu_orientation_stddev, "rad; IMU orientation constraint", positive());
+    v("imu_stddev_tilt", imu_stddev_tilt, "rad; IMU roll/pitch constraint", positive());
+    v("imu_stddev_yaw", imu_stddev_yaw, "rad; IMU heading constraint", positive());
+    v("gps_estimate_noise", gps_estimate_noise, "estimate the GPS noise from its agreement with the LiDAR");
+    v("gps_noise_max_scale", gps_noise_max_scale, "largest GPS variance multiplier the estimate may reach",
+      at_least(1.0));
   }
 };
 

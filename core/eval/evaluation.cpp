@@ -77,6 +77,7 @@ Evaluation evaluate(const Trajectory& gt, const Trajectory& est, const EvalOptio
   ev.ate = compute_ate(ev.gt, ev.est, options.align);
   ev.est_aligned = transform_trajectory(ev.est, ev.ate.transform);
   ev.kitti = compute_kitti_metric(ev.gt, ev.est);
+  ev.kitti_short = compute_kitti_metric(ev.gt, ev.est, true);
   ev.rpe = compute_rpe(ev.gt, ev.est_aligned);
   return ev;
 }

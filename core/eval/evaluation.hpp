@@ -31,6 +31,7 @@ struct Evaluation {
   std::vector<double> distance_m;  // along gt, per associated pose
   AteResult ate;
   KittiResult kitti;  // on the unaligned estimate, as the devkit
+  KittiResult kitti_short;  // the same on 10..80 m segments: local drift
   RpeResult rpe;      // on the aligned estimate (differs from unaligned only by sim3's scale)
   std::vector<std::string> warnings;
 

@@ -64,9 +64,9 @@ std::vector<KittiSegment> kitti_segments(const Trajectory& gt, const Trajectory&
   return segments;
 }
 
-KittiResult compute_kitti_metric(const Trajectory& gt, const Trajectory& est) {
+KittiResult compute_kitti_metric(const Trajectory& gt, const Trajectory& est, bool short_segments) {
   KittiResult r;
-  r.segments = kitti_segments(gt, est, kLengths, kStep);
+  if (!short_segments) r.segments = kitti_segments(gt, est, kLengths, kStep);
   if (r.segments.empty()) {
     // Short runs (a quick test drive) would get no score at all; shorter segments still show drift.
     r.short_segments = true;

@@ -35,8 +35,9 @@ struct KittiResult {
 // Cumulative distance along the trajectory's positions, from 0 at the first pose.
 std::vector<double> distances_along(const Trajectory& trajectory);
 
-// gt and est are associated pose by pose (same size).
-KittiResult compute_kitti_metric(const Trajectory& gt, const Trajectory& est);
+// gt and est are associated pose by pose (same size). `short_segments`: 10, 20, ..., 80 m whatever the length
+// (local drift, which the 100 m+ lengths average away); otherwise those only when no 100 m segment fits.
+KittiResult compute_kitti_metric(const Trajectory& gt, const Trajectory& est, bool short_segments = false);
 
 // The segments for given lengths and start step (exposed for tests).
 std::vector<KittiSegment> kitti_segments(const Trajectory& gt, const Trajectory& est,

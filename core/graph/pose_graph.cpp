@@ -41,9 +41,11 @@ struct RelativePoseError {
 
 // Residual of a position prior: where the node puts the measured point (plus the sensor's bias, when it has
 // one), minus the measurement, whitened.
+// The noise scale S (per axis, shared by every prior of the graph) multiplies the covariance as S½ C S½.
 struct PositionPriorError {
-  PositionPriorError(const Eigen::Vector3d& position, const Eigen::Matrix3d& information, const Eigen::Vector3d& lever)
-      : measured(position), lever_arm(lever) {
+  PositionPriorError(const Eigen::Vector3d& position, const Eigen::Matrix3d& information, const Eigen::Vector3d& lever,
+                     const Eigen::Vector3d* inv_sqrt_scale)
+      : measured(position), lever_arm(lever), inv_sqrt_scale(inv_sqrt_scale) {
     sqrt_information = information.llt().matrixU();
   }
   template <typename T>
@@ -55,31 +57,35 @@ struct PositionPriorError {
   template <typename T>
   bool operator()(const T* t_ptr, const T* q_ptr, T* residual) const {
     Eigen::Map<Eigen::Matrix<T, 3, 1>> r(residual);
-    r = sqrt_information.template cast<T>() * error(t_ptr, q_ptr);
+    r = sqrt_information.template cast<T>() * error(t_ptr, q_ptr).cwiseProduct(inv_sqrt_scale->template cast<T>());
     return true;
   }
   template <typename T>
   bool operator()(const T* t_ptr, const T* q_ptr, const T* b_ptr, T* residual) const {
     const Eigen::Map<const Eigen::Matrix<T, 3, 1>> b(b_ptr);
     Eigen::Map<Eigen::Matrix<T, 3, 1>> r(residual);
-    r = sqrt_information.template cast<T>() * (error(t_ptr, q_ptr) + b);
+    r = sqrt_information.template cast<T>() *
+        (error(t_ptr, q_ptr) + b).cwiseProduct(inv_sqrt_scale->template cast<T>());
     return true;
   }
   Eigen::Vector3d measured, lever_arm;
   Eigen::Matrix3d sqrt_information;
+  const Eigen::Vector3d* inv_sqrt_scale;
 };
 
 // First-order Gauss-Markov bias: b ~ N(0, σ²) alone, b - φ·b_prev ~ N(0, σ²(1-φ²)) linked.
 struct BiasError {
   double phi, inv_sigma;
+  const Eigen::Vector3d* inv_sqrt_scale;  // the graph's bias noise scale, per axis
   template <typename T>
   bool operator()(const T* b_ptr, T* residual) const {
-    for (int i = 0; i < 3; ++i) residual[i] = b_ptr[i] * T(inv_sigma);
+    for (int i = 0; i < 3; ++i) residual[i] = b_ptr[i] * T(inv_sigma * (*inv_sqrt_scale)[i]);
     return true;
   }
   template <typename T>
   bool operator()(const T* prev_ptr, const T* b_ptr, T* residual) const {
-    for (int i = 0; i < 3; ++i) residual[i] = (b_ptr[i] - T(phi) * prev_ptr[i]) * T(inv_sigma);
+    for (int i = 0; i < 3; ++i)
+      residual[i] = (b_ptr[i] - T(phi) * prev_ptr[i]) * T(inv_sigma * (*inv_sqrt_scale)[i]);
     return true;
   }
 };
@@ -144,6 +150,23 @@ struct PoseGraph::Impl {
   std::vector<std::unique_ptr<Plane>> planes;  // plane id = index; heap cells stay put too
   ceres::Problem problem;
   std::size_t edges = 0;
+  std::vector<std::pair<ceres::ResidualBlockId, EdgeKind>> blocks;
+  struct Prior {
+    std::uint64_t id;
+    const PositionPriorError* error;  // owned by its cost function
+    const Node* node;
+    const Eigen::Vector3d* bias;  // null without one
+    Eigen::Matrix3d covariance;
+  };
+  std::vector<Prior> priors;
+  // Heap cells: the cost functors point at them.
+  std::unique_ptr<Eigen::Vector3d> white_inv_sqrt_scale = std::make_unique<Eigen::Vector3d>(Eigen::Vector3d::Ones());
+  std::unique_ptr<Eigen::Vector3d> bias_inv_sqrt_scale = std::make_unique<Eigen::Vector3d>(Eigen::Vector3d::Ones());
+
+  void add(ceres::ResidualBlockId id, EdgeKind kind) {
+    blocks.emplace_back(id, kind);
+    ++edges;
+  }
 
   Node& node(std::uint64_t id) {
     const auto it = nodes.find(id);
@@ -180,7 +203,7 @@ void PoseGraph::set_fixed(std::uint64_t id, bool fixed) {
 }
 
 void PoseGraph::add_relative(std::uint64_t from, std::uint64_t to, const Eigen::Isometry3d& measurement,
-                             const Matrix6d& information, RobustKernel kernel, double width) {
+                             const Matrix6d& information, RobustKernel kernel, double width, EdgeKind kind) {
   if (!information.allFinite() || information.ldlt().info() != Eigen::Success)
     throw std::invalid_argument("pose graph: edge information is not finite");
   auto& a = impl_->node(from);
@@ -188,9 +211,9 @@ void PoseGraph::add_relative(std::uint64_t from, std::uint64_t to, const Eigen::
   // A tiny diagonal keeps the square root defined for positive semi-definite information.
   const Matrix6d info = information + 1e-9 * Matrix6d::Identity();
   auto* cost = new ceres::AutoDiffCostFunction<RelativePoseError, 6, 3, 4, 3, 4>(new RelativePoseError(measurement, info));
-  impl_->problem.AddResidualBlock(cost, make_loss(kernel, width), a.t.data(), a.q.coeffs().data(), b.t.data(),
-                                  b.q.coeffs().data());
-  ++impl_->edges;
+  impl_->add(impl_->problem.AddResidualBlock(cost, make_loss(kernel, width), a.t.data(), a.q.coeffs().data(),
+                                              b.t.data(), b.q.coeffs().data()),
+             kind);
 }
 
 void PoseGraph::add_position_prior(std::uint64_t id, const Eigen::Vector3d& position,
@@ -201,16 +224,20 @@ void PoseGraph::add_position_prior(std::uint64_t id, const Eigen::Vector3d& posi
   Eigen::LLT<Eigen::Matrix3d> llt(covariance);
   if (llt.info() != Eigen::Success) throw std::invalid_argument("pose graph: prior covariance not positive definite");
   auto& n = impl_->node(id);
-  auto* error = new PositionPriorError(position, covariance.inverse(), lever_arm);
+  auto* error = new PositionPriorError(position, covariance.inverse(), lever_arm, impl_->white_inv_sqrt_scale.get());
+  const Eigen::Vector3d* b = nullptr;
   if (bias) {
+    b = &impl_->bias(*bias);
     auto* cost = new ceres::AutoDiffCostFunction<PositionPriorError, 3, 3, 4, 3>(error);
-    impl_->problem.AddResidualBlock(cost, make_loss(kernel, width), n.t.data(), n.q.coeffs().data(),
-                                    impl_->bias(*bias).data());
+    impl_->add(impl_->problem.AddResidualBlock(cost, make_loss(kernel, width), n.t.data(), n.q.coeffs().data(),
+                                               impl_->bias(*bias).data()),
+               EdgeKind::kGps);
   } else {
     auto* cost = new ceres::AutoDiffCostFunction<PositionPriorError, 3, 3, 4>(error);
-    impl_->problem.AddResidualBlock(cost, make_loss(kernel, width), n.t.data(), n.q.coeffs().data());
+    impl_->add(impl_->problem.AddResidualBlock(cost, make_loss(kernel, width), n.t.data(), n.q.coeffs().data()),
+               EdgeKind::kGps);
   }
-  ++impl_->edges;
+  impl_->priors.push_back(Impl::Prior{id, error, &n, b, covariance});
 }
 
 void PoseGraph::add_bias(std::uint64_t bias_id, double sigma, double tau, std::optional<std::uint64_t> previous,
@@ -220,18 +247,20 @@ void PoseGraph::add_bias(std::uint64_t bias_id, double sigma, double tau, std::o
   if (!inserted) throw std::invalid_argument("pose graph: bias node " + std::to_string(bias_id) + " exists");
   double* b = it->second.data();
   impl_->problem.AddParameterBlock(b, 3);
+  const Eigen::Vector3d* scale = impl_->bias_inv_sqrt_scale.get();
   if (!previous) {
-    impl_->problem.AddResidualBlock(new ceres::AutoDiffCostFunction<BiasError, 3, 3>(new BiasError{0.0, 1.0 / sigma}),
-                                    nullptr, b);
+    impl_->add(impl_->problem.AddResidualBlock(
+                   new ceres::AutoDiffCostFunction<BiasError, 3, 3>(new BiasError{0.0, 1.0 / sigma, scale}), nullptr, b),
+               EdgeKind::kGpsBias);
   } else {
     const double phi = std::exp(-dt / tau);
     // A floor on the step's variance keeps two fixes at the same instant from locking the chain solid.
     const double step_sigma = sigma * std::sqrt(std::max(1.0 - phi * phi, 1e-6));
-    impl_->problem.AddResidualBlock(
-        new ceres::AutoDiffCostFunction<BiasError, 3, 3, 3>(new BiasError{phi, 1.0 / step_sigma}), nullptr,
-        impl_->bias(*previous).data(), b);
+    impl_->add(impl_->problem.AddResidualBlock(
+                   new ceres::AutoDiffCostFunction<BiasError, 3, 3, 3>(new BiasError{phi, 1.0 / step_sigma, scale}),
+                   nullptr, impl_->bias(*previous).data(), b),
+               EdgeKind::kGpsBias);
   }
-  ++impl_->edges;
 }
 
 Eigen::Vector3d PoseGraph::bias(std::uint64_t bias_id) const {
@@ -247,9 +276,9 @@ void PoseGraph::add_orientation_prior(std::uint64_t id, const Eigen::Quaterniond
   auto& n = impl_->node(id);
   auto* error = new OrientationPriorError{rotation.normalized().conjugate(),
                                           Eigen::Vector3d(1.0 / sigma_tilt, 1.0 / sigma_tilt, 1.0 / sigma_yaw)};
-  impl_->problem.AddResidualBlock(new ceres::AutoDiffCostFunction<OrientationPriorError, 3, 4>(error),
-                                  make_loss(kernel, width), n.q.coeffs().data());
-  ++impl_->edges;
+  impl_->add(impl_->problem.AddResidualBlock(new ceres::AutoDiffCostFunction<OrientationPriorError, 3, 4>(error),
+                                             make_loss(kernel, width), n.q.coeffs().data()),
+             EdgeKind::kImu);
 }
 
 void PoseGraph::set_pose(std::uint64_t id, const Eigen::Isometry3d& pose) {
@@ -283,9 +312,9 @@ void PoseGraph::add_floor(std::uint64_t id, std::uint64_t plane_id, const Eigen:
   auto& plane = *impl_->planes[plane_id];
   const Eigen::Vector4d unit = measured / n.norm();
   auto* cost = new ceres::AutoDiffCostFunction<FloorError, 4, 3, 4, 3, 1>(new FloorError(unit, angle_sigma, height_sigma));
-  impl_->problem.AddResidualBlock(cost, make_loss(kernel, width), node.t.data(), node.q.coeffs().data(), plane.n.data(),
-                                  &plane.d);
-  ++impl_->edges;
+  impl_->add(impl_->problem.AddResidualBlock(cost, make_loss(kernel, width), node.t.data(), node.q.coeffs().data(),
+                                             plane.n.data(), &plane.d),
+             EdgeKind::kFloor);
 }
 
 Eigen::Vector4d PoseGraph::plane(std::uint64_t plane_id) const {
@@ -322,6 +351,55 @@ Eigen::Isometry3d PoseGraph::pose(std::uint64_t id) const {
   p.linear() = it->second.q.normalized().toRotationMatrix();
   p.translation() = it->second.t;
   return p;
+}
+
+void PoseGraph::set_position_noise_scale(const Eigen::Vector3d& white, const Eigen::Vector3d& bias) {
+  if (!(white.minCoeff() > 0) || !(bias.minCoeff() > 0) || !white.allFinite() || !bias.allFinite())
+    throw std::invalid_argument("pose graph: position noise scales must be positive and finite");
+  *impl_->white_inv_sqrt_scale = white.cwiseSqrt().cwiseInverse();
+  *impl_->bias_inv_sqrt_scale = bias.cwiseSqrt().cwiseInverse();
+}
+
+std::vector<PositionResidual> PoseGraph::position_residuals() const {
+  std::vector<PositionResidual> out;
+  out.reserve(impl_->priors.size());
+  for (const auto& p : impl_->priors) {
+    PositionResidual r;
+    r.id = p.id;
+    r.error = -(p.error->error(p.node->t.data(), p.node->q.coeffs().data()) + (p.bias ? *p.bias : Eigen::Vector3d::Zero()));
+    r.covariance = p.covariance;
+    if (p.bias) r.bias = *p.bias;
+    out.push_back(r);
+  }
+  return out;
+}
+
+std::map<EdgeKind, Chi2> PoseGraph::chi2() const {
+  std::map<EdgeKind, Chi2> out;
+  std::vector<double> residuals;
+  for (const auto& [id, kind] : impl_->blocks) {
+    const int n = impl_->problem.GetCostFunctionForResidualBlock(id)->num_residuals();
+    residuals.resize(static_cast<std::size_t>(n));
+    double cost = 0;
+    if (!impl_->problem.EvaluateResidualBlock(id, false, &cost, residuals.data(), nullptr)) continue;
+    Chi2& c = out[kind];
+    ++c.edges;
+    c.chi2 += 2.0 * cost;  // Ceres' cost is ½‖r‖²
+    c.dof += static_cast<std::size_t>(n);
+  }
+  return out;
+}
+
+std::string_view to_string(EdgeKind kind) {
+  switch (kind) {
+    case EdgeKind::kOdometry: return "odometry";
+    case EdgeKind::kLoop: return "loop";
+    case EdgeKind::kGps: return "gps";
+    case EdgeKind::kGpsBias: return "gps_bias";
+    case EdgeKind::kImu: return "imu";
+    case EdgeKind::kFloor: return "floor";
+  }
+  return "unknown";
 }
 
 std::size_t PoseGraph::nodes() const { return impl_->nodes.size(); }

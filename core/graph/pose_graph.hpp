@@ -4,12 +4,36 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <string_view>
 #include <vector>
 
 #include "core/config/slam_config.hpp"
 #include "core/types/keyframe.hpp"
 
 namespace artslam {
+
+// What an edge of the graph stands for: its χ² is reported per kind.
+enum class EdgeKind { kOdometry, kLoop, kGps, kGpsBias, kImu, kFloor };
+std::string_view to_string(EdgeKind kind);
+
+// Σ of the squared whitened residuals (without the robust kernel) of the edges of one kind at the current
+// estimate, and their degrees of freedom: chi2 / dof near 1 means the weights match the errors; far above,
+// the edges are trusted more than they deserve; far below, less.
+struct Chi2 {
+  std::size_t edges = 0;
+  double chi2 = 0;
+  std::size_t dof = 0;
+  double per_dof() const { return dof ? chi2 / static_cast<double>(dof) : 0.0; }
+};
+
+// A position prior's error at the current estimate: measured − (node · lever arm + bias), m, map frame, with
+// the covariance it was given (before the noise scale) and its bias, if it has one.
+struct PositionResidual {
+  std::uint64_t id = 0;
+  Eigen::Vector3d error = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Identity();
+  std::optional<Eigen::Vector3d> bias;
+};
 
 struct GraphSummary {
   int iterations = 0;
@@ -36,7 +60,8 @@ class PoseGraph {
   void set_fixed(std::uint64_t id, bool fixed = true);
   // `measurement` is the pose of `to` in the frame of `from`.
   void add_relative(std::uint64_t from, std::uint64_t to, const Eigen::Isometry3d& measurement,
-                    const Matrix6d& information, RobustKernel kernel = RobustKernel::kNone, double width = 1.0);
+                    const Matrix6d& information, RobustKernel kernel = RobustKernel::kNone, double width = 1.0,
+                    EdgeKind kind = EdgeKind::kOdometry);
 
   // An absolute position measured at `lever_arm` (in the node's frame, e.g. the GPS antenna's offset from
   // the LiDAR) of node `id`: GPS in the map's ENU frame. `covariance` in m².
@@ -52,6 +77,11 @@ class PoseGraph {
   void add_bias(std::uint64_t bias_id, double sigma, double tau, std::optional<std::uint64_t> previous = std::nullopt,
                 double dt = 0.0);
   Eigen::Vector3d bias(std::uint64_t bias_id) const;
+
+  // Multiplies the variances of every position prior (white: their covariances; bias: the bias chain's) by
+  // `white` and `bias`, per axis ([east, north, up]); 1 = as given. Takes effect at the next optimize().
+  void set_position_noise_scale(const Eigen::Vector3d& white, const Eigen::Vector3d& bias);
+  std::vector<PositionResidual> position_residuals() const;
 
   // An absolute orientation measured by an IMU/INS: the node's rotation (map frame) should be `rotation`;
   // `sigma_tilt` for roll/pitch (gravity), `sigma_yaw` for heading, radians.
@@ -73,6 +103,7 @@ class PoseGraph {
   std::size_t planes() const;
 
   GraphSummary optimize(int max_iterations);
+  std::map<EdgeKind, Chi2> chi2() const;  // at the current estimate, edge kinds that have edges
   Eigen::Isometry3d pose(std::uint64_t id) const;
   std::size_t nodes() const;
   std::size_t edges() const;

@@ -124,7 +124,7 @@ std::optional<LoopClosure> LoopDetector::add(const KeyframeConstPtr& kf, const E
     loop.from = e.keyframe->id;
     loop.to = kf->id;
     loop.relative = r.transform;
-    loop.information = r.information;
+    loop.information = metric_information(r).value_or(Matrix6d::Zero());
     loop.fitness = r.fitness;
     loop.yaw_guess = -m.yaw;
     loop.scan_context_distance = m.distance;

@@ -6,28 +6,41 @@
 
 #include "core/geo/enu_alignment.hpp"
 #include "core/geo/gps_interpolation.hpp"
+#include "core/graph/edge_information.hpp"
 
 namespace artslam {
 
 namespace {
 
-// Edge uncertainties. Scan-to-keyframe GICP is good to a few centimetres and a fraction of a degree
-// between consecutive keyframes; a loop, registered from farther apart, to about twice that. GICP's own
-// Hessian has no metric scale (unit covariances), so it is not used as the weight here.
-Matrix6d information(double rotation_sigma, double translation_sigma) {
-  Matrix6d info = Matrix6d::Zero();
-  info.diagonal().head<3>().setConstant(1.0 / (rotation_sigma * rotation_sigma));
-  info.diagonal().tail<3>().setConstant(1.0 / (translation_sigma * translation_sigma));
-  return info;
-}
-
 double ms_since(std::chrono::steady_clock::time_point begin) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - begin).count();
 }
 
-// An INS orientation this far in time from the keyframe is not used: at a brisk 0.5 rad/s turn it is then
-// off by 0.025 rad, well inside its prior.
-constexpr double kImuMaxTimeGap = 0.05;  // s
+
+// The GPS noise is estimated once this many priors stand in the graph (fewer say little about a variance).
+constexpr std::size_t kMinPriorsForNoise = 10;
+// Median of a χ²₁ variable: the median of normalised squared errors over it estimates the variance factor
+// robustly (a few outliers and the Huber kernel's victims do not move it).
+constexpr double kChi2OneMedian = 0.454936;
+
+std::vector<double> pose_measurement(const Eigen::Isometry3d& T) {
+  std::vector<double> m;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 4; ++c) m.push_back(T.matrix()(r, c));
+  return m;
+}
+
+GraphEdge relative_edge(EdgeKind kind, std::uint64_t from, std::uint64_t to, const Eigen::Isometry3d& T,
+                        const Matrix6d& information, std::optional<double> fitness = {}) {
+  return GraphEdge{kind, from, to, pose_measurement(T), information, fitness};
+}
+
+EdgeNoise odometry_noise(const GraphConfig& g) {
+  return {g.odometry_noise_scale, g.odometry_min_stddev_rotation, g.odometry_min_stddev_translation};
+}
+EdgeNoise loop_noise(const GraphConfig& g) {
+  return {g.loop_noise_scale, g.loop_min_stddev_rotation, g.loop_min_stddev_translation};
+}
 
 }  // namespace
 
@@ -43,9 +56,12 @@ void BackEnd::add_gps(const std::vector<GpsFix>& fixes) {
   if (!config_.graph.use_gps || fixes.empty()) return;
   const std::size_t old = fixes_.size();
   fixes_.insert(fixes_.end(), fixes.begin(), fixes.end());
+  // In order (the pipeline's way) this is an append; otherwise the new fixes are merged in.
   const auto by_stamp = [](const GpsFix& a, const GpsFix& b) { return a.stamp < b.stamp; };
-  std::stable_sort(fixes_.begin() + static_cast<std::ptrdiff_t>(old), fixes_.end(), by_stamp);
-  std::inplace_merge(fixes_.begin(), fixes_.begin() + static_cast<std::ptrdiff_t>(old), fixes_.end(), by_stamp);
+  const auto first_new = fixes_.begin() + static_cast<std::ptrdiff_t>(old);
+  if (!std::is_sorted(first_new, fixes_.end(), by_stamp)) std::stable_sort(first_new, fixes_.end(), by_stamp);
+  if (old > 0 && first_new != fixes_.end() && by_stamp(*first_new, *std::prev(first_new)))
+    std::inplace_merge(fixes_.begin(), first_new, fixes_.end(), by_stamp);
   if (!enu_) enu_.emplace(GeoPoint{fixes_.front().latitude, fixes_.front().longitude, fixes_.front().altitude});
   associate_pending(false);
   if (since_alignment_optimization_) optimize();
@@ -53,9 +69,14 @@ void BackEnd::add_gps(const std::vector<GpsFix>& fixes) {
 
 void BackEnd::add_imu(const std::vector<ImuSample>& samples) {
   if (!config_.graph.use_imu) return;
+  const std::size_t old = imu_.size();
   for (const auto& s : samples)
     if (s.orientation) imu_.push_back(s);
-  std::stable_sort(imu_.begin(), imu_.end(), [](const auto& a, const auto& b) { return a.stamp < b.stamp; });
+  const auto by_stamp = [](const ImuSample& a, const ImuSample& b) { return a.stamp < b.stamp; };
+  const auto first_new = imu_.begin() + static_cast<std::ptrdiff_t>(old);
+  if (!std::is_sorted(first_new, imu_.end(), by_stamp)) std::stable_sort(first_new, imu_.end(), by_stamp);
+  if (old > 0 && first_new != imu_.end() && by_stamp(*first_new, *std::prev(first_new)))
+    std::inplace_merge(imu_.begin(), first_new, imu_.end(), by_stamp);
 }
 
 void BackEnd::add(const KeyframeConstPtr& kf) {
@@ -67,7 +88,9 @@ void BackEnd::add(const KeyframeConstPtr& kf) {
     const Eigen::Isometry3d measured = prev->odom.inverse() * kf->odom;
     // New nodes start where the corrected graph puts them, not where raw odometry drifted to.
     graph_.add_node(kf->id, graph_.pose(prev->id) * measured);
-    graph_.add_relative(prev->id, kf->id, measured, odometry_information());
+    const Matrix6d info = odometry_information(*kf);
+    graph_.add_relative(prev->id, kf->id, measured, info);
+    new_edges_.push_back(relative_edge(EdgeKind::kOdometry, prev->id, kf->id, measured, info));
   }
   keyframes_.push_back(kf);
   pending_.push_back(Pending{kf, std::nullopt});
@@ -79,8 +102,10 @@ void BackEnd::add(const KeyframeConstPtr& kf) {
   loop_ms_.push_back(ms_since(begin));
   if (loop) {
     loops_.push_back(*loop);
-    graph_.add_relative(loop->from, loop->to, loop->relative, information(0.01, 0.1), config_.loop.robust_kernel,
-                        config_.loop.robust_kernel_width);
+    const Matrix6d info = loop_information(*loop);
+    graph_.add_relative(loop->from, loop->to, loop->relative, info, config_.loop.robust_kernel,
+                        config_.loop.robust_kernel_width, EdgeKind::kLoop);
+    new_edges_.push_back(relative_edge(EdgeKind::kLoop, loop->from, loop->to, loop->relative, info, loop->fitness));
     constrained_ = true;
     optimize();
   } else if (since_alignment_optimization_ ||
@@ -92,6 +117,19 @@ void BackEnd::add(const KeyframeConstPtr& kf) {
 void BackEnd::finish() {
   associate_pending(true);
   if (constrained_) optimize();
+  if (gps_usage_.noise_scale != Eigen::Vector3d::Ones()) {
+    const Eigen::Matrix3d inv_scale = gps_usage_.noise_scale.cwiseInverse().cwiseSqrt().asDiagonal();
+    for (GraphEdge e : gps_edges_) {
+      e.information = inv_scale * e.information * inv_scale;
+      new_edges_.push_back(std::move(e));
+    }
+  }
+}
+
+std::vector<GraphEdge> BackEnd::take_edges() {
+  std::vector<GraphEdge> out;
+  out.swap(new_edges_);
+  return out;
 }
 
 void BackEnd::associate_pending(bool final) {
@@ -175,6 +213,10 @@ void BackEnd::add_gps_prior(const KeyframeConstPtr& kf, const GpsFix& fix) {
   graph_.add_position_prior(kf->id, position, covariance, lever, config_.graph.gps_robust_kernel,
                             config_.graph.gps_robust_width, bias);
   ++gps_usage_.priors;
+  GraphEdge edge{EdgeKind::kGps, kf->id, std::nullopt, {position.x(), position.y(), position.z(), lever.x(), lever.y(), lever.z()},
+                 Eigen::MatrixXd(covariance.inverse()), std::nullopt};
+  new_edges_.push_back(edge);
+  gps_edges_.push_back(std::move(edge));
 }
 
 std::optional<Eigen::Matrix3d> BackEnd::lidar_orientation_at(double stamp) const {
@@ -187,17 +229,54 @@ std::optional<Eigen::Matrix3d> BackEnd::lidar_orientation_at(double stamp) const
   return Eigen::Matrix3d(nearest->orientation->normalized().toRotationMatrix() * T_lidar_imu_.linear().transpose());
 }
 
-Matrix6d BackEnd::odometry_information() const {
-  return config_.graph.odometry_information_scale * information(0.005, 0.05);
+Matrix6d BackEnd::odometry_information(const Keyframe& kf) const {
+  const GraphConfig& g = config_.graph;
+  if (kf.odom_information) return edge_information(*kf.odom_information, odometry_noise(g));
+  return diagonal_information(g.odometry_stddev_rotation, g.odometry_stddev_translation);
+}
+
+Matrix6d BackEnd::loop_information(const LoopClosure& loop) const {
+  const GraphConfig& g = config_.graph;
+  if (loop.information.diagonal().minCoeff() > 0) return edge_information(loop.information, loop_noise(g));
+  // A loop whose registration gave no weight of its own: ten times its floor, a weak but real constraint.
+  return diagonal_information(10 * std::max(g.loop_min_stddev_rotation, 1e-4),
+                              10 * std::max(g.loop_min_stddev_translation, 1e-3));
 }
 
 void BackEnd::add_imu_prior(const KeyframeConstPtr& kf) {
   const auto R_enu_lidar = lidar_orientation_at(kf->stamp);
   if (!R_enu_lidar) return;
-  const double sigma = config_.graph.imu_orientation_stddev;
   // Robust: an INS heading can be off after a long stop or before its filter has settled.
-  graph_.add_orientation_prior(kf->id, Eigen::Quaterniond(*R_enu_lidar), sigma, sigma, RobustKernel::kHuber, 1.0);
+  const double tilt = config_.graph.imu_stddev_tilt, yaw = config_.graph.imu_stddev_yaw;
+  const Eigen::Quaterniond q(*R_enu_lidar);
+  graph_.add_orientation_prior(kf->id, q, tilt, yaw, RobustKernel::kHuber, 1.0);
+  new_edges_.push_back(GraphEdge{EdgeKind::kImu, kf->id, std::nullopt, {q.x(), q.y(), q.z(), q.w()},
+                                 Eigen::Vector3d(1 / (tilt * tilt), 1 / (tilt * tilt), 1 / (yaw * yaw)).asDiagonal().toDenseMatrix(),
+                                 std::nullopt});
   ++gps_usage_.imu_priors;
+}
+
+bool BackEnd::estimate_gps_noise() {
+  if (!config_.graph.gps_estimate_noise || gps_usage_.priors < kMinPriorsForNoise) return false;
+  const double bias_var = config_.graph.gps_bias_stddev * config_.graph.gps_bias_stddev;
+  std::vector<double> horizontal, vertical;
+  for (const auto& r : graph_.position_residuals()) {
+    // The whole GPS error the LiDAR sees (white and bias) against the whole error the model allows.
+    const Eigen::Vector3d total = r.error + r.bias.value_or(Eigen::Vector3d::Zero());
+    for (int i = 0; i < 2; ++i) horizontal.push_back(total[i] * total[i] / (r.covariance(i, i) + bias_var));
+    vertical.push_back(total[2] * total[2] / (r.covariance(2, 2) + bias_var));
+  }
+  const auto factor = [&](std::vector<double>& u) {
+    std::nth_element(u.begin(), u.begin() + static_cast<std::ptrdiff_t>(u.size() / 2), u.end());
+    return std::clamp(u[u.size() / 2] / kChi2OneMedian, 1.0, config_.graph.gps_noise_max_scale);
+  };
+  const Eigen::Vector3d scale(factor(horizontal), 0, factor(vertical));
+  const Eigen::Vector3d next(scale.x(), scale.x(), scale.z());
+  const bool changed = ((next.array() / gps_usage_.noise_scale.array()).log().abs() > std::log(1.2)).any();
+  if (!changed) return false;
+  gps_usage_.noise_scale = next;
+  graph_.set_position_noise_scale(next, next);
+  return true;
 }
 
 // The keyframe's floor against the current floor plane (paper §II-F). Seen from the map, a floor that turned
@@ -224,8 +303,14 @@ void BackEnd::add_floor_edge(const Keyframe& kf) {
     floor_plane_ = graph_.add_plane(plane);
   }
   // Huber: a floor fitted to a car roof or a kerb is a few sigma off; it should not bend the chain.
-  graph_.add_floor(kf.id, *floor_plane_, measured, config_.graph.floor_stddev_angle, config_.graph.floor_stddev_height,
-                   RobustKernel::kHuber, 1.0);
+  const double angle = config_.graph.floor_stddev_angle, height = config_.graph.floor_stddev_height;
+  graph_.add_floor(kf.id, *floor_plane_, measured, angle, height, RobustKernel::kHuber, 1.0);
+  const Eigen::Vector4d unit = measured / norm;
+  new_edges_.push_back(GraphEdge{
+      EdgeKind::kFloor, kf.id, std::nullopt,
+      {unit[0], unit[1], unit[2], unit[3], static_cast<double>(*floor_plane_)},
+      Eigen::Vector4d(1 / (angle * angle), 1 / (angle * angle), 1 / (angle * angle), 1 / (height * height)).asDiagonal().toDenseMatrix(),
+      std::nullopt});
   ++floor_edges_;
   constrained_ = true;
 }
@@ -236,6 +321,9 @@ void BackEnd::optimize() {
   if (!constrained_) return;  // an odometry chain alone is already at its optimum
   const auto begin = std::chrono::steady_clock::now();
   graph_.optimize(config_.graph.max_iterations);
+  // Variance components: a GPS worse than it says is down-weighted until its residuals agree with its
+  // weights. A few rounds reach the fixed point (each moves the scale by the residuals' own verdict).
+  for (int round = 0; round < 4 && estimate_gps_noise(); ++round) graph_.optimize(config_.graph.max_iterations);
   graph_ms_.push_back(ms_since(begin));
   loop_detector_.update_poses([this](std::uint64_t id) { return graph_.pose(id); });
 }

@@ -14,6 +14,10 @@
 
 namespace artslam {
 
+// An INS orientation this far in time from a keyframe is not used for it: at a brisk 0.5 rad/s turn it is then
+// off by 0.025 rad.
+inline constexpr double kImuMaxTimeGap = 0.05;  // s
+
 // How the GPS fixes given to the back end were used.
 struct GpsUsage {
   std::size_t priors = 0;        // keyframes that took a GPS position
@@ -22,6 +26,28 @@ struct GpsUsage {
   std::size_t imu_priors = 0;    // keyframes that took an IMU orientation
   bool aligned = false;          // the odometry frame was turned into ENU
   std::optional<std::uint64_t> aligned_at;  // the keyframe at which that happened
+  // The GPS variance multiplier estimated from its agreement with the LiDAR ([east, north, up]; 1 = as stated).
+  Eigen::Vector3d noise_scale = Eigen::Vector3d::Ones();
+};
+
+// An edge as the back end put it into the graph, with what it measured and how much it was trusted: what a
+// store keeps so that a graph can be inspected and solved again without the front end. Measurements:
+//   odometry, loop: the pose of `to` in the frame of `from`, 12 doubles (3×4 row-major); information 6×6
+//                   [rotation, translation]; loops also their fitness
+//   gps:            the antenna's ENU position (3) and the lever arm in the LiDAR frame (3); information 3×3,
+//                   the fix's covariance inverted and divided by the GPS noise scale (GpsUsage::noise_scale)
+//                   the graph ended with; its Gauss-Markov bias chain follows from the config and the stamps
+//   imu:            the LiDAR's orientation in ENU as a quaternion (x, y, z, w); information 3×3 diagonal
+//                   (tilt, tilt, yaw) in the map frame
+//   floor:          the plane (a, b, c, d) in the keyframe's frame and the floor plane node's id (5);
+//                   information 4×4 diagonal
+struct GraphEdge {
+  EdgeKind kind = EdgeKind::kOdometry;
+  std::uint64_t from = 0;
+  std::optional<std::uint64_t> to;
+  std::vector<double> measurement;
+  Eigen::MatrixXd information;
+  std::optional<double> fitness;
 };
 
 // The back end (paper §II-G, §II-H): keyframes become pose-graph nodes chained by odometry edges; each new
@@ -49,8 +75,16 @@ class BackEnd {
   const std::vector<double>& loop_ms() const { return loop_ms_; }    // per keyframe searched
   const std::vector<double>& graph_ms() const { return graph_ms_; }  // per optimisation
   const GpsUsage& gps_usage() const { return gps_usage_; }
-  // The weight of an odometry edge between consecutive keyframes (what a store records with the edge).
-  Matrix6d odometry_information() const;
+  // The weight of the odometry edge from the previous keyframe to `kf`, and of a loop edge: the registration's
+  // own information under the configured noise model (core/graph/edge_information.hpp).
+  Matrix6d odometry_information(const Keyframe& kf) const;
+  Matrix6d loop_information(const LoopClosure& loop) const;
+  // χ² per edge kind at the current estimate (after finish(): the final optimisation).
+  std::map<EdgeKind, Chi2> chi2() const { return graph_.chi2(); }
+  // The edges added since the last call, in the order they were added (GPS edges again at finish() when the
+  // noise estimate moved their weight).
+  std::vector<GraphEdge> take_edges();
+  const std::vector<KeyframeConstPtr>& keyframes() const { return keyframes_; }
   // The ENU frame of the map, once GPS placed it; otherwise the map frame is the first keyframe's.
   const std::optional<EnuFrame>& enu() const { return enu_; }
   std::size_t floor_edges() const { return floor_edges_; }
@@ -69,6 +103,7 @@ class BackEnd {
   // The LiDAR's orientation in ENU from the INS sample nearest `stamp`, if one is within kImuMaxTimeGap.
   std::optional<Eigen::Matrix3d> lidar_orientation_at(double stamp) const;
   void optimize();
+  bool estimate_gps_noise();  // true when the scale moved (the graph must be solved again)
   void add_floor_edge(const Keyframe& kf);
 
   SlamConfig config_;
@@ -90,6 +125,8 @@ class BackEnd {
   GpsUsage gps_usage_;
   std::optional<std::uint64_t> floor_plane_;  // the current floor plane (slope segment) node
   std::size_t floor_edges_ = 0;
+  std::vector<GraphEdge> new_edges_;
+  std::vector<GraphEdge> gps_edges_;  // every GPS edge, stated weight, to re-issue under the final noise scale
 };
 
 }  // namespace artslam

@@ -15,15 +15,19 @@ namespace {
 constexpr std::size_t kInputQueue = 8;
 }  // namespace
 
-FrontEnd::FrontEnd(const SlamConfig& config, ExecutionMode mode)
+FrontEnd::FrontEnd(const SlamConfig& config, Executor& executor)
     : config_(config),
-      executor_(mode),
+      executor_(executor),
       tracker_(config.tracker, config.registration),
       pretracker_(config.pretracker, config.prefilter, config.registration),
       floor_stage_(executor_, "floor", 1,
                    [this](const std::shared_ptr<const Keyframe>& kf) {
-                     if (auto floor = detect_floor(*kf->cloud, config_.floor, kf->stamp, kf->scan_seq))
-                       floors.notify(std::make_shared<const FloorCoeffs>(*floor));
+                     // One worker: keyframes leave in the order they came, each with its floor.
+                     auto floor = detect_floor(*kf->cloud, config_.floor, kf->stamp, kf->scan_seq);
+                     if (!floor) return keyframes.notify(kf);
+                     auto with_floor = std::make_shared<Keyframe>(*kf);
+                     with_floor->floor = *floor;
+                     keyframes.notify(std::move(with_floor));
                    }),
       tracker_stage_(executor_, "tracker", 1,
                      [this](const std::shared_ptr<const Joined>& in) {
@@ -31,8 +35,8 @@ FrontEnd::FrontEnd(const SlamConfig& config, ExecutionMode mode)
                            tracker_.track(*in->filtered.scan, in->motion, trusted_guess(), in->filtered.prepared);
                        frames.notify(std::make_shared<const FramePose>(std::move(out.frame)));
                        if (out.keyframe) {
-                         keyframes.notify(out.keyframe);
                          if (config_.floor.enabled) floor_stage_.push(out.keyframe);
+                         else keyframes.notify(out.keyframe);
                        }
                      }),
       prefilter_stage_(executor_, "prefilter", 2,
@@ -136,9 +140,5 @@ void FrontEnd::release_in_order() {
     ++next_release_;
   }
 }
-
-void FrontEnd::run_until_idle() { executor_.run_until_idle(); }
-
-void FrontEnd::finish() { executor_.drain(); }
 
 }  // namespace artslam

@@ -20,21 +20,20 @@ namespace artslam {
 
 // The front end of paper Fig. 1, wired with register-and-dispatch (§II-B):
 //   scan ─► prefilter (parallel) ─┐
-//        └► pretracker ──guess────┴► tracker (in scan order) ─► frames, keyframes ─► floor detector
-// Threaded, the modules run concurrently; sequential, the same wiring runs on the calling thread and
-// is bit-identical from run to run.
+//        └► pretracker ──guess────┴► tracker (in scan order) ─► frames
+//                                                            └► floor detector ─► keyframes (with their floor)
+// Its stages run on the executor it is given (core/pipeline/pipeline.hpp gives the whole pipeline's):
+// threaded, the modules run concurrently; sequential, the same wiring runs on the calling thread and is
+// bit-identical from run to run.
 class FrontEnd {
  public:
-  FrontEnd(const SlamConfig& config, ExecutionMode mode);
+  FrontEnd(const SlamConfig& config, Executor& executor);
   ~FrontEnd();
 
   // Scans must arrive in order with consecutive seqs (the first seq is free). Threaded: returns once
-  // queued (blocking when the input queues are full). Throws std::invalid_argument on a gap.
+  // queued (blocking when the input queues are full). Throws std::invalid_argument on a gap. The executor's
+  // run_until_idle() processes what was pushed (sequential mode does the work there).
   void push(ScanConstPtr scan);
-  // Processes everything pushed so far (sequential mode does the work here).
-  void run_until_idle();
-  // run_until_idle(), then stops the threads; final.
-  void finish();
 
   // Stop and resume (storage's session recorder): the state after the last scan processed — call when idle —
   // and, on a new front end before its first push, the restore of that state with the last scan's raw copy.
@@ -47,10 +46,7 @@ class FrontEnd {
   void restore(const State& state, const Scan* previous_raw);
 
   Notifier<FramePose> frames;     // one per scan, in scan order
-  Notifier<Keyframe> keyframes;   // in order
-  Notifier<FloorCoeffs> floors;   // one per keyframe where a floor was found
-
-  std::vector<StageStats> stats() const { return executor_.stats(); }
+  Notifier<Keyframe> keyframes;   // in order, each with the floor found in it (when floor detection is on)
 
  private:
   struct Filtered {
@@ -69,7 +65,7 @@ class FrontEnd {
   ScanConstPtr corrected(ScanConstPtr scan) const;  // the vertical-angle correction, when configured
 
   SlamConfig config_;
-  Executor executor_;
+  Executor& executor_;
   Tracker tracker_;
   PreTracker pretracker_;
 

@@ -3,11 +3,11 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
-#include <map>
 #include <mutex>
 
+#include "core/graph/scan_correction.hpp"
 #include "core/io/io_error.hpp"
-#include "core/pipeline/frontend.hpp"
+#include "core/pipeline/pipeline.hpp"
 #include "core/util/memory.hpp"
 
 namespace artslam {
@@ -36,86 +36,75 @@ Trajectory OfflineRun::keyframe_trajectory() const {
   return t;
 }
 
+namespace {
+
+// The run kept in memory: the front end's frames and keyframes as they come (the back end's results are read
+// from it at the end).
+class CollectingSink : public PipelineSink {
+ public:
+  explicit CollectingSink(OfflineRun& run) : run_(run) {}
+  void on_frame(const FramePose& f) override {
+    run_.odometry.push_back(f);
+    ++done;
+  }
+  void on_keyframe(const KeyframeConstPtr& kf) override { run_.keyframes.push_back(kf); }
+  std::atomic<std::size_t> done{0};
+
+ private:
+  OfflineRun& run_;
+};
+
+}  // namespace
+
 OfflineRun run_offline(const Dataset& dataset, const SlamConfig& config,
                        const std::function<void(std::size_t, std::size_t)>& progress) {
   OfflineRun run;
-  const ExecutionMode mode = config.run.threaded ? ExecutionMode::kThreaded : ExecutionMode::kSequential;
-  std::mutex mutex;
-  std::atomic<std::size_t> done{0};
+  CollectingSink sink(run);
   const auto begin = std::chrono::steady_clock::now();
-  {
-    FrontEnd frontend(config, mode);
-    auto frames_sub = frontend.frames.subscribe([&](const FramePoseConstPtr& f) {
-      std::lock_guard lock(mutex);
-      run.frames.push_back(*f);
-      ++done;
-    });
-    auto keyframes_sub = frontend.keyframes.subscribe([&](const KeyframeConstPtr& kf) {
-      std::lock_guard lock(mutex);
-      run.keyframes.push_back(kf);
-    });
-    auto floors_sub = frontend.floors.subscribe([&](const FloorCoeffsConstPtr& f) {
-      std::lock_guard lock(mutex);
-      run.floors.push_back(*f);
-    });
-    for (std::size_t i = 0; i < dataset.size(); ++i) {
-      CloudReadReport report;
-      Scan scan;
-      try {
-        scan = dataset.load_scan(i, &report);
-      } catch (const IoError& e) {
-        run.unreadable.emplace_back(i, e.what());
-        scan = Scan{i, dataset.stamps[i], std::make_shared<const PointCloud>()};
-      }
-      frontend.push(std::make_shared<const Scan>(std::move(scan)));
-      run.dropped_nonfinite += report.dropped_nonfinite;
-      if (mode == ExecutionMode::kSequential) frontend.run_until_idle();
-      if (progress) progress(done, dataset.size());
+  DriveSetup setup;
+  setup.T_lidar_imu = dataset.T_lidar_imu.value_or(Eigen::Isometry3d::Identity());
+  Pipeline pipeline(config, setup, sink);
+  // The GPS and IMU are known before the first scan: a keyframe never waits for them.
+  if (config.graph.use_gps && !dataset.gps.empty() && !dataset.T_lidar_imu)
+    run.gps_warnings.push_back("no IMU/GPS-to-LiDAR calibration: GPS positions taken at the LiDAR itself");
+  pipeline.add_gps(dataset.gps);
+  pipeline.close_gps();
+  pipeline.add_imu(dataset.imu);
+  pipeline.close_imu();
+  for (std::size_t i = 0; i < dataset.size(); ++i) {
+    CloudReadReport report;
+    Scan scan;
+    try {
+      scan = dataset.load_scan(i, &report);
+    } catch (const IoError& e) {
+      run.unreadable.emplace_back(i, e.what());
+      scan = Scan{i, dataset.stamps[i], std::make_shared<const PointCloud>()};
     }
-    frontend.finish();
-    run.stages = frontend.stats();
+    pipeline.push(std::make_shared<const Scan>(std::move(scan)));
+    run.dropped_nonfinite += report.dropped_nonfinite;
+    if (!config.run.threaded) pipeline.run_until_idle();
+    if (progress) progress(sink.done, dataset.size());
   }
-  // Keyframes carry the floor found in them (the floor stage ran after each keyframe was published).
-  std::map<std::uint64_t, const FloorCoeffs*> floor_of;
-  for (const auto& f : run.floors) floor_of[f.scan_seq] = &f;
-  for (auto& kf : run.keyframes) {
-    const auto it = floor_of.find(kf->scan_seq);
-    if (kf->floor || it == floor_of.end()) continue;
-    auto with_floor = std::make_shared<Keyframe>(*kf);
-    with_floor->floor = *it->second;
-    kf = with_floor;
-  }
-  // Back end: loops and the pose graph over the keyframes, then every scan follows its keyframe.
-  // GPS fixes are screened first (bad ones never reach the graph) and placed at the IMU/GPS unit, whose offset
-  // from the LiDAR the calibration gives.
-  BackEnd backend(config, dataset.T_lidar_imu.value_or(Eigen::Isometry3d::Identity()));
-  if (config.graph.use_gps && !dataset.gps.empty()) {
-    if (!dataset.T_lidar_imu)
-      run.gps_warnings.push_back("no IMU/GPS-to-LiDAR calibration: GPS positions taken at the LiDAR itself");
-    backend.add_gps(screen_gps(dataset.gps, config.graph.gps_max_jump, &run.gps_screen, &run.gps_warnings));
-  }
-  backend.add_imu(dataset.imu);
-  for (const auto& kf : run.keyframes) backend.add(kf);
-  backend.finish();
+  pipeline.finish();
+  run.stages = pipeline.stats();
+  run.frontend_stall_ms = pipeline.frontend_stall_ms();
+
+  const BackEnd& backend = pipeline.backend();
+  run.gps_screen = pipeline.gps_screen();
+  run.gps_warnings.insert(run.gps_warnings.end(), pipeline.gps_warnings().begin(), pipeline.gps_warnings().end());
   run.gps_usage = backend.gps_usage();
+  run.chi2 = backend.chi2();
   if (run.gps_usage.aligned) run.enu = backend.enu();
   run.loops = backend.loops();
-  run.stages.push_back(StageStats{"loop", run.keyframes.size(), 0, 0, backend.loop_ms()});
-  run.stages.push_back(StageStats{"graph", backend.graph_ms().size(), 0, 0, backend.graph_ms()});
-  std::map<std::uint64_t, Eigen::Isometry3d> correction;  // keyframe id -> optimised · odometry⁻¹
+  std::vector<KeyframeAnchor> anchors;
   for (const auto& kf : run.keyframes) {
     run.keyframe_poses.push_back(backend.pose(kf->id));
-    correction[kf->id] = run.keyframe_poses.back() * kf->odom.inverse();
+    anchors.push_back(KeyframeAnchor{kf->scan_seq, kf->odom, run.keyframe_poses.back()});
+    if (kf->floor) run.floors.push_back(*kf->floor);
   }
-  run.odometry = run.frames;
-  for (auto& f : run.frames) {
-    const auto it = correction.find(f.keyframe_id);
-    if (it != correction.end()) f.pose = it->second * f.pose;
-  }
+  run.frames = corrected_scan_poses(run.odometry, anchors);
   run.processing_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
   if (progress) progress(dataset.size(), dataset.size());
-  // Floor results of parallel workers may arrive out of order.
-  std::sort(run.floors.begin(), run.floors.end(), [](const auto& a, const auto& b) { return a.scan_seq < b.scan_seq; });
   run.peak_rss_mb = peak_rss_mb();
   return run;
 }

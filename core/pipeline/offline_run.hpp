@@ -20,7 +20,8 @@ struct OfflineRun {
   std::vector<KeyframeConstPtr> keyframes;
   std::vector<FloorCoeffs> floors;
   std::vector<LoopClosure> loops;
-  std::vector<StageStats> stages;  // front-end stages, then "loop" and "graph"
+  std::vector<StageStats> stages;  // the pipeline's stages (core/pipeline/pipeline.hpp), then "loop" and "graph"
+  double frontend_stall_ms = 0;    // time the tracker spent handing keyframes to the back end
   std::size_t dropped_nonfinite = 0;  // points dropped while reading
   // Scans that could not be read (the run goes on: each enters as an empty scan, so its frame is degraded).
   std::vector<std::pair<std::uint64_t, std::string>> unreadable;
@@ -33,6 +34,7 @@ struct OfflineRun {
   std::vector<std::string> gps_warnings;
   GpsUsage gps_usage;
   std::optional<EnuFrame> enu;
+  std::map<EdgeKind, Chi2> chi2;  // per edge kind after the final optimisation
 
   Trajectory trajectory() const;           // every scan, frame 0 = identity, with stamps
   Trajectory map_trajectory() const;       // every scan in the map frame
@@ -41,8 +43,9 @@ struct OfflineRun {
   std::vector<Eigen::Isometry3d> keyframe_poses;  // optimised, by keyframe index, map frame
 };
 
-// Reads the dataset scan by scan and runs the front end on it (threaded unless config.run.threaded is
-// false). progress(done, total) is called from the calling thread.
+// Feeds the dataset into the pipeline (core/pipeline/pipeline.hpp), GPS and IMU first, then scan by scan
+// (threaded unless config.run.threaded is false), and gathers what it made. progress(done, total) is called
+// from the calling thread.
 OfflineRun run_offline(const Dataset& dataset, const SlamConfig& config,
                        const std::function<void(std::size_t, std::size_t)>& progress = {});
 

@@ -46,7 +46,7 @@ RegistrationResult align_gicp(const PreparedCloud& target, const PreparedCloud& 
       });
     };
     const auto solved = gauss_newton(linearize, guess, solver_options(config));
-    return finish_registration(target, source, guess, solved, config, &partners);
+    return finish_registration(target, source, guess, solved, config, PairErrors::kPlane, &partners);
   });
 }
 

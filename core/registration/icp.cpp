@@ -43,7 +43,7 @@ RegistrationResult align_icp(const PreparedCloud& target, const PreparedCloud& s
       });
     };
     const auto solved = gauss_newton(linearize, guess, solver_options(config));
-    return finish_registration(target, source, guess, solved, config, &partners);
+    return finish_registration(target, source, guess, solved, config, PairErrors::kPoint, &partners);
   });
 }
 

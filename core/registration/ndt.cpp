@@ -57,7 +57,8 @@ RegistrationResult align_ndt(const PreparedCloud& target, const PreparedCloud& s
         if (paired) ++sys.inliers;
       });
     };
-    return finish_registration(target, source, guess, gauss_newton(linearize, guess, solver_options(config)), config);
+    return finish_registration(target, source, guess, gauss_newton(linearize, guess, solver_options(config)), config,
+                               PairErrors::kScore);
   });
 }
 

@@ -78,6 +78,8 @@ RegistrationResult run_pcl(Method& method, const PreparedCloud& target, const Pr
     result.fitness = score.fitness;
     result.correspondences = score.correspondences;
     result.information = right_perturbation_information(score.point_to_point_hessian, T);
+    result.residual_variance =
+        reduced_chi2(score.fitness * static_cast<double>(score.correspondences), score.correspondences, 3);
     return result;
   });
 }

@@ -29,6 +29,9 @@ struct RegistrationResult {
   // relative, not metric). PCL methods: the point-to-point Hessian Σ JᵀJ over the fitness pairs.
   // Symmetric positive semi-definite; zero when the registration failed.
   Matrix6d information = Matrix6d::Zero();
+  // The cost per degree of freedom at the result (the reduced χ², in the cost's units): the scale that makes
+  // information / residual_variance metric (rad⁻², m⁻²) were the pairs' errors independent. NaN when failed.
+  double residual_variance = std::numeric_limits<double>::quiet_NaN();
   std::size_t correspondences = 0;  // pairs behind `fitness`
 };
 

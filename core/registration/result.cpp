@@ -1,5 +1,6 @@
 #include "core/registration/result.hpp"
 
+#include <cmath>
 #include <cstdint>
 #include <limits>
 
@@ -49,6 +50,21 @@ Matrix6d right_perturbation_information(const Matrix6d& left_hessian, const Eige
   return 0.5 * (H + H.transpose());
 }
 
+std::optional<Matrix6d> metric_information(const RegistrationResult& result) {
+  const double variance = result.residual_variance;
+  if (!result.converged || !(variance > 0) || !std::isfinite(variance) || !result.information.allFinite())
+    return std::nullopt;
+  const Matrix6d info = 0.5 * (result.information + result.information.transpose()) / variance;
+  if (info.ldlt().info() != Eigen::Success || !(info.diagonal().minCoeff() > 0)) return std::nullopt;
+  return info;
+}
+
+double reduced_chi2(double cost, std::size_t pairs, int per_pair) {
+  const double dof = static_cast<double>(pairs) * per_pair - 6.0;
+  if (!(dof > 0) || !std::isfinite(cost)) return std::numeric_limits<double>::quiet_NaN();
+  return cost / dof;
+}
+
 RegistrationResult failed_registration(const Eigen::Isometry3d& guess, int iterations) {
   RegistrationResult result;
   result.transform = guess;
@@ -69,7 +85,7 @@ SolverOptions solver_options(const RegistrationConfig& config) {
 
 RegistrationResult finish_registration(const PreparedCloud& target, const PreparedCloud& source,
                                        const Eigen::Isometry3d& guess, const SolverResult& solved,
-                                       const RegistrationConfig& config,
+                                       const RegistrationConfig& config, PairErrors errors,
                                        const std::vector<std::uint32_t>* partners) {
   if (!solved.ok) return failed_registration(guess, solved.iterations);
   const auto score = score_alignment(target, source, solved.transform, config.max_correspondence_distance, partners);
@@ -79,7 +95,14 @@ RegistrationResult finish_registration(const PreparedCloud& target, const Prepar
   result.iterations = solved.iterations;
   result.fitness = score.fitness;
   result.correspondences = score.correspondences;
-  result.information = right_perturbation_information(solved.hessian, solved.transform);
+  if (errors == PairErrors::kScore) {
+    result.information = right_perturbation_information(score.point_to_point_hessian, solved.transform);
+    result.residual_variance = reduced_chi2(score.fitness * static_cast<double>(score.correspondences),
+                                            score.correspondences, 3);
+  } else {
+    result.information = right_perturbation_information(solved.hessian, solved.transform);
+    result.residual_variance = reduced_chi2(solved.error, solved.inliers, static_cast<int>(errors));
+  }
   return result;
 }
 

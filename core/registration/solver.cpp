@@ -86,6 +86,7 @@ SolverResult gauss_newton(const Linearize& linearize, const Eigen::Isometry3d& g
   result.ok = true;
   result.transform = result.converged ? T : T_accepted;
   result.hessian = accepted.H;
+  result.error = accepted.error;
   result.inliers = accepted.inliers;
   return result;
 }

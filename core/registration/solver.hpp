@@ -46,6 +46,7 @@ struct SolverResult {
   bool converged = false;  // ok and stopped by the epsilon test (not by max_iterations)
   int iterations = 0;
   Matrix6d hessian = Matrix6d::Zero();  // H of the last linearisation (left perturbation)
+  double error = 0.0;                    // its cost Σ rᵀWr
   std::size_t inliers = 0;
 };
 

@@ -47,7 +47,8 @@ RegistrationResult align_vgicp(const PreparedCloud& target, const PreparedCloud&
         if (paired) ++sys.inliers;
       });
     };
-    return finish_registration(target, source, guess, gauss_newton(linearize, guess, solver_options(config)), config);
+    return finish_registration(target, source, guess, gauss_newton(linearize, guess, solver_options(config)), config,
+                               PairErrors::kPlane);
   });
 }
 

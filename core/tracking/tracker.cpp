@@ -3,6 +3,7 @@
 #include <Eigen/Eigenvalues>
 #include <cmath>
 
+#include "core/registration/result.hpp"
 #include "core/tracking/keyframe_rules.hpp"
 #include "core/util/geometry.hpp"
 
@@ -31,13 +32,14 @@ Tracker::Tracker(const TrackerConfig& tracker, const RegistrationConfig& registr
     : config_(tracker), registration_config_(registration), registration_(make_registration(registration)) {}
 
 KeyframeConstPtr Tracker::make_keyframe(const Scan& scan, const Eigen::Isometry3d& pose,
-                                        PreparedCloudConstPtr prepared) {
+                                        PreparedCloudConstPtr prepared, std::optional<Matrix6d> odom_information) {
   auto kf = std::make_shared<Keyframe>();
   kf->id = next_keyframe_id_++;
   kf->scan_seq = scan.seq;
   kf->stamp = scan.stamp;
   kf->accum_distance = accum_distance_;
   kf->odom = pose;
+  if (keyframe_) kf->odom_information = odom_information;
   kf->cloud = scan.cloud;
   keyframe_ = kf;
   keyframe_target_ = std::move(prepared);
@@ -83,6 +85,7 @@ Tracker::Output Tracker::track(const Scan& filtered, const std::optional<Eigen::
 
   Output out;
   PreparedCloudConstPtr new_target;  // set when this scan becomes the next keyframe
+  std::optional<Matrix6d> match_information;  // of a usable match against the current keyframe
   if (!keyframe_) {
     // No keyframe yet (first scan, or every scan so far unusable): this one becomes the first if it can.
     frame.pose = predicted;
@@ -122,9 +125,11 @@ Tracker::Output Tracker::track(const Scan& filtered, const std::optional<Eigen::
         Eigen::Isometry3d fused = pose;
         fused.translation() += d * d.dot(predicted.translation() - pose.translation());
         out = degrade(frame, fused, "degenerate geometry: one direction unobserved");
+        match_information = metric_information(r);  // says how little the weak direction is known
       } else {
         frame.pose = pose;
         out.frame = frame;
+        match_information = metric_information(r);
       }
       // A keyframe is due by the pose we settled on. Degraded scans may become keyframes too: the tracker
       // must not keep matching against an ever farther keyframe while the geometry is poor.
@@ -142,7 +147,7 @@ Tracker::Output Tracker::track(const Scan& filtered, const std::optional<Eigen::
   if (new_target) {
     out.frame.keyframe = true;
     out.frame.keyframe_id = next_keyframe_id_;
-    out.keyframe = make_keyframe(filtered, out.frame.pose, std::move(new_target));
+    out.keyframe = make_keyframe(filtered, out.frame.pose, std::move(new_target), match_information);
   }
   return out;
 }

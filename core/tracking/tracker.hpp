@@ -45,7 +45,8 @@ class Tracker {
 
  private:
   Output degrade(FramePose frame, const Eigen::Isometry3d& predicted, const std::string& why);
-  KeyframeConstPtr make_keyframe(const Scan& scan, const Eigen::Isometry3d& pose, PreparedCloudConstPtr prepared);
+  KeyframeConstPtr make_keyframe(const Scan& scan, const Eigen::Isometry3d& pose, PreparedCloudConstPtr prepared,
+                                std::optional<Matrix6d> odom_information);
 
   TrackerConfig config_;
   RegistrationConfig registration_config_;

@@ -26,6 +26,10 @@ struct Keyframe {
   double stamp = 0.0;
   double accum_distance = 0.0;  // metres travelled since the first scan (odometry)
   Eigen::Isometry3d odom = Eigen::Isometry3d::Identity();  // tracker estimate, odometry frame
+  // The metric information ([rotation, translation], rad⁻², m⁻²) of the registration that placed it against
+  // the previous keyframe (core/registration/result.hpp metric_information): the raw weight of its odometry
+  // edge. Empty for the first keyframe and when no usable match placed it (its pose is the motion guess).
+  std::optional<Matrix6d> odom_information;
   PointCloudConstPtr cloud;                                 // filtered cloud, sensor frame
   std::optional<FloorCoeffs> floor;
   std::optional<ImuSample> imu;
@@ -36,7 +40,9 @@ struct LoopClosure {
   std::uint64_t from = 0;  // older keyframe id
   std::uint64_t to = 0;    // newer keyframe id
   Eigen::Isometry3d relative = Eigen::Isometry3d::Identity();  // pose of `to` in the frame of `from`
-  Matrix6d information = Matrix6d::Identity();
+  // The registration's metric information (core/registration/result.hpp metric_information), before the back
+  // end's noise model (core/graph/edge_information.hpp); zero when the registration gave none.
+  Matrix6d information = Matrix6d::Zero();
   double fitness = 0.0;  // mean squared correspondence distance, m²
   double yaw_guess = 0.0;  // rad: heading of `to` in the frame of `from` that registration started from (Scan Context)
   double scan_context_distance = 1.0;  // of the matched descriptors (0 same place, 1 unrelated)

@@ -186,7 +186,8 @@ TEST(FrontEnd, ThreadedAndSequentialAgreeAndSequentialIsBitIdentical) {
   auto run = [&](ExecutionMode mode) {
     SlamConfig config;
     config.floor.sensor_height = 1.7;
-    FrontEnd fe(config, mode);
+    Executor executor(mode);
+    FrontEnd fe(config, executor);
     std::vector<FramePose> frames;
     std::mutex m;
     auto sub = fe.frames.subscribe([&](const FramePoseConstPtr& f) {
@@ -195,9 +196,9 @@ TEST(FrontEnd, ThreadedAndSequentialAgreeAndSequentialIsBitIdentical) {
     });
     for (const auto& s : scans) {
       fe.push(s);
-      if (mode == ExecutionMode::kSequential) fe.run_until_idle();
+      if (mode == ExecutionMode::kSequential) executor.run_until_idle();
     }
-    fe.finish();
+    executor.drain();
     return frames;
   };
   const auto a = run(ExecutionMode::kSequential), b = run(ExecutionMode::kSequential);
@@ -214,11 +215,12 @@ TEST(FrontEnd, ThreadedAndSequentialAgreeAndSequentialIsBitIdentical) {
 }
 
 TEST(FrontEnd, RefusesAGapInTheScans) {
-  FrontEnd fe(SlamConfig{}, ExecutionMode::kSequential);
+  Executor executor(ExecutionMode::kSequential);
+  FrontEnd fe(SlamConfig{}, executor);
   auto cloud = std::make_shared<const PointCloud>();
   fe.push(std::make_shared<const Scan>(Scan{4, 0.4, cloud}));
   EXPECT_THROW(fe.push(std::make_shared<const Scan>(Scan{6, 0.6, cloud})), std::invalid_argument);
-  fe.finish();
+  executor.drain();
 }
 
 TEST(VerticalCorrection, TurnsPointsUpAboutTheirHorizontalAxis) {

@@ -228,6 +228,8 @@ TEST(ServerUploads, UploadsBeyondTheInflightLimitAre503AndAStoreBusyElsewhereLos
   FakeRunnerControl control;
   auto config = test::test_config(dir / "store.db");
   config.limits.max_inflight_uploads = 1;
+  // No worker writes while the other process takes the lock (a worker's write made BEGIN IMMEDIATE busy).
+  control.paused = true;
   AppHarness h(config, control);
   auto c = client_for(h);
   make_session(c, "town", "drive");
@@ -236,6 +238,7 @@ TEST(ServerUploads, UploadsBeyondTheInflightLimitAre503AndAStoreBusyElsewhereLos
   // Another process holds the store's write lock: the next upload waits inside the store, in flight.
   sqlite3* other = nullptr;
   ASSERT_EQ(sqlite3_open((dir / "store.db").c_str(), &other), SQLITE_OK);
+  sqlite3_busy_timeout(other, 10000);  // waits out any write of the server's own still finishing
   ASSERT_EQ(sqlite3_exec(other, "BEGIN IMMEDIATE", nullptr, nullptr, nullptr), SQLITE_OK);
   httplib::Client http("127.0.0.1", h.port());
   http.set_read_timeout(30);

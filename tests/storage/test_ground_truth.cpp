@@ -101,7 +101,7 @@ TEST(GroundTruth, GoesWithItsSessionAndItsMapButStaysThroughAReprocess) {
 }
 
 // A store as the v1 build wrote it: the v1 SQL only, filled by plain SQL, then opened by this build.
-TEST(GroundTruth, AVersion1StoreMigratesToVersion2KeepingAllItsData) {
+TEST(GroundTruth, AVersion1StoreMigratesToTheCurrentVersionKeepingAllItsData) {
   using namespace artslam::storage;
   TempDir dir;
   const auto path = dir / "v1.db";
@@ -136,7 +136,7 @@ TEST(GroundTruth, AVersion1StoreMigratesToVersion2KeepingAllItsData) {
   MapStore store(path);
   {
     Database db(path.string(), OpenMode::kReadOnly);
-    EXPECT_EQ(db.query_int("PRAGMA user_version"), 2);
+    EXPECT_EQ(db.query_int("PRAGMA user_version"), current_schema_version());
   }
   const auto map = store.find_map("town");
   ASSERT_TRUE(map);

@@ -24,6 +24,7 @@
 #include "core/filter/voxel_grid.hpp"
 #include "core/floor/floor_detector.hpp"
 #include "core/io/cloud_io.hpp"
+#include "tools/bench/bench_data.hpp"
 #include "tools/sim/lidar_model.hpp"
 #include "tools/sim/simulate.hpp"
 
@@ -32,9 +33,6 @@ namespace {
 using namespace artslam;
 namespace fs = std::filesystem;
 
-const char* kKittiDir =
-    "/work/shared/data/kitti_raw_2011_09_26_drive_0013_first64/2011_09_26/2011_09_26_drive_0013_sync/"
-    "velodyne_points/data";
 
 struct Scans {
   std::string name;
@@ -43,9 +41,10 @@ struct Scans {
 
 std::vector<PointCloudConstPtr> kitti_scans(std::size_t n) {
   std::vector<PointCloudConstPtr> out;
-  if (!fs::is_directory(kKittiDir)) return out;
+  const fs::path dir = bench::data_path(fs::path(bench::kKittiRaw0013Sync) / "velodyne_points/data", "KITTI benchmarks");
+  if (dir.empty()) return out;
   std::vector<fs::path> files;
-  for (const auto& e : fs::directory_iterator(kKittiDir))
+  for (const auto& e : fs::directory_iterator(dir))
     if (e.path().extension() == ".bin") files.push_back(e.path());
   std::sort(files.begin(), files.end());
   for (std::size_t i = 0; i < files.size() && i < n; ++i) out.push_back(read_kitti_bin(files[i]));
@@ -232,7 +231,6 @@ void register_all(const Scans& scans) {
 int main(int argc, char** argv) {
   benchmark::Initialize(&argc, argv);
   const Scans kitti{"kitti", kitti_scans(20)};
-  if (kitti.raw.empty()) std::fprintf(stderr, "KITTI scans not found at %s: KITTI benchmarks skipped\n", kKittiDir);
   register_all(kitti);
   register_all(Scans{"sim_hdl64", sim_scans(5)});
   benchmark::RunSpecifiedBenchmarks();

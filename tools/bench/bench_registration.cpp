@@ -1,5 +1,5 @@
 // Scan matching speed and accuracy (paper §II-D): PCL's GICP/ICP/NDT against ours, on the shipped
-// HDL-32E pair and on two consecutive KITTI raw scans (if /work/shared/data is present), both
+// HDL-32E pair and on two consecutive KITTI raw scans (from ARTSLAM_DATA, default ../shared/data, when present), both
 // voxelised at 0.25 m, guess = identity.
 //   BM_Prepare/<data>/<method>: making one cloud ready (KD-tree, covariances, voxels) — paid once
 //                               per scan, which is then source once and target once.
@@ -27,6 +27,7 @@
 
 #include "core/io/cloud_io.hpp"
 #include "core/registration/registration.hpp"
+#include "tools/bench/bench_data.hpp"
 
 namespace {
 
@@ -66,7 +67,8 @@ std::optional<Pair> hdl32_pair() {
 
 // Frames 0 and 1 of KITTI raw 2011_09_26_drive_0013 (~1.2 m apart); reference = T_velo0_velo1 from OXTS.
 std::optional<Pair> kitti_pair() {
-  const std::filesystem::path root = "/work/shared/data/kitti_raw_2011_09_26_drive_0013_first64";
+  const std::filesystem::path root = bench::data_path(bench::kKittiRaw0013, "KITTI benchmarks");
+  if (root.empty()) return std::nullopt;
   const auto scans = root / "2011_09_26/2011_09_26_drive_0013_sync/velodyne_points/data";
   const auto poses = root / "derived/poses_velo_from_oxts.txt";
   if (!std::filesystem::exists(scans / "0000000000.bin") || !std::filesystem::exists(scans / "0000000001.bin") ||
@@ -150,7 +152,6 @@ int main(int argc, char** argv) {
   static std::vector<Pair> pairs;
   pairs.push_back(*hdl32_pair());
   if (auto kitti = kitti_pair()) pairs.push_back(*kitti);
-  else std::fprintf(stderr, "KITTI raw scans not found under /work/shared/data: KITTI benchmarks skipped\n");
 
   static const auto all = variants();
   for (auto& pair : pairs) {

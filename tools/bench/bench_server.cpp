@@ -24,6 +24,7 @@
 #include "core/config/slam_config.hpp"
 #include "core/filter/prefilter.hpp"
 #include "core/io/dataset.hpp"
+#include "tools/bench/bench_data.hpp"
 #include "core/io/trajectory_io.hpp"
 #include "server/server_app.hpp"
 #include "storage/map_store.hpp"
@@ -55,10 +56,8 @@ Scratch& scratch() {
 }
 
 fs::path kitti_drive() {
-  const fs::path rel = "kitti_raw_2011_09_26_drive_0013_first64/2011_09_26/2011_09_26_drive_0013_sync";
-  for (const fs::path& base : {fs::path(ARTSLAM_SOURCE_DIR) / ".." / "shared" / "data", fs::path("/work/shared/data")})
-    if (fs::is_directory(base / rel)) return base / rel;
-  return {};
+  static const fs::path drive = bench::data_path(bench::kKittiRaw0013Sync, "KITTI benchmarks");
+  return drive;
 }
 
 std::string bin_bytes(const PointCloud& c) {

@@ -29,6 +29,7 @@
 #include "core/config/config.hpp"
 #include "core/filter/prefilter.hpp"
 #include "core/io/dataset.hpp"
+#include "tools/bench/bench_data.hpp"
 #include "core/loop/scan_context.hpp"
 #include "core/pipeline/offline_run.hpp"
 #include "core/tracking/keyframe_rules.hpp"
@@ -45,12 +46,9 @@ using namespace artslam;
 using artslam::bench::street_walk;
 using namespace artslam::storage;
 
-// ../shared/data beside the worktree, else the usual place on the project's machines.
 fs::path kitti_drive() {
-  const fs::path rel = "kitti_raw_2011_09_26_drive_0013_first64/2011_09_26/2011_09_26_drive_0013_sync";
-  for (const fs::path& base : {fs::path(ARTSLAM_SOURCE_DIR) / ".." / "shared" / "data", fs::path("/work/shared/data")})
-    if (fs::is_directory(base / rel)) return base / rel;
-  return {};
+  static const fs::path drive = bench::data_path(bench::kKittiRaw0013Sync, "KITTI benchmarks");
+  return drive;
 }
 
 // Scratch space for the databases, removed at exit.
@@ -295,7 +293,7 @@ BENCHMARK(BM_DriveSim1000)->Name("drive/sim1000")->Unit(benchmark::kMillisecond)
 void BM_DriveKitti64(benchmark::State& state) {
   const fs::path dir = kitti_drive();
   if (dir.empty()) {
-    state.SkipWithError("../shared/data/kitti_raw_2011_09_26_drive_0013_first64 not found");
+    state.SkipWithError("KITTI raw 0013 not found under ARTSLAM_DATA (default ../shared/data)");
     return;
   }
   const Dataset dataset = open_dataset(dir);
@@ -524,7 +522,7 @@ void register_codecs() {
     benchmark::RegisterBenchmark(name.c_str(), [filtered](benchmark::State& s) {
       const auto clouds = kitti_clouds(filtered);
       if (clouds.empty()) {
-        s.SkipWithError("../shared/data KITTI drive not found");
+        s.SkipWithError("KITTI raw 0013 not found under ARTSLAM_DATA (default ../shared/data)");
         return;
       }
       codec_benchmark(s, clouds);

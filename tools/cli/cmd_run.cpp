@@ -93,6 +93,14 @@ MapProductsReport write_outputs(const fs::path& out, const OfflineRun& run, cons
   return products;
 }
 
+// χ² per edge kind after the final optimisation: per_dof near 1 says the weights match the errors.
+nlohmann::json graph_report(const std::map<EdgeKind, Chi2>& chi2) {
+  nlohmann::json kinds = nlohmann::json::object();
+  for (const auto& [kind, c] : chi2)
+    kinds[std::string(to_string(kind))] = {{"edges", c.edges}, {"chi2", c.chi2}, {"dof", c.dof}, {"per_dof", c.per_dof()}};
+  return {{"chi2", kinds}};
+}
+
 nlohmann::json gps_report(const OfflineRun& run, const Dataset& dataset) {
   const auto& s = run.gps_screen;
   const auto& u = run.gps_usage;
@@ -106,6 +114,7 @@ nlohmann::json gps_report(const OfflineRun& run, const Dataset& dataset) {
                       {"imu_orientation_priors", u.imu_priors},
                       {"aligned_to_enu", u.aligned}};
   if (u.aligned_at) j["aligned_at_keyframe"] = *u.aligned_at;
+  j["noise_scale_enu"] = {u.noise_scale.x(), u.noise_scale.y(), u.noise_scale.z()};
   if (run.enu) {
     const GeoPoint& o = run.enu->origin();
     j["map_origin"] = {{"latitude", o.latitude}, {"longitude", o.longitude}, {"height", o.altitude},
@@ -184,6 +193,7 @@ void add_run_command(CLI::App& app) {
         {"unreadable_scans", unreadable},
         {"mode", config.run.threaded ? "threaded" : "sequential"},
         {"modules", module_stats(run.stages)},
+        {"graph", graph_report(run.chi2)},
         {"map_products", nlohmann::json::parse(map_products_json(products))},
         {"config", nlohmann::json::parse(to_json(config))},
         {"version", std::string(kVersion) + " (" + kGitRevision + ")"}};
@@ -204,6 +214,13 @@ void add_run_command(CLI::App& app) {
       if (truth->stamps.empty()) est.stamps.clear();  // associate by index
       const Evaluation ev = evaluate(*truth, est, options);
       report["eval"] = nlohmann::json::parse(evaluation_json(ev));
+      // The front end alone on the same truth: what fusion must never make worse locally.
+      Trajectory odometry;
+      for (const auto& f : run.odometry) odometry.stamps.push_back(f.stamp), odometry.poses.push_back(f.pose);
+      make_relative_to_first(odometry);
+      if (truth->stamps.empty()) odometry.stamps.clear();
+      options.est_name = (out / "odometry_kitti.txt").string();
+      report["eval_odometry"] = nlohmann::json::parse(evaluation_json(evaluate(*truth, odometry, options)));
       // Loops against the truth, when it has a pose per scan (the simulator's does).
       if (truth->poses.size() == run.frames.size()) {
         std::vector<Eigen::Isometry3d> keyframe_truth;

@@ -44,6 +44,11 @@ void add_sim_command(CLI::App& app) {
       ->capture_default_str()->check(CLI::Range(0.0, 100.0));
   cmd->add_option("--gps-bias-tau", o->config.gps_bias_tau, "GPS bias correlation time, s")
       ->capture_default_str()->check(CLI::Range(0.1, 1e6));
+  cmd->add_option("--gps-vertical-factor", o->config.gps_vertical_factor, "GPS vertical error over horizontal")
+      ->capture_default_str()->check(CLI::Range(0.0, 100.0));
+  cmd->add_option("--gps-stated-sigma", o->config.gps_stated_sigma,
+                  "GPS accuracy the receiver reports, m (0: its true one; smaller: overconfident)")
+      ->capture_default_str()->check(CLI::Range(0.0, 100.0));
   cmd->add_flag("!--no-gps-outage", o->config.gps_outage, "Leave out the stretch of degraded GPS fixes");
   cmd->add_option("--threads", o->config.threads, "Threads (0 = all cores)");
   cmd->add_option("-o,--output", o->output, "Output folder (a KITTI raw drive)")->required();

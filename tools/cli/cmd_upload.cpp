@@ -63,14 +63,24 @@ std::string session_name_for(const Dataset& d) {
   return name.substr(0, 64);
 }
 
-// What the server keeps about the drive; T_lidar_imu places GPS at the right lever arm.
+// The GPS fixes and IMU samples an upload of the first `frames` scans sends: those up to its last scan.
+template <class T>
+std::vector<T> up_to_last_scan(const std::vector<T>& samples, const Dataset& d, std::size_t frames) {
+  std::vector<T> out;
+  for (const auto& s : samples)
+    if (s.stamp <= d.stamps[frames - 1]) out.push_back(s);
+  return out;
+}
+
+// What the server keeps about the drive; T_lidar_imu places GPS at the right lever arm. The GPS and IMU counts
+// are what this upload sends: the server's pipeline stops waiting for more once it has them.
 std::string dataset_json(const Dataset& d, std::size_t frames) {
   nlohmann::json j = {{"kind", std::string(to_string(d.kind))},
                       {"name", d.root.filename().string()},
                       {"frames", frames},
                       {"duration_s", d.duration()},
-                      {"gps_fixes", d.gps.size()},
-                      {"imu_samples", d.imu.size()}};
+                      {"gps_fixes", up_to_last_scan(d.gps, d, frames).size()},
+                      {"imu_samples", up_to_last_scan(d.imu, d, frames).size()}};
   if (d.T_lidar_imu) j["T_lidar_imu"] = api::pose_to_json(*d.T_lidar_imu);
   return j.dump();
 }
@@ -180,13 +190,8 @@ int run_upload(const UploadOptions& o) {
   Sent sent;
   if (session.state == "receiving") {
     // GPS and IMU first (idempotent per stamp), so the pipeline has them when the scans come.
-    std::vector<GpsFix> gps;
-    std::vector<ImuSample> imu;
-    const double last_stamp = d.stamps[frames - 1];
-    for (const auto& f : d.gps)
-      if (f.stamp <= last_stamp) gps.push_back(f);
-    for (const auto& s : d.imu)
-      if (s.stamp <= last_stamp) imu.push_back(s);
+    const std::vector<GpsFix> gps = up_to_last_scan(d.gps, d, frames);
+    const std::vector<ImuSample> imu = up_to_last_scan(d.imu, d, frames);
     send_in_batches<GpsFix>(gps, 2000, [&](const auto& part) { return client.put_gps(map.name, ref, part); });
     send_in_batches<ImuSample>(imu, 2000, [&](const auto& part) { return client.put_imu(map.name, ref, part); });
 

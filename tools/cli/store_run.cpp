@@ -22,7 +22,9 @@ namespace {
 std::string dataset_json(const Dataset& dataset) {
   nlohmann::json j = {{"path", fs::absolute(dataset.root).string()},
                       {"kind", std::string(to_string(dataset.kind))},
-                      {"scans", dataset.size()}};
+                      {"scans", dataset.size()},
+                      {"gps_fixes", dataset.gps.size()},
+                      {"imu_samples", dataset.imu.size()}};
   if (dataset.T_lidar_imu) {
     nlohmann::json T = nlohmann::json::array();
     for (int i = 0; i < 16; ++i) T.push_back(dataset.T_lidar_imu->matrix()(i / 4, i % 4));

@@ -24,7 +24,7 @@ GpsTrack simulate_gps(const std::vector<Eigen::Isometry3d>& lidar_poses, const s
   const std::size_t out_begin = config.gps_outage ? n * 55 / 100 : n, out_end = config.gps_outage ? n * 65 / 100 : n;
 
   GpsTrack track;
-  Eigen::Vector3d bias(gauss(rng), gauss(rng), 1.5 * gauss(rng));
+  Eigen::Vector3d bias(gauss(rng), gauss(rng), config.gps_vertical_factor * gauss(rng));
   bias *= config.gps_bias_sigma;
   for (std::size_t i = 0; i < n; ++i) {
     const std::size_t a = i == 0 ? 0 : i - 1, b = i + 1 < n ? i + 1 : n - 1;
@@ -32,11 +32,11 @@ GpsTrack simulate_gps(const std::vector<Eigen::Isometry3d>& lidar_poses, const s
     if (i > 0) {
       const double phi = std::exp(-(times[i] - times[i - 1]) / config.gps_bias_tau);
       const double q = std::sqrt(1 - phi * phi) * config.gps_bias_sigma;
-      bias = phi * bias + q * Eigen::Vector3d(gauss(rng), gauss(rng), 1.5 * gauss(rng));
+      bias = phi * bias + q * Eigen::Vector3d(gauss(rng), gauss(rng), config.gps_vertical_factor * gauss(rng));
     }
     const bool degraded = i >= out_begin && i < out_end;
     const double white = degraded ? config.outage_sigma : config.gps_white_sigma;
-    Eigen::Vector3d error = bias + white * Eigen::Vector3d(gauss(rng), gauss(rng), 1.5 * gauss(rng));
+    Eigen::Vector3d error = bias + white * Eigen::Vector3d(gauss(rng), gauss(rng), config.gps_vertical_factor * gauss(rng));
     if (degraded) error += Eigen::Vector3d(0.5, -0.3, 0.8) * config.outage_sigma;  // multipath pulls one way
 
     const Eigen::Vector3d p = imu[i].translation();
@@ -66,8 +66,9 @@ GpsTrack simulate_gps(const std::vector<Eigen::Isometry3d>& lidar_poses, const s
     const Eigen::AngleAxisd rel(imu[a].linear().transpose() * imu[b].linear());
     const Eigen::Vector3d w = rel.axis() * rel.angle() / dt;
     r.wx = r.wf = w.x(), r.wy = r.wl = w.y(), r.wz = r.wu = w.z();
-    const double sigma = degraded ? 1.2 * config.outage_sigma
-                                  : std::hypot(config.gps_white_sigma, config.gps_bias_sigma);
+    const double sigma = degraded                      ? 1.2 * config.outage_sigma
+                         : config.gps_stated_sigma > 0 ? config.gps_stated_sigma
+                                                       : std::hypot(config.gps_white_sigma, config.gps_bias_sigma);
     r.pos_accuracy = sigma;
     r.vel_accuracy = degraded ? 0.3 : 0.03;
     r.navstat = 4;

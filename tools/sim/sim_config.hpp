@@ -38,6 +38,9 @@ struct SimConfig {
   double gps_white_sigma = 0.05;   // m, 1σ horizontal white noise (vertical 1.5x)
   double gps_bias_sigma = 0.25;    // m, 1σ of the slowly drifting bias (Gauss-Markov)
   double gps_bias_tau = 60.0;      // s, bias correlation time
+  double gps_vertical_factor = 1.5;  // vertical error sigmas (white and bias) over the horizontal ones
+  // The accuracy the receiver reports (pos_accuracy), m; 0 = its true one. Smaller: an overconfident GPS.
+  double gps_stated_sigma = 0.0;
   bool gps_outage = true;          // one stretch of degraded fixes
   double outage_sigma = 2.5;       // m, 1σ during the outage
   // X_lidar = T_lidar_imu · X_imu; the GPS/IMU unit sits behind and below the LiDAR, as on KITTI.
