@@ -132,6 +132,7 @@ graph:                            # pose graph construction and optimisation
   use_imu: true
   imu_stddev_tilt: 0.01           # rad; INS roll and pitch
   imu_stddev_yaw: 0.05            # rad; INS heading
+  imu_misalignment_stddev: 0.02   # rad; prior of the INS mounting error the graph estimates (0 = calibration exact)
   gps_estimate_noise: true        # estimate the GPS noise from its agreement with the LiDAR (per axis group)
   gps_noise_max_scale: 10000.0    # largest variance multiplier that estimate may reach
 

@@ -14,7 +14,7 @@ namespace artslam::storage {
 
 namespace {
 
-constexpr std::uint8_t kMagic0 = 'A', kMagic1 = 'C', kVersion = 1;
+constexpr std::uint8_t kMagic0 = 'A', kMagic1 = 'C', kVersion = 1, kExactVersion = 2;
 constexpr std::uint8_t kHasIntensity = 1, kHasTime = 2;
 
 int bit_width(std::uint64_t v) { return v == 0 ? 0 : 64 - std::countl_zero(v); }
@@ -76,11 +76,50 @@ struct Header {
   Channel intensity, time;
 };
 
+// The version byte, after the magic (left consumed).
+std::uint8_t read_version(ByteReader& r) {
+  if (r.get<std::uint8_t>() != kMagic0 || r.get<std::uint8_t>() != kMagic1) r.fail("not a cloud blob (bad magic)");
+  const auto v = r.get<std::uint8_t>();
+  if (v != kVersion && v != kExactVersion) r.fail("cloud codec version " + std::to_string(v) + " is not known to this build");
+  return v;
+}
+
+// An exact blob after its version byte: flags, count, then float32 x y z per point, intensities, times.
+struct ExactHeader {
+  std::uint8_t flags = 0;
+  std::uint64_t points = 0;
+};
+ExactHeader read_exact_header(ByteReader& r) {
+  ExactHeader h;
+  h.flags = r.get<std::uint8_t>();
+  if (h.flags & ~(kHasIntensity | kHasTime)) r.fail("unknown flags");
+  h.points = r.get_varint();
+  const std::uint64_t per_point = 12 + ((h.flags & kHasIntensity) ? 4 : 0) + ((h.flags & kHasTime) ? 4 : 0);
+  if (h.points > r.remaining() / per_point || h.points * per_point != r.remaining())
+    r.fail("it claims " + std::to_string(h.points) + " points in " + std::to_string(r.remaining()) + " bytes");
+  return h;
+}
+
+PointCloud decode_exact(ByteReader& r) {
+  const ExactHeader h = read_exact_header(r);
+  const std::size_t n = h.points;
+  PointCloud cloud;
+  cloud.points.resize(n);
+  for (auto& p : cloud.points)
+    for (int a = 0; a < 3; ++a) p[a] = r.get<float>();
+  if (h.flags & kHasIntensity) {
+    cloud.intensity.resize(n);
+    for (auto& v : cloud.intensity) v = r.get<float>();
+  }
+  if (h.flags & kHasTime) {
+    cloud.time.resize(n);
+    for (auto& v : cloud.time) v = r.get<float>();
+  }
+  return cloud;
+}
+
 Header read_header(ByteReader& r) {
   Header h;
-  if (r.get<std::uint8_t>() != kMagic0 || r.get<std::uint8_t>() != kMagic1) r.fail("not a cloud blob (bad magic)");
-  if (const auto v = r.get<std::uint8_t>(); v != kVersion)
-    r.fail("cloud codec version " + std::to_string(v) + " is not known to this build");
   h.flags = r.get<std::uint8_t>();
   if (h.flags & ~(kHasIntensity | kHasTime)) r.fail("unknown flags");
   h.points = r.get_varint();
@@ -181,8 +220,29 @@ std::vector<std::uint8_t> encode_cloud(const PointCloud& cloud, const CloudCodec
   return w.take();
 }
 
+std::vector<std::uint8_t> encode_cloud_exact(const PointCloud& cloud) {
+  const std::size_t n = cloud.size();
+  if (cloud.has_intensity() && cloud.intensity.size() != n) invalid("intensity and points differ in size");
+  if (cloud.has_time() && cloud.time.size() != n) invalid("time and points differ in size");
+  for (std::size_t i = 0; i < n; ++i)
+    if (!cloud.points[i].allFinite()) invalid("point " + std::to_string(i) + " is not finite");
+  ByteWriter w;
+  w.reserve(16 + n * (12 + 4 * cloud.has_intensity() + 4 * cloud.has_time()));
+  w.put(kMagic0);
+  w.put(kMagic1);
+  w.put(kExactVersion);
+  w.put(static_cast<std::uint8_t>((cloud.has_intensity() ? kHasIntensity : 0) | (cloud.has_time() ? kHasTime : 0)));
+  w.put_varint(n);
+  for (const auto& p : cloud.points)
+    for (int a = 0; a < 3; ++a) w.put(p[a]);
+  for (const float v : cloud.intensity) w.put(v);
+  for (const float v : cloud.time) w.put(v);
+  return w.take();
+}
+
 PointCloud decode_cloud(std::span<const std::uint8_t> blob, const char* what) {
   ByteReader r(blob, what);
+  if (read_version(r) == kExactVersion) return decode_exact(r);
   const Header h = read_header(r);
   PointCloud cloud;
   if (h.points == 0) {
@@ -223,6 +283,10 @@ PointCloud decode_cloud(std::span<const std::uint8_t> blob, const char* what) {
 
 CloudBlobInfo cloud_blob_info(std::span<const std::uint8_t> blob, const char* what) {
   ByteReader r(blob, what);
+  if (read_version(r) == kExactVersion) {
+    const ExactHeader h = read_exact_header(r);
+    return {static_cast<std::size_t>(h.points), 0.0, (h.flags & kHasIntensity) != 0, (h.flags & kHasTime) != 0};
+  }
   const Header h = read_header(r);
   return {static_cast<std::size_t>(h.points), h.quantum, (h.flags & kHasIntensity) != 0, (h.flags & kHasTime) != 0};
 }

@@ -23,13 +23,18 @@ struct CloudCodecOptions {
 // Throws StoreError(kInvalid) for a non-finite coordinate or mismatched intensity/time sizes.
 std::vector<std::uint8_t> encode_cloud(const PointCloud& cloud, const CloudCodecOptions& options = {});
 
-// Throws StoreError(kBadFile) naming `what` for a damaged blob.
+// The same cloud bit for bit, in its own order: float32 coordinates, intensity and time as they are. What the
+// scan inbox keeps, so that a session processes exactly what was uploaded (the same trajectory as a run on the
+// files); ~16 bytes a point against the compact blob's ~3–4. Throws StoreError(kInvalid) as encode_cloud does.
+std::vector<std::uint8_t> encode_cloud_exact(const PointCloud& cloud);
+
+// Either kind of blob. Throws StoreError(kBadFile) naming `what` for a damaged blob.
 PointCloud decode_cloud(std::span<const std::uint8_t> blob, const char* what = "cloud blob");
 
 // The number of points and the quantum a blob was written with, from its header alone.
 struct CloudBlobInfo {
   std::size_t points = 0;
-  double quantum = 0;
+  double quantum = 0;  // 0: an exact blob
   bool intensity = false, time = false;
 };
 CloudBlobInfo cloud_blob_info(std::span<const std::uint8_t> blob, const char* what = "cloud blob");

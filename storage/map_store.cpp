@@ -150,7 +150,7 @@ bool MapStore::put_scan(SessionId session, const Scan& scan) {
     throw StoreError("scan " + std::to_string(scan.seq) + ": the stamp is not finite", StoreErrc::kInvalid);
   static const PointCloud kEmpty;
   const PointCloud& cloud = scan.cloud ? *scan.cloud : kEmpty;
-  const auto blob = encode_cloud(cloud, options_.cloud);  // outside the writer's lock
+  const auto blob = encode_cloud_exact(cloud);  // as uploaded, bit for bit; outside the writer's lock
   auto w = pool_.writer();
   Transaction tx(w.db());
   const SessionHead s = require_session_head(w.db(), session);

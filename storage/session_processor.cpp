@@ -56,7 +56,8 @@ EdgeType edge_type(EdgeKind kind) {
     case EdgeKind::kGps: return EdgeType::kGps;
     case EdgeKind::kImu: return EdgeType::kImu;
     case EdgeKind::kFloor: return EdgeType::kFloor;
-    case EdgeKind::kGpsBias: break;  // not emitted: it follows from the GPS edges, the stamps and the config
+    case EdgeKind::kGpsBias:    // not emitted: they follow from the GPS and IMU edges, the stamps and the config
+    case EdgeKind::kImuOffset: break;
   }
   throw StoreError("an edge of kind " + std::string(to_string(kind)) + " has no stored type", StoreErrc::kInvalid);
 }

@@ -331,6 +331,9 @@ struct GraphConfig {
   bool use_imu = true;
   double imu_stddev_tilt = 0.01;  // rad; roll and pitch of the INS orientation (gravity makes them good)
   double imu_stddev_yaw = 0.05;   // rad; its heading (a magnetometer or a GNSS-aided filter)
+  // rad; prior of the INS's mounting error against the LiDAR calibration, estimated by the graph (one constant
+  // rotation), so a calibration a little off does not bend the map; 0 = the calibration is taken as exact.
+  double imu_misalignment_stddev = 0.02;
   // GPS noise estimated from its agreement with the LiDAR (variance components, horizontal and vertical apart):
   // a receiver worse than it says is down-weighted, so loops and odometry win. Never trusted beyond its word.
   bool gps_estimate_noise = true;
@@ -374,6 +377,8 @@ struct GraphConfig {
     v("use_imu", use_imu, "add IMU orientation constraints");
     v("imu_stddev_tilt", imu_stddev_tilt, "rad; IMU roll/pitch constraint", positive());
     v("imu_stddev_yaw", imu_stddev_yaw, "rad; IMU heading constraint", positive());
+    v("imu_misalignment_stddev", imu_misalignment_stddev, "rad; prior of the estimated INS mounting error, 0 = none",
+      at_least(0.0));
     v("gps_estimate_noise", gps_estimate_noise, "estimate the GPS noise from its agreement with the LiDAR");
     v("gps_noise_max_scale", gps_noise_max_scale, "largest GPS variance multiplier the estimate may reach",
       at_least(1.0));

@@ -1,6 +1,7 @@
 #include "core/graph/pose_graph.hpp"
 
 #include <ceres/ceres.h>
+#include <ceres/rotation.h>
 
 #include <chrono>
 #include <cmath>
@@ -90,16 +91,39 @@ struct BiasError {
   }
 };
 
-// Orientation prior: the rotation error R·R_meas⁻¹ in the map frame, so x/y are tilt and z is heading.
+// Orientation prior: the rotation error R·R_meas⁻¹ in the map frame, so x/y are tilt and z is heading; with a
+// mounting offset m, (R·exp(m))·R_meas⁻¹.
 struct OrientationPriorError {
   Eigen::Quaterniond q_meas_inv;
   Eigen::Vector3d inv_sigma;
   template <typename T>
-  bool operator()(const T* q_ptr, T* residual) const {
-    const Eigen::Map<const Eigen::Quaternion<T>> q(q_ptr);
-    Eigen::Quaternion<T> q_err = q * q_meas_inv.template cast<T>();
+  void whiten(Eigen::Quaternion<T> q_err, T* residual) const {
     if (q_err.w() < T(0)) q_err.coeffs() = -q_err.coeffs();
     for (int i = 0; i < 3; ++i) residual[i] = T(2.0) * q_err.vec()[i] * T(inv_sigma[i]);
+  }
+  template <typename T>
+  bool operator()(const T* q_ptr, T* residual) const {
+    const Eigen::Map<const Eigen::Quaternion<T>> q(q_ptr);
+    whiten<T>(q * q_meas_inv.template cast<T>(), residual);
+    return true;
+  }
+  template <typename T>
+  bool operator()(const T* q_ptr, const T* m_ptr, T* residual) const {
+    const Eigen::Map<const Eigen::Quaternion<T>> q(q_ptr);
+    T wxyz[4];
+    ceres::AngleAxisToQuaternion(m_ptr, wxyz);
+    const Eigen::Quaternion<T> offset(wxyz[0], wxyz[1], wxyz[2], wxyz[3]);
+    whiten<T>(q * offset * q_meas_inv.template cast<T>(), residual);
+    return true;
+  }
+};
+
+// A rotation offset's prior: m ~ N(0, σ²) per axis.
+struct OffsetPriorError {
+  double inv_sigma;
+  template <typename T>
+  bool operator()(const T* m, T* residual) const {
+    for (int i = 0; i < 3; ++i) residual[i] = m[i] * T(inv_sigma);
     return true;
   }
 };
@@ -147,6 +171,7 @@ struct PoseGraph::Impl {
   };
   std::map<std::uint64_t, Node> nodes;  // std::map: node addresses stay put for Ceres
   std::map<std::uint64_t, Eigen::Vector3d> biases;
+  std::vector<std::unique_ptr<Eigen::Vector3d>> offsets;  // rotation offsets, id = index
   std::vector<std::unique_ptr<Plane>> planes;  // plane id = index; heap cells stay put too
   ceres::Problem problem;
   std::size_t edges = 0;
@@ -270,15 +295,42 @@ Eigen::Vector3d PoseGraph::bias(std::uint64_t bias_id) const {
 }
 
 void PoseGraph::add_orientation_prior(std::uint64_t id, const Eigen::Quaterniond& rotation, double sigma_tilt,
-                                      double sigma_yaw, RobustKernel kernel, double width) {
+                                      double sigma_yaw, RobustKernel kernel, double width,
+                                      std::optional<std::uint64_t> offset) {
   if (!rotation.coeffs().allFinite() || !(sigma_tilt > 0) || !(sigma_yaw > 0))
     throw std::invalid_argument("pose graph: orientation prior is not finite or its sigmas are not positive");
   auto& n = impl_->node(id);
   auto* error = new OrientationPriorError{rotation.normalized().conjugate(),
                                           Eigen::Vector3d(1.0 / sigma_tilt, 1.0 / sigma_tilt, 1.0 / sigma_yaw)};
+  if (offset) {
+    if (*offset >= impl_->offsets.size())
+      throw std::invalid_argument("pose graph: no rotation offset " + std::to_string(*offset));
+    impl_->add(impl_->problem.AddResidualBlock(new ceres::AutoDiffCostFunction<OrientationPriorError, 3, 4, 3>(error),
+                                               make_loss(kernel, width), n.q.coeffs().data(),
+                                               impl_->offsets[*offset]->data()),
+               EdgeKind::kImu);
+    return;
+  }
   impl_->add(impl_->problem.AddResidualBlock(new ceres::AutoDiffCostFunction<OrientationPriorError, 3, 4>(error),
                                              make_loss(kernel, width), n.q.coeffs().data()),
              EdgeKind::kImu);
+}
+
+std::uint64_t PoseGraph::add_rotation_offset(double sigma) {
+  if (!(sigma > 0)) throw std::invalid_argument("pose graph: a rotation offset needs sigma > 0");
+  impl_->offsets.push_back(std::make_unique<Eigen::Vector3d>(Eigen::Vector3d::Zero()));
+  double* m = impl_->offsets.back()->data();
+  impl_->problem.AddParameterBlock(m, 3);
+  impl_->add(impl_->problem.AddResidualBlock(
+                 new ceres::AutoDiffCostFunction<OffsetPriorError, 3, 3>(new OffsetPriorError{1.0 / sigma}), nullptr, m),
+             EdgeKind::kImuOffset);
+  return impl_->offsets.size() - 1;
+}
+
+Eigen::Vector3d PoseGraph::rotation_offset(std::uint64_t offset_id) const {
+  if (offset_id >= impl_->offsets.size())
+    throw std::invalid_argument("pose graph: no rotation offset " + std::to_string(offset_id));
+  return *impl_->offsets[offset_id];
 }
 
 void PoseGraph::set_pose(std::uint64_t id, const Eigen::Isometry3d& pose) {
@@ -397,6 +449,7 @@ std::string_view to_string(EdgeKind kind) {
     case EdgeKind::kGps: return "gps";
     case EdgeKind::kGpsBias: return "gps_bias";
     case EdgeKind::kImu: return "imu";
+    case EdgeKind::kImuOffset: return "imu_offset";
     case EdgeKind::kFloor: return "floor";
   }
   return "unknown";

@@ -13,7 +13,7 @@
 namespace artslam {
 
 // What an edge of the graph stands for: its χ² is reported per kind.
-enum class EdgeKind { kOdometry, kLoop, kGps, kGpsBias, kImu, kFloor };
+enum class EdgeKind { kOdometry, kLoop, kGps, kGpsBias, kImu, kImuOffset, kFloor };
 std::string_view to_string(EdgeKind kind);
 
 // Σ of the squared whitened residuals (without the robust kernel) of the edges of one kind at the current
@@ -85,8 +85,15 @@ class PoseGraph {
 
   // An absolute orientation measured by an IMU/INS: the node's rotation (map frame) should be `rotation`;
   // `sigma_tilt` for roll/pitch (gravity), `sigma_yaw` for heading, radians.
+  // With `offset` (see add_rotation_offset), the measurement is the node's rotation · exp(offset): an INS
+  // mounted a little askew of its calibration.
   void add_orientation_prior(std::uint64_t id, const Eigen::Quaterniond& rotation, double sigma_tilt,
-                             double sigma_yaw, RobustKernel kernel = RobustKernel::kNone, double width = 1.0);
+                             double sigma_yaw, RobustKernel kernel = RobustKernel::kNone, double width = 1.0,
+                             std::optional<std::uint64_t> offset = std::nullopt);
+  // A constant rotation (angle-axis 3-vector, rad, in the node frame) between what orientation priors measure
+  // and the nodes, ~ N(0, sigma²) per axis: the sensor's mounting error, estimated by the graph. Returns its id.
+  std::uint64_t add_rotation_offset(double sigma);
+  Eigen::Vector3d rotation_offset(std::uint64_t offset_id) const;
 
   // Moves a node (e.g. when the odometry frame is aligned to ENU); edges keep their measurements.
   void set_pose(std::uint64_t id, const Eigen::Isometry3d& pose);

@@ -229,6 +229,11 @@ std::optional<Eigen::Matrix3d> BackEnd::lidar_orientation_at(double stamp) const
   return Eigen::Matrix3d(nearest->orientation->normalized().toRotationMatrix() * T_lidar_imu_.linear().transpose());
 }
 
+const GpsUsage& BackEnd::gps_usage() const {
+  if (imu_offset_) gps_usage_.imu_misalignment = graph_.rotation_offset(*imu_offset_);
+  return gps_usage_;
+}
+
 Matrix6d BackEnd::odometry_information(const Keyframe& kf) const {
   const GraphConfig& g = config_.graph;
   if (kf.odom_information) return edge_information(*kf.odom_information, odometry_noise(g));
@@ -249,7 +254,9 @@ void BackEnd::add_imu_prior(const KeyframeConstPtr& kf) {
   // Robust: an INS heading can be off after a long stop or before its filter has settled.
   const double tilt = config_.graph.imu_stddev_tilt, yaw = config_.graph.imu_stddev_yaw;
   const Eigen::Quaterniond q(*R_enu_lidar);
-  graph_.add_orientation_prior(kf->id, q, tilt, yaw, RobustKernel::kHuber, 1.0);
+  if (!imu_offset_ && config_.graph.imu_misalignment_stddev > 0)
+    imu_offset_ = graph_.add_rotation_offset(config_.graph.imu_misalignment_stddev);
+  graph_.add_orientation_prior(kf->id, q, tilt, yaw, RobustKernel::kHuber, 1.0, imu_offset_);
   new_edges_.push_back(GraphEdge{EdgeKind::kImu, kf->id, std::nullopt, {q.x(), q.y(), q.z(), q.w()},
                                  Eigen::Vector3d(1 / (tilt * tilt), 1 / (tilt * tilt), 1 / (yaw * yaw)).asDiagonal().toDenseMatrix(),
                                  std::nullopt});
@@ -258,24 +265,32 @@ void BackEnd::add_imu_prior(const KeyframeConstPtr& kf) {
 
 bool BackEnd::estimate_gps_noise() {
   if (!config_.graph.gps_estimate_noise || gps_usage_.priors < kMinPriorsForNoise) return false;
+  // Two variance components per axis group (horizontal, vertical): the white part from the priors' residuals
+  // against their stated covariance, the slow part from the bias chain's values against its stated sigma.
   const double bias_var = config_.graph.gps_bias_stddev * config_.graph.gps_bias_stddev;
-  std::vector<double> horizontal, vertical;
+  std::vector<double> white_h, white_v, bias_h, bias_v;
   for (const auto& r : graph_.position_residuals()) {
-    // The whole GPS error the LiDAR sees (white and bias) against the whole error the model allows.
-    const Eigen::Vector3d total = r.error + r.bias.value_or(Eigen::Vector3d::Zero());
-    for (int i = 0; i < 2; ++i) horizontal.push_back(total[i] * total[i] / (r.covariance(i, i) + bias_var));
-    vertical.push_back(total[2] * total[2] / (r.covariance(2, 2) + bias_var));
+    for (int i = 0; i < 2; ++i) white_h.push_back(r.error[i] * r.error[i] / r.covariance(i, i));
+    white_v.push_back(r.error[2] * r.error[2] / r.covariance(2, 2));
+    if (r.bias && bias_var > 0) {
+      for (int i = 0; i < 2; ++i) bias_h.push_back((*r.bias)[i] * (*r.bias)[i] / bias_var);
+      bias_v.push_back((*r.bias)[2] * (*r.bias)[2] / bias_var);
+    }
   }
   const auto factor = [&](std::vector<double>& u) {
+    if (u.empty()) return 1.0;
     std::nth_element(u.begin(), u.begin() + static_cast<std::ptrdiff_t>(u.size() / 2), u.end());
     return std::clamp(u[u.size() / 2] / kChi2OneMedian, 1.0, config_.graph.gps_noise_max_scale);
   };
-  const Eigen::Vector3d scale(factor(horizontal), 0, factor(vertical));
-  const Eigen::Vector3d next(scale.x(), scale.x(), scale.z());
-  const bool changed = ((next.array() / gps_usage_.noise_scale.array()).log().abs() > std::log(1.2)).any();
-  if (!changed) return false;
-  gps_usage_.noise_scale = next;
-  graph_.set_position_noise_scale(next, next);
+  const double wh = factor(white_h), wv = factor(white_v), bh = factor(bias_h), bv = factor(bias_v);
+  const Eigen::Vector3d white(wh, wh, wv), bias(bh, bh, bv);
+  const auto moved = [](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+    return ((a.array() / b.array()).log().abs() > std::log(1.2)).any();
+  };
+  if (!moved(white, gps_usage_.noise_scale) && !moved(bias, gps_usage_.bias_noise_scale)) return false;
+  gps_usage_.noise_scale = white;
+  gps_usage_.bias_noise_scale = bias;
+  graph_.set_position_noise_scale(white, bias);
   return true;
 }
 

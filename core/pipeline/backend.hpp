@@ -26,8 +26,12 @@ struct GpsUsage {
   std::size_t imu_priors = 0;    // keyframes that took an IMU orientation
   bool aligned = false;          // the odometry frame was turned into ENU
   std::optional<std::uint64_t> aligned_at;  // the keyframe at which that happened
-  // The GPS variance multiplier estimated from its agreement with the LiDAR ([east, north, up]; 1 = as stated).
+  // The GPS variance multipliers estimated from its agreement with the LiDAR ([east, north, up]; 1 = as stated):
+  // of the fixes' white error (their covariance) and of their slow error (the bias chain).
   Eigen::Vector3d noise_scale = Eigen::Vector3d::Ones();
+  Eigen::Vector3d bias_noise_scale = Eigen::Vector3d::Ones();
+  // The INS mounting error the graph estimated (angle-axis, rad, LiDAR frame), when it estimated one.
+  std::optional<Eigen::Vector3d> imu_misalignment;
 };
 
 // An edge as the back end put it into the graph, with what it measured and how much it was trusted: what a
@@ -74,7 +78,7 @@ class BackEnd {
   const std::vector<LoopClosure>& loops() const { return loops_; }
   const std::vector<double>& loop_ms() const { return loop_ms_; }    // per keyframe searched
   const std::vector<double>& graph_ms() const { return graph_ms_; }  // per optimisation
-  const GpsUsage& gps_usage() const { return gps_usage_; }
+  const GpsUsage& gps_usage() const;
   // The weight of the odometry edge from the previous keyframe to `kf`, and of a loop edge: the registration's
   // own information under the configured noise model (core/graph/edge_information.hpp).
   Matrix6d odometry_information(const Keyframe& kf) const;
@@ -122,7 +126,8 @@ class BackEnd {
   std::size_t since_optimization_ = 0;
   bool since_alignment_optimization_ = false;  // aligned, not optimised since
   bool constrained_ = false;  // anything beyond the odometry chain: then optimising changes something
-  GpsUsage gps_usage_;
+  mutable GpsUsage gps_usage_;  // imu_misalignment read from the graph when asked
+  std::optional<std::uint64_t> imu_offset_;   // the INS mounting error node
   std::optional<std::uint64_t> floor_plane_;  // the current floor plane (slope segment) node
   std::size_t floor_edges_ = 0;
   std::vector<GraphEdge> new_edges_;

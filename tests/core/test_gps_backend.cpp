@@ -273,3 +273,115 @@ TEST(GpsBackEnd, WithoutGpsTheMapStaysInTheFirstKeyframesFrame) {
   EXPECT_FALSE(backend.enu());
   for (const auto& kf : kfs) EXPECT_TRUE(backend.pose(kf->id).isApprox(kf->odom, 1e-9));
 }
+
+// χ² per kind at known residuals: an odometry edge 0.1 m off at σ 0.05 m is χ² 4; a position prior 1 m off at
+// σ 0.5 m is χ² 4, and 1 once its noise scale says its variance is four times what it stated.
+TEST(PoseGraph, Chi2PerEdgeKindAndThePositionNoiseScale) {
+  PoseGraph g;
+  g.add_node(0, Eigen::Isometry3d::Identity());
+  g.add_node(1, pose_xyz_yaw(1.1, 0, 0));
+  g.set_fixed(0);
+  Matrix6d info = Matrix6d::Identity() * 400;  // σ 0.05 everywhere
+  g.add_relative(0, 1, pose_xyz_yaw(1.0, 0, 0), info);
+  g.add_position_prior(1, Eigen::Vector3d(1.1, 1.0, 0), Eigen::Matrix3d::Identity() * 0.25);
+  auto chi2 = g.chi2();
+  ASSERT_EQ(chi2.size(), 2u);
+  EXPECT_NEAR(chi2[EdgeKind::kOdometry].chi2, 4.0, 1e-9);
+  EXPECT_EQ(chi2[EdgeKind::kOdometry].dof, 6u);
+  EXPECT_NEAR(chi2[EdgeKind::kGps].chi2, 4.0, 1e-9);
+  g.set_position_noise_scale(Eigen::Vector3d::Constant(4.0), Eigen::Vector3d::Ones());
+  EXPECT_NEAR(g.chi2()[EdgeKind::kGps].chi2, 1.0, 1e-9);
+  const auto residuals = g.position_residuals();
+  ASSERT_EQ(residuals.size(), 1u);
+  EXPECT_TRUE(residuals[0].error.isApprox(Eigen::Vector3d(0, 1.0, 0), 1e-12));
+}
+
+// An INS mounted 1.5° askew in heading of its calibration: with a mounting offset the graph finds the 1.5° and
+// the chain keeps its GPS-given heading; without one, the orientation priors turn the chain.
+TEST(PoseGraph, ARotationOffsetAbsorbsAnInsMountingError) {
+  const double skew = 1.5 * M_PI / 180;
+  const auto heading = [&](bool with_offset, Eigen::Vector3d* offset) {
+    PoseGraph g;
+    Matrix6d info = Matrix6d::Identity();
+    info.diagonal() << 1e8, 1e8, 1e8, 1e4, 1e4, 1e4;
+    std::optional<std::uint64_t> m;
+    if (with_offset) m = g.add_rotation_offset(0.05);
+    for (int i = 0; i < 30; ++i) {
+      g.add_node(i, pose_xyz_yaw(3.0 * i, 0, 0, 0));
+      if (i > 0) g.add_relative(i - 1, i, pose_xyz_yaw(3.0, 0, 0, 0), info);
+      g.add_position_prior(i, Eigen::Vector3d(3.0 * i, 0, 0), Eigen::Matrix3d::Identity() * 0.04);
+      g.add_orientation_prior(i, Eigen::Quaterniond(Eigen::AngleAxisd(skew, Eigen::Vector3d::UnitZ())), 0.0005,
+                              0.0017, RobustKernel::kNone, 1.0, m);
+    }
+    g.optimize(100);
+    if (offset) *offset = g.rotation_offset(*m);
+    return Eigen::AngleAxisd(g.pose(15).linear()).angle();
+  };
+  Eigen::Vector3d offset;
+  EXPECT_LT(heading(true, &offset), 0.05 * M_PI / 180);
+  EXPECT_NEAR(offset.z(), skew, 0.05 * M_PI / 180);
+  EXPECT_GT(heading(false, nullptr), 0.5 * M_PI / 180);
+}
+
+// A GPS that states 1 m but errs 3 m (slow, as a receiver's error wanders): the back end finds the slow part's
+// variance several times what the model allows and the precise odometry keeps the trajectory's shape.
+TEST(GpsBackEnd, AnOverconfidentGpsIsFoundOutAndDownWeighted) {
+  const Drive d = make_drive(150);
+  const Eigen::Vector3d lever(-0.81, 0.32, -0.80);
+  std::vector<KeyframeConstPtr> kfs;
+  for (std::size_t i = 0; i < d.truth.size(); ++i) {
+    auto kf = std::make_shared<Keyframe>();
+    kf->id = i, kf->scan_seq = i, kf->stamp = d.stamps[i], kf->odom = d.truth[0].inverse() * d.truth[i];
+    Matrix6d info = Matrix6d::Zero();
+    info.diagonal() << 1e8, 1e8, 1e8, 4e4, 4e4, 4e4;  // good odometry: 1e-4 rad, 5 mm per keyframe
+    kf->odom_information = info;
+    kf->cloud = std::make_shared<const PointCloud>();
+    kfs.push_back(kf);
+  }
+  auto fixes = fixes_of(d, lever, 0.0);
+  const EnuFrame enu(kOrigin);
+  for (std::size_t i = 0; i < fixes.size(); ++i) {
+    // 3 m of slowly varying error, 1 m stated.
+    const double t = static_cast<double>(i) / static_cast<double>(fixes.size());
+    const Eigen::Vector3d error(3.0 * std::sin(2 * M_PI * t), 3.0 * std::cos(3 * M_PI * t), 4.0 * std::sin(3 * M_PI * t + 0.5));
+    const Eigen::Vector3d p = enu.to_enu({fixes[i].latitude, fixes[i].longitude, fixes[i].altitude}) + error;
+    const GeoPoint g = enu.to_geodetic(p);
+    fixes[i].latitude = g.latitude, fixes[i].longitude = g.longitude, fixes[i].altitude = g.altitude;
+    fixes[i].covariance = Eigen::Vector3d(1, 1, 1).asDiagonal();
+  }
+  const auto run = [&](bool estimate) {
+    SlamConfig c = gps_config();
+    c.graph.use_imu = false;
+    c.graph.gps_estimate_noise = estimate;
+    auto backend = std::make_shared<BackEnd>(c, lidar_from_imu(lever));
+    backend->add_gps(fixes);
+    for (const auto& kf : kfs) backend->add(kf);
+    backend->finish();
+    return backend;
+  };
+  const auto estimated = run(true), trusted = run(false);
+  // Horizontal and vertical, the model is found too confident (in its white or its slow part, wherever the fit
+  // puts the error).
+  const GpsUsage& u = estimated->gps_usage();
+  std::printf("white scale %.2f %.2f, bias scale %.2f %.2f (horizontal, vertical)\n", u.noise_scale.x(), u.noise_scale.z(),
+              u.bias_noise_scale.x(), u.bias_noise_scale.z());
+  EXPECT_GT(std::max(u.noise_scale.x(), u.bias_noise_scale.x()), 4.0);
+  EXPECT_GT(std::max(u.noise_scale.z(), u.bias_noise_scale.z()), 4.0);
+  EXPECT_EQ(trusted->gps_usage().noise_scale, Eigen::Vector3d::Ones());
+  EXPECT_EQ(trusted->gps_usage().bias_noise_scale, Eigen::Vector3d::Ones());
+  // The shape: relative poses between keyframes 30 apart against the truth.
+  const auto bend = [&](const BackEnd& b) {
+    double worst = 0;
+    for (std::size_t i = 30; i < d.truth.size(); ++i) {
+      const Eigen::Isometry3d est = b.pose(i - 30).inverse() * b.pose(i);
+      const Eigen::Isometry3d tru = d.truth[i - 30].inverse() * d.truth[i];
+      worst = std::max(worst, (est.inverse() * tru).translation().norm());
+    }
+    return worst;
+  };
+  EXPECT_LT(bend(*estimated), 0.5 * bend(*trusted));
+  const auto chi2 = estimated->chi2();
+  std::printf("bend: estimated %.3f m, trusted %.3f m; chi2/dof gps %.2f, bias %.2f\n", bend(*estimated), bend(*trusted),
+              chi2.at(EdgeKind::kGps).per_dof(), chi2.at(EdgeKind::kGpsBias).per_dof());
+  EXPECT_LT(chi2.at(EdgeKind::kGpsBias).per_dof(), 3.0);  // consistent once re-weighted
+}

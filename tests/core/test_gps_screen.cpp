@@ -62,3 +62,36 @@ TEST(GpsScreen, ABadFirstFixDoesNotPoisonTheTrack) {
   EXPECT_EQ(ok2.size(), 19u);
   EXPECT_EQ(stats.jumps, 1u);
 }
+
+// Causal screening: fix by fix, it decides as the whole-drive screen does, holding back only a few fixes.
+TEST(GpsScreen, PushedOneByOneItAgreesWithTheWholeDriveAndHoldsBackLittle) {
+  auto fixes = drive(60);
+  fixes[0].latitude += 0.01;            // outvoted by the next three
+  fixes[10].status = GpsStatus::kNoFix;
+  fixes[20].longitude += 0.02;          // a single wild fix
+  for (int i = 40; i < 43; ++i) fixes[static_cast<std::size_t>(i)].latitude += 0.01;  // the track moves: re-anchors
+  GpsScreenStats batch_stats;
+  std::vector<std::string> batch_warnings;
+  const auto batch = screen_gps(fixes, 100.0, &batch_stats, &batch_warnings);
+
+  GpsScreen screen(100.0);
+  std::vector<GpsFix> incremental;
+  std::size_t most_held = 0, pushed = 0;
+  for (const auto& f : fixes) {
+    for (const auto& a : screen.push(f)) incremental.push_back(a);
+    ++pushed;
+    // Every fix at or before decided_until() is out (or rejected); only the last few can still be waiting.
+    EXPECT_LE(screen.decided_until(), f.stamp);
+    std::size_t undecided = 0;
+    for (std::size_t i = 0; i < pushed; ++i) undecided += fixes[i].stamp > screen.decided_until();
+    most_held = std::max(most_held, undecided);
+  }
+  for (const auto& a : screen.flush()) incremental.push_back(a);
+  ASSERT_EQ(incremental.size(), batch.size());
+  for (std::size_t i = 0; i < batch.size(); ++i) EXPECT_EQ(incremental[i].stamp, batch[i].stamp) << i;
+  EXPECT_EQ(screen.stats().accepted, batch_stats.accepted);
+  EXPECT_EQ(screen.stats().jumps, batch_stats.jumps);
+  EXPECT_EQ(screen.warnings().size(), batch_warnings.size());
+  EXPECT_LE(most_held, 3u);
+  EXPECT_EQ(batch.size(), 57u);  // 60 less the outvoted first, the no-fix and the wild one; both re-anchors kept
+}

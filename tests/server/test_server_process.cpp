@@ -126,6 +126,23 @@ TEST_F(ServerProcess, UploadWaitThenStatusTrajectoryRegionAndExport) {
   for (std::size_t i = 0; i < truth.size(); ++i)
     EXPECT_LT((truth.poses[i].translation() - trajectory.poses[i].translation() - offset).norm(), 1.0) << "scan " << i;
 
+  // The same pipeline as `artslam run` on the drive's files: the same map-frame trajectory and loops.
+  auto offline = cli("offline", {"run", drive(), "-o", (dir / "offline").string(), "--no-eval"});
+  ASSERT_EQ(offline->wait(300s), 0) << offline->err();
+  const auto offline_trajectory = read_kitti_trajectory(dir / "offline" / "poses_map_kitti.txt");
+  ASSERT_EQ(offline_trajectory.size(), trajectory.size());
+  for (std::size_t i = 0; i < trajectory.size(); ++i)
+    EXPECT_LT((offline_trajectory.poses[i].translation() - trajectory.poses[i].translation()).norm(), 1e-3) << "scan " << i;
+  {
+    auto c = http(url);
+    const auto loops = c.Get("/v1/maps/town/sessions/loop/loops");
+    ASSERT_TRUE(loops);
+    ASSERT_EQ(loops->status, 200) << loops->body;
+    const auto served = nlohmann::json::parse(loops->body);
+    const auto offline_loops = nlohmann::json::parse(std::ifstream((dir / "offline" / "loops.json").string()));
+    EXPECT_EQ(served["loops"].size(), offline_loops.size()) << loops->body;
+  }
+
   // The truth `artslam upload` sent, and the accuracy report against it.
   auto c = http(url);
   EXPECT_EQ(s["ground_truth"], kFrames);

@@ -2,6 +2,7 @@
 
 #include "core/config/config.hpp"
 #include "core/io/dataset.hpp"
+#include "core/pipeline/offline_run.hpp"
 #include "core/temp_dir.hpp"
 #include "storage/map_store.hpp"
 #include "storage/session_processor.hpp"
@@ -101,4 +102,94 @@ TEST(SessionProcessorSim, AGapIsWaitedFor) {
   store.put_scan(s.id, dataset.load_scan(3));
   EXPECT_EQ(p.step(), 3u);
   EXPECT_FALSE(p.ready_to_finish());  // still receiving
+}
+
+namespace {
+
+// The loops of a stored session as (older keyframe, newer keyframe) pairs.
+std::vector<std::pair<std::uint64_t, std::uint64_t>> stored_loops(const MapStore& store, SessionId session) {
+  std::vector<std::pair<std::uint64_t, std::uint64_t>> out;
+  for (const auto& e : store.loop_edges(store.get_session(session).map_id, session)) out.emplace_back(e.from, e.to);
+  return out;
+}
+
+}  // namespace
+
+// One pipeline: the drive read from its files (artslam run) and the same drive through the store (artslam run
+// --store, the server's processor) give the same per-scan trajectory and the same loops, whether the GPS is in
+// the store before the scans or arrives in pieces after them while the session is still receiving. Every kind
+// of edge is stored with its measurement and information.
+TEST(SessionProcessorSim, OfflineAndStoreGiveTheSameTrajectoryAndLoopsWhateverTheGpsOrder) {
+  TempDir dir;
+  sim::SimConfig sc;
+  sc.scenario = sim::Scenario::kLoop;
+  sc.frames = 250;  // closes 5 loops
+  sc.seed = 2;
+  sim::simulate_drive(sc, dir / "drive");
+  const Dataset dataset = open_dataset(dir / "drive");
+  SlamConfig config;
+  config.run.threaded = false;
+  const OfflineRun offline = run_offline(dataset, config);
+  ASSERT_GE(offline.loops.size(), 1u) << "the drive should close a loop";
+  ASSERT_TRUE(offline.enu);
+
+  MapStore store(dir / "store.db");
+  const SessionId first = fill_session(store, dataset, "gps-first");
+  {
+    SessionProcessor p(store, first);
+    while (p.step(25) > 0) {
+    }
+    p.finish();
+  }
+  // GPS and IMU after the scans, in pieces, while receiving (nothing declared: the pipeline waits for them).
+  const MapInfo map = *store.find_map("m");
+  SessionSpec spec;
+  spec.name = "gps-late";
+  spec.config = to_yaml(config);
+  spec.dataset = store.get_session(first).dataset;
+  spec.expected_scans = dataset.size();
+  const SessionId late = store.create_session(map.id, spec).id;
+  {
+    SessionProcessor p(store, late);
+    for (std::size_t i = 0; i < dataset.size(); ++i) store.put_scan(late, dataset.load_scan(i));
+    p.step(100);
+    const std::size_t parts = 4;
+    for (std::size_t k = 0; k < parts; ++k) {
+      const auto part = [&](const auto& all) {
+        using T = typename std::decay_t<decltype(all)>::value_type;
+        return std::vector<T>(all.begin() + static_cast<std::ptrdiff_t>(all.size() * k / parts),
+                              all.begin() + static_cast<std::ptrdiff_t>(all.size() * (k + 1) / parts));
+      };
+      store.put_gps(late, part(dataset.gps));
+      store.put_imu(late, part(dataset.imu));
+      p.step(60);
+    }
+    store.transition(late, SessionState::kProcessing);
+    while (p.step(50) > 0) {
+    }
+    p.finish();
+  }
+
+  for (const SessionId s : {first, late}) {
+    const auto frames = store.optimized_frame_poses(s);
+    ASSERT_EQ(frames.size(), offline.frames.size());
+    double worst = 0;
+    for (std::size_t i = 0; i < frames.size(); ++i)
+      worst = std::max(worst, (frames[i].pose.translation() - offline.frames[i].pose.translation()).norm());
+    EXPECT_LT(worst, 1e-3) << "metres, session " << s;
+    std::vector<std::pair<std::uint64_t, std::uint64_t>> expected;
+    for (const auto& l : offline.loops) expected.emplace_back(l.from, l.to);
+    EXPECT_EQ(stored_loops(store, s), expected) << "session " << s;
+  }
+  // Edges of every kind, each with a square, finite information.
+  std::map<EdgeType, std::size_t> kinds;
+  for (const auto& e : store.get_edges(first)) {
+    ++kinds[e.type];
+    EXPECT_EQ(e.information.rows(), e.information.cols());
+    EXPECT_TRUE(e.information.allFinite());
+  }
+  EXPECT_EQ(kinds[EdgeType::kOdometry], offline.keyframes.size() - 1);
+  EXPECT_EQ(kinds[EdgeType::kLoop], offline.loops.size());
+  EXPECT_EQ(kinds[EdgeType::kGps], offline.gps_usage.priors);
+  EXPECT_EQ(kinds[EdgeType::kImu], offline.gps_usage.imu_priors);
 }

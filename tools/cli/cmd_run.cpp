@@ -115,6 +115,11 @@ nlohmann::json gps_report(const OfflineRun& run, const Dataset& dataset) {
                       {"aligned_to_enu", u.aligned}};
   if (u.aligned_at) j["aligned_at_keyframe"] = *u.aligned_at;
   j["noise_scale_enu"] = {u.noise_scale.x(), u.noise_scale.y(), u.noise_scale.z()};
+  j["bias_noise_scale_enu"] = {u.bias_noise_scale.x(), u.bias_noise_scale.y(), u.bias_noise_scale.z()};
+  if (u.imu_misalignment) {
+    const Eigen::Vector3d deg = *u.imu_misalignment * 180.0 / M_PI;
+    j["imu_misalignment_deg"] = {deg.x(), deg.y(), deg.z()};
+  }
   if (run.enu) {
     const GeoPoint& o = run.enu->origin();
     j["map_origin"] = {{"latitude", o.latitude}, {"longitude", o.longitude}, {"height", o.altitude},
@@ -193,6 +198,7 @@ void add_run_command(CLI::App& app) {
         {"unreadable_scans", unreadable},
         {"mode", config.run.threaded ? "threaded" : "sequential"},
         {"modules", module_stats(run.stages)},
+        {"frontend_stall_ms", run.frontend_stall_ms},
         {"graph", graph_report(run.chi2)},
         {"map_products", nlohmann::json::parse(map_products_json(products))},
         {"config", nlohmann::json::parse(to_json(config))},
