@@ -12,6 +12,7 @@ using artslam::storage::CloudCodecOptions;
 using artslam::storage::cloud_blob_info;
 using artslam::storage::decode_cloud;
 using artslam::storage::encode_cloud;
+using artslam::storage::encode_cloud_exact;
 using artslam::storage::MortonCode;
 using artslam::storage::StoreErrc;
 using artslam::test::failure_of;
@@ -179,4 +180,32 @@ TEST(CloudCodec, DamagedBlobsAreClearErrorsNeverCrashes) {
     } catch (const artslam::storage::StoreError&) {
     }
   }
+}
+
+// The inbox's blob: the upload bit for bit and in its own order; damage is a clear error.
+TEST(CloudCodec, ExactBlobsKeepTheCloudBitForBit) {
+  auto cloud = *random_cloud(700, 8, 60.0);
+  for (std::size_t i = 0; i < cloud.size(); ++i) cloud.time.push_back(1e-4f * static_cast<float>(i) + 1e-9f);
+  const auto blob = encode_cloud_exact(cloud);
+  const PointCloud back = decode_cloud(blob);
+  ASSERT_EQ(back.size(), cloud.size());
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    EXPECT_EQ(back.points[i], cloud.points[i]) << i;
+    EXPECT_EQ(back.time[i], cloud.time[i]) << i;
+    if (cloud.has_intensity()) EXPECT_EQ(back.intensity[i], cloud.intensity[i]) << i;
+  }
+  const auto info = cloud_blob_info(blob);
+  EXPECT_EQ(info.points, cloud.size());
+  EXPECT_EQ(info.quantum, 0.0);
+  EXPECT_TRUE(info.time);
+  EXPECT_TRUE(decode_cloud(encode_cloud_exact(PointCloud{})).empty());
+  for (std::size_t n = 0; n < blob.size(); n += 37) {
+    const std::vector<std::uint8_t> cut(blob.begin(), blob.begin() + static_cast<std::ptrdiff_t>(n));
+    const auto f = failure_of([&] { decode_cloud(cut, "test scan"); });
+    ASSERT_TRUE(f.thrown) << "truncated to " << n;
+    ASSERT_EQ(f.code, StoreErrc::kBadFile);
+  }
+  PointCloud nan;
+  nan.points.emplace_back(0.f, 0.f, std::numeric_limits<float>::infinity());
+  EXPECT_EQ(failure_of([&] { encode_cloud_exact(nan); }).code, StoreErrc::kInvalid);
 }

@@ -92,7 +92,8 @@ TEST(Durability, AcknowledgedWritesSurviveSigkill) {
   std::mt19937 rng(2024);
   std::uniform_int_distribution<int> delay_ms(40, 300);
   Acked all;
-  std::map<std::uint64_t, artslam::PointCloud> expected_scans, expected_keyframes;  // as stored: quantised
+  // As stored: scans bit for bit, keyframe clouds quantised.
+  std::map<std::uint64_t, artslam::PointCloud> expected_scans, expected_keyframes;
   auto as_stored = [](const artslam::PointCloud& c) {
     return artslam::storage::decode_cloud(artslam::storage::encode_cloud(c));
   };
@@ -110,7 +111,7 @@ TEST(Durability, AcknowledgedWritesSurviveSigkill) {
     for (std::uint64_t seq : all.scans) {
       const auto scan = store.get_scan(session->id, seq);
       ASSERT_TRUE(scan) << "acknowledged scan " << seq << " lost in round " << round;
-      if (!expected_scans.count(seq)) expected_scans[seq] = as_stored(*artslam::test::crash::scan_cloud(seq));
+      if (!expected_scans.count(seq)) expected_scans[seq] = *artslam::test::crash::scan_cloud(seq);
       const auto& expected = expected_scans[seq];
       ASSERT_EQ(scan->cloud->points, expected.points) << "scan " << seq;
       ASSERT_EQ(scan->cloud->intensity, expected.intensity) << "scan " << seq;
