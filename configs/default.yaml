@@ -126,7 +126,8 @@ graph:                            # pose graph construction and optimisation
   gps_robust_width: 1.0           # standard deviations
   gps_max_jump: 100.0             # m from the predicted position; farther fixes dropped
   gps_max_time_gap: 0.5           # s; a keyframe takes a GPS position only between fixes this close
-  gps_bias_stddev: 0.5            # m; slowly drifting receiver error (Gauss-Markov); 0 = independent fixes
+  gps_bias_stddev: 0.0            # m; slowly drifting receiver error (Gauss-Markov); 0 = independent fixes
+                                  #   (off: measured, the chain cost georeferencing once odometry weighs right)
   gps_bias_tau: 60.0              # s; correlation time of that bias
   gps_align_min_distance: 20.0    # m of travel spanned by fixes before odometry is aligned to ENU (no IMU)
   use_imu: true

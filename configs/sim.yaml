@@ -9,3 +9,4 @@ graph:
   # The simulator's INS (tools/sim/gps_model.cpp): 0.02° roll/pitch and 0.08° heading, white.
   imu_stddev_tilt: 0.00035
   imu_stddev_yaw: 0.0014
+  imu_misalignment_stddev: 0.0  # the simulator's INS-to-LiDAR calibration is exact by construction

@@ -287,6 +287,9 @@ void SessionProcessor::finish(const std::optional<std::filesystem::path>& produc
   }
 }
 
+std::map<EdgeKind, Chi2> SessionProcessor::chi2() const { return impl_->pipeline.backend().chi2(); }
+GpsUsage SessionProcessor::gps_usage() const { return impl_->pipeline.backend().gps_usage(); }
+
 SessionProgress SessionProcessor::progress() const {
   const SessionInfo info = impl_->store.get_session(impl_->session);
   SessionProgress p;

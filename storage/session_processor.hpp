@@ -2,10 +2,12 @@
 #include <cstdint>
 #include <filesystem>
 #include <limits>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
 
+#include "core/pipeline/backend.hpp"
 #include "storage/map_store.hpp"
 
 namespace artslam::storage {
@@ -43,6 +45,9 @@ class SessionProcessor {
   void finish(const std::optional<std::filesystem::path>& products_dir = std::nullopt);
 
   SessionProgress progress() const;
+  // After finish(): the graph's χ² per edge kind and how the GPS and IMU were used (report.json's graph, gps).
+  std::map<EdgeKind, Chi2> chi2() const;
+  GpsUsage gps_usage() const;
 
  private:
   struct Impl;

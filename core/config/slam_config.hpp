@@ -325,7 +325,10 @@ struct GraphConfig {
   double gps_robust_width = 1.0;  // normalised residual (standard deviations)
   double gps_max_jump = 100.0;    // m from the predicted position; farther fixes are dropped
   double gps_max_time_gap = 0.5;  // s; a keyframe takes a GPS position only between fixes this close in time
-  double gps_bias_stddev = 0.5;   // m; slowly drifting receiver error (Gauss-Markov), 0 = fixes independent
+  // m; slowly drifting receiver error (Gauss-Markov), 0 = fixes independent. Off by default: with the odometry
+  // weighted by its registrations the map no longer follows a slow wander, and the chain took part of the
+  // drive-mean error away from the map (docs/backend-information.md).
+  double gps_bias_stddev = 0.0;
   double gps_bias_tau = 60.0;     // s; its correlation time
   double gps_align_min_distance = 20.0;  // m of travel spanned by fixes before the odometry is turned into ENU
   bool use_imu = true;

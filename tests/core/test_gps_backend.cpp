@@ -352,6 +352,7 @@ TEST(GpsBackEnd, AnOverconfidentGpsIsFoundOutAndDownWeighted) {
   const auto run = [&](bool estimate) {
     SlamConfig c = gps_config();
     c.graph.use_imu = false;
+    c.graph.gps_bias_stddev = 0.5;  // both components: the white one and the bias chain's
     c.graph.gps_estimate_noise = estimate;
     auto backend = std::make_shared<BackEnd>(c, lidar_from_imu(lever));
     backend->add_gps(fixes);

@@ -34,7 +34,8 @@ std::string dataset_json(const Dataset& dataset) {
 }
 
 // Trajectories and a short report, from what the store holds.
-void write_store_outputs(const MapStore& store, SessionId session, const fs::path& out, double wall_s) {
+void write_store_outputs(const MapStore& store, SessionId session, const fs::path& out, double wall_s,
+                         const SessionProcessor* processor = nullptr) {
   fs::create_directories(out);
   Trajectory map_frame;
   for (const auto& f : store.optimized_frame_poses(session)) map_frame.stamps.push_back(f.stamp), map_frame.poses.push_back(f.pose);
@@ -54,6 +55,18 @@ void write_store_outputs(const MapStore& store, SessionId session, const fs::pat
                            {"gps_fixes", info.gps_fixes},
                            {"wall_s", wall_s},
                            {"scans_per_s", wall_s > 0 ? static_cast<double>(info.frames) / wall_s : 0.0}};
+  if (processor) {  // this run processed the session: its graph's consistency, as artslam run reports it
+    nlohmann::json kinds = nlohmann::json::object();
+    for (const auto& [kind, c] : processor->chi2())
+      kinds[std::string(to_string(kind))] = {{"edges", c.edges}, {"chi2", c.chi2}, {"dof", c.dof}, {"per_dof", c.per_dof()}};
+    report["graph"] = {{"chi2", kinds}};
+    const GpsUsage u = processor->gps_usage();
+    report["gps"] = {{"keyframe_priors", u.priors},
+                     {"imu_orientation_priors", u.imu_priors},
+                     {"aligned_to_enu", u.aligned},
+                     {"noise_scale_enu", {u.noise_scale.x(), u.noise_scale.y(), u.noise_scale.z()}},
+                     {"bias_noise_scale_enu", {u.bias_noise_scale.x(), u.bias_noise_scale.y(), u.bias_noise_scale.z()}}};
+  }
   std::ofstream(out / "report.json") << report.dump(2) << '\n';
 }
 
@@ -108,7 +121,7 @@ void run_into_store(const Dataset& dataset, const SlamConfig& config, const Stor
     throw std::runtime_error("session '" + session_name + "': scans are missing from the store");
   processor.finish(out);
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
-  write_store_outputs(store, id, out, wall_s);
+  write_store_outputs(store, id, out, wall_s, &processor);
   const auto p = processor.progress();
   std::cout << "run: " << p.scans_processed << " scans, " << p.keyframes << " keyframes, " << p.loops << " loops, "
             << std::fixed << std::setprecision(2) << p.scans_per_s << " scans/s, session '" << session_name
