@@ -6,7 +6,8 @@ namespace artslam::storage {
 
 void upsert_edges(Database& db, SessionId session, std::span<const EdgeRecord> edges) {
   for (const EdgeRecord& e : edges) {
-    const std::string name = std::string(to_string(e.type)) + " edge from keyframe " + std::to_string(e.from);
+    const std::string name = std::string(to_string(e.kind)) + " edge from keyframe " + std::to_string(e.from);
+    if (!storable(e.kind)) throw StoreError(name + ": not a kind the store keeps", StoreErrc::kInvalid);
     if (e.information.rows() != e.information.cols() || e.information.size() == 0)
       throw StoreError(name + ": the information matrix must be square", StoreErrc::kInvalid);
     if (!e.information.allFinite()) throw StoreError(name + ": the information is not finite", StoreErrc::kInvalid);
@@ -16,7 +17,7 @@ void upsert_edges(Database& db, SessionId session, std::span<const EdgeRecord> e
         "VALUES (?, ?, ?, ?, ?, ?, ?) ON CONFLICT (session_id, type, from_keyframe, ifnull(to_keyframe, -1)) "
         "DO UPDATE SET measurement = excluded.measurement, information = excluded.information, "
         "fitness = excluded.fitness");
-    q->bind(1, session).bind(2, to_string(e.type)).bind(3, static_cast<std::int64_t>(e.from));
+    q->bind(1, session).bind(2, to_string(e.kind)).bind(3, static_cast<std::int64_t>(e.from));
     if (e.to) q->bind(4, static_cast<std::int64_t>(*e.to));
     q->bind_blob(5, doubles_blob(e.measurement)).bind_blob(6, matrix_blob(e.information));
     if (e.fitness) q->bind(7, *e.fitness);
@@ -41,7 +42,7 @@ std::vector<EdgeRecord> select_edges(Database& db, SessionId session) {
   std::vector<EdgeRecord> out;
   while (q->step()) {
     EdgeRecord e;
-    e.type = parse_edge_type(q->column_text(0));
+    e.kind = parse_edge_type(q->column_text(0));
     e.from = static_cast<std::uint64_t>(q->column_int(1));
     if (!q->column_is_null(2)) e.to = static_cast<std::uint64_t>(q->column_int(2));
     e.measurement = doubles_from_blob(q->column_blob_view(3), "edge measurement");

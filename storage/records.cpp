@@ -1,5 +1,6 @@
 #include "storage/records.hpp"
 
+#include <algorithm>
 #include <array>
 #include <string>
 
@@ -8,28 +9,16 @@
 namespace artslam::storage {
 
 namespace {
-constexpr std::array<std::string_view, 6> kEdgeNames{"odometry", "loop", "floor", "gps", "imu", "prior"};
+constexpr std::array<EdgeType, 5> kStored{EdgeType::kOdometry, EdgeType::kLoop, EdgeType::kFloor, EdgeType::kGps,
+                                          EdgeType::kImu};
 }
 
-std::string_view to_string(EdgeType type) { return kEdgeNames[static_cast<std::size_t>(type)]; }
+bool storable(EdgeType type) { return std::find(kStored.begin(), kStored.end(), type) != kStored.end(); }
 
 EdgeType parse_edge_type(std::string_view text) {
-  for (std::size_t i = 0; i < kEdgeNames.size(); ++i)
-    if (text == kEdgeNames[i]) return static_cast<EdgeType>(i);
+  for (const EdgeType t : kStored)
+    if (text == to_string(t)) return t;
   throw StoreError("unknown edge type '" + std::string(text) + "'", StoreErrc::kInvalid);
-}
-
-EdgeRecord relative_edge(EdgeType type, std::uint64_t from, std::uint64_t to, const Eigen::Isometry3d& relative,
-                         const Matrix6d& information, std::optional<double> fitness) {
-  EdgeRecord e;
-  e.type = type;
-  e.from = from;
-  e.to = to;
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 4; ++c) e.measurement.push_back(relative.matrix()(r, c));
-  e.information = information;
-  e.fitness = fitness;
-  return e;
 }
 
 EdgeRecord loop_edge(const LoopClosure& loop) {
@@ -38,7 +27,7 @@ EdgeRecord loop_edge(const LoopClosure& loop) {
 
 Eigen::Isometry3d relative_pose(const EdgeRecord& edge) {
   if (!edge.to || edge.measurement.size() != 12)
-    throw StoreError("a " + std::string(to_string(edge.type)) + " edge from keyframe " + std::to_string(edge.from) +
+    throw StoreError("a " + std::string(to_string(edge.kind)) + " edge from keyframe " + std::to_string(edge.from) +
                          " is not a relative-pose edge",
                      StoreErrc::kInvalid);
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();

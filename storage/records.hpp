@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "core/geo/enu_frame.hpp"
+#include "core/graph/graph_edge.hpp"
 #include "core/loop/scan_context.hpp"
 #include "core/tracking/frame_pose.hpp"
 #include "core/types/keyframe.hpp"
@@ -94,23 +95,14 @@ struct KeyframePose {
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
 };
 
-enum class EdgeType { kOdometry, kLoop, kFloor, kGps, kImu, kPrior };
-std::string_view to_string(EdgeType type);
-EdgeType parse_edge_type(std::string_view text);  // StoreError(kInvalid) naming the text
-
-// A pose-graph constraint. Relative edges (odometry, loop) hold the pose of `to` in the frame of `from`
-// as 12 doubles (pose_blob layout) and a 6×6 information ([rotation, translation]); unary ones (GPS,
-// floor, IMU, prior) have no `to` and their own measured vector and square information.
-struct EdgeRecord {
-  EdgeType type = EdgeType::kOdometry;
-  std::uint64_t from = 0;
-  std::optional<std::uint64_t> to;
-  std::vector<double> measurement;
-  Eigen::MatrixXd information;
-  std::optional<double> fitness;  // registration fitness (m²), loops
-};
-EdgeRecord relative_edge(EdgeType type, std::uint64_t from, std::uint64_t to, const Eigen::Isometry3d& relative,
-                         const Matrix6d& information, std::optional<double> fitness = {});
+// A pose-graph constraint as the back end made it (core/graph/graph_edge.hpp gives the layouts). The store
+// keeps odometry, loop, floor, GPS and IMU edges; the GPS bias chain and the INS offset follow from those.
+using EdgeType = EdgeKind;
+using EdgeRecord = GraphEdge;
+using artslam::relative_edge;
+// The stored kinds' names (core's to_string); StoreError(kInvalid) naming the text for any other.
+EdgeType parse_edge_type(std::string_view text);
+bool storable(EdgeType type);
 EdgeRecord loop_edge(const LoopClosure& loop);
 // The pose of a relative edge; StoreError(kInvalid) if it is not one.
 Eigen::Isometry3d relative_pose(const EdgeRecord& edge);

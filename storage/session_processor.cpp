@@ -49,19 +49,6 @@ SlamConfig config_of(const SessionInfo& info) {
   return config;
 }
 
-EdgeType edge_type(EdgeKind kind) {
-  switch (kind) {
-    case EdgeKind::kOdometry: return EdgeType::kOdometry;
-    case EdgeKind::kLoop: return EdgeType::kLoop;
-    case EdgeKind::kGps: return EdgeType::kGps;
-    case EdgeKind::kImu: return EdgeType::kImu;
-    case EdgeKind::kFloor: return EdgeType::kFloor;
-    case EdgeKind::kGpsBias:    // not emitted: they follow from the GPS and IMU edges, the stamps and the config
-    case EdgeKind::kImuOffset: break;
-  }
-  throw StoreError("an edge of kind " + std::string(to_string(kind)) + " has no stored type", StoreErrc::kInvalid);
-}
-
 // What the pipeline emitted since the last step, gathered for one transaction. Thread safe: the pipeline calls
 // it from its threads, the processor takes the batch from its own.
 class BatchSink : public PipelineSink {
@@ -79,15 +66,8 @@ class BatchSink : public PipelineSink {
     ++keyframes;
   }
   void on_edge(const GraphEdge& e) override {
-    EdgeRecord r;
-    r.type = edge_type(e.kind);
-    r.from = e.from;
-    r.to = e.to;
-    r.measurement = e.measurement;
-    r.information = e.information;
-    r.fitness = e.fitness;
     std::lock_guard lock(mutex_);
-    batch_.edges.push_back(std::move(r));
+    batch_.edges.push_back(e);
     if (e.kind == EdgeKind::kGps) gps_from_.insert(e.from), gps_priors = gps_from_.size();
   }
   void on_loop(const LoopClosure&) override { ++loops; }

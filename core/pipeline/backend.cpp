@@ -23,18 +23,6 @@ constexpr std::size_t kMinPriorsForNoise = 10;
 // robustly (a few outliers and the Huber kernel's victims do not move it).
 constexpr double kChi2OneMedian = 0.454936;
 
-std::vector<double> pose_measurement(const Eigen::Isometry3d& T) {
-  std::vector<double> m;
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 4; ++c) m.push_back(T.matrix()(r, c));
-  return m;
-}
-
-GraphEdge relative_edge(EdgeKind kind, std::uint64_t from, std::uint64_t to, const Eigen::Isometry3d& T,
-                        const Matrix6d& information, std::optional<double> fitness = {}) {
-  return GraphEdge{kind, from, to, pose_measurement(T), information, fitness};
-}
-
 EdgeNoise odometry_noise(const GraphConfig& g) {
   return {g.odometry_noise_scale, g.odometry_min_stddev_rotation, g.odometry_min_stddev_translation};
 }

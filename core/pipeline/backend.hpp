@@ -7,6 +7,7 @@
 
 #include "core/config/slam_config.hpp"
 #include "core/geo/enu_frame.hpp"
+#include "core/graph/graph_edge.hpp"
 #include "core/graph/pose_graph.hpp"
 #include "core/loop/loop_detector.hpp"
 #include "core/types/keyframe.hpp"
@@ -32,26 +33,6 @@ struct GpsUsage {
   Eigen::Vector3d bias_noise_scale = Eigen::Vector3d::Ones();
   // The INS mounting error the graph estimated (angle-axis, rad, LiDAR frame), when it estimated one.
   std::optional<Eigen::Vector3d> imu_misalignment;
-};
-
-// An edge as the back end put it into the graph, with what it measured and how much it was trusted: what a
-// store keeps so that a graph can be inspected and solved again without the front end. Measurements:
-//   odometry, loop: the pose of `to` in the frame of `from`, 12 doubles (3×4 row-major); information 6×6
-//                   [rotation, translation]; loops also their fitness
-//   gps:            the antenna's ENU position (3) and the lever arm in the LiDAR frame (3); information 3×3,
-//                   the fix's covariance inverted and divided by the GPS noise scale (GpsUsage::noise_scale)
-//                   the graph ended with; its Gauss-Markov bias chain follows from the config and the stamps
-//   imu:            the LiDAR's orientation in ENU as a quaternion (x, y, z, w); information 3×3 diagonal
-//                   (tilt, tilt, yaw) in the map frame
-//   floor:          the plane (a, b, c, d) in the keyframe's frame and the floor plane node's id (5);
-//                   information 4×4 diagonal
-struct GraphEdge {
-  EdgeKind kind = EdgeKind::kOdometry;
-  std::uint64_t from = 0;
-  std::optional<std::uint64_t> to;
-  std::vector<double> measurement;
-  Eigen::MatrixXd information;
-  std::optional<double> fitness;
 };
 
 // The back end (paper §II-G, §II-H): keyframes become pose-graph nodes chained by odometry edges; each new

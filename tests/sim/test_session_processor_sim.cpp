@@ -184,7 +184,7 @@ TEST(SessionProcessorSim, OfflineAndStoreGiveTheSameTrajectoryAndLoopsWhateverTh
   // Edges of every kind, each with a square, finite information.
   std::map<EdgeType, std::size_t> kinds;
   for (const auto& e : store.get_edges(first)) {
-    ++kinds[e.type];
+    ++kinds[e.kind];
     EXPECT_EQ(e.information.rows(), e.information.cols());
     EXPECT_TRUE(e.information.allFinite());
   }

@@ -139,7 +139,7 @@ TEST(Edges, RoundTripUpsertAndEndpointsMustExist) {
   loop.information = artslam::Matrix6d::Identity() * 50;
   loop.fitness = 0.12;
   EdgeRecord gps;
-  gps.type = EdgeType::kGps;
+  gps.kind = EdgeType::kGps;
   gps.from = 1;
   gps.measurement = {5.0, 0.2, -0.1};
   gps.information = Eigen::Matrix3d::Identity() * 0.16;
@@ -151,7 +151,7 @@ TEST(Edges, RoundTripUpsertAndEndpointsMustExist) {
   f.store.put_edges(f.session, std::vector{edges[1]});
   const auto back = f.store.get_edges(f.session);
   ASSERT_EQ(back.size(), 3u);
-  EXPECT_EQ(back[1].type, EdgeType::kLoop);
+  EXPECT_EQ(back[1].kind, EdgeType::kLoop);
   EXPECT_EQ(back[1].fitness, 0.5);
   EXPECT_EQ(artslam::storage::relative_pose(back[1]).matrix(), loop.relative.matrix());
   EXPECT_EQ(back[1].information, loop.information);
