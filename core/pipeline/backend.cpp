@@ -23,6 +23,20 @@ constexpr std::size_t kMinPriorsForNoise = 10;
 // robustly (a few outliers and the Huber kernel's victims do not move it).
 constexpr double kChi2OneMedian = 0.454936;
 
+// Appends the samples `keep` accepts, keeping `all` in stamp order: in order (the pipeline's way) an append,
+// otherwise the new ones are merged in.
+template <class T, class Keep>
+void add_in_stamp_order(std::vector<T>& all, const std::vector<T>& samples, Keep keep) {
+  const std::size_t old = all.size();
+  for (const auto& s : samples)
+    if (keep(s)) all.push_back(s);
+  const auto by_stamp = [](const T& a, const T& b) { return a.stamp < b.stamp; };
+  const auto first_new = all.begin() + static_cast<std::ptrdiff_t>(old);
+  if (!std::is_sorted(first_new, all.end(), by_stamp)) std::stable_sort(first_new, all.end(), by_stamp);
+  if (old > 0 && first_new != all.end() && by_stamp(*first_new, *std::prev(first_new)))
+    std::inplace_merge(all.begin(), first_new, all.end(), by_stamp);
+}
+
 EdgeNoise odometry_noise(const GraphConfig& g) {
   return {g.odometry_noise_scale, g.odometry_min_stddev_rotation, g.odometry_min_stddev_translation};
 }
@@ -42,14 +56,7 @@ BackEnd::BackEnd(const SlamConfig& config, const Eigen::Isometry3d& T_lidar_imu,
 
 void BackEnd::add_gps(const std::vector<GpsFix>& fixes) {
   if (!config_.graph.use_gps || fixes.empty()) return;
-  const std::size_t old = fixes_.size();
-  fixes_.insert(fixes_.end(), fixes.begin(), fixes.end());
-  // In order (the pipeline's way) this is an append; otherwise the new fixes are merged in.
-  const auto by_stamp = [](const GpsFix& a, const GpsFix& b) { return a.stamp < b.stamp; };
-  const auto first_new = fixes_.begin() + static_cast<std::ptrdiff_t>(old);
-  if (!std::is_sorted(first_new, fixes_.end(), by_stamp)) std::stable_sort(first_new, fixes_.end(), by_stamp);
-  if (old > 0 && first_new != fixes_.end() && by_stamp(*first_new, *std::prev(first_new)))
-    std::inplace_merge(fixes_.begin(), first_new, fixes_.end(), by_stamp);
+  add_in_stamp_order(fixes_, fixes, [](const GpsFix&) { return true; });
   if (!enu_) enu_.emplace(GeoPoint{fixes_.front().latitude, fixes_.front().longitude, fixes_.front().altitude});
   associate_pending(false);
   if (since_alignment_optimization_) optimize();
@@ -57,14 +64,7 @@ void BackEnd::add_gps(const std::vector<GpsFix>& fixes) {
 
 void BackEnd::add_imu(const std::vector<ImuSample>& samples) {
   if (!config_.graph.use_imu) return;
-  const std::size_t old = imu_.size();
-  for (const auto& s : samples)
-    if (s.orientation) imu_.push_back(s);
-  const auto by_stamp = [](const ImuSample& a, const ImuSample& b) { return a.stamp < b.stamp; };
-  const auto first_new = imu_.begin() + static_cast<std::ptrdiff_t>(old);
-  if (!std::is_sorted(first_new, imu_.end(), by_stamp)) std::stable_sort(first_new, imu_.end(), by_stamp);
-  if (old > 0 && first_new != imu_.end() && by_stamp(*first_new, *std::prev(first_new)))
-    std::inplace_merge(imu_.begin(), first_new, imu_.end(), by_stamp);
+  add_in_stamp_order(imu_, samples, [](const ImuSample& s) { return s.orientation.has_value(); });
 }
 
 void BackEnd::add(const KeyframeConstPtr& kf) {

@@ -17,6 +17,7 @@
 #include "core/map/map_products.hpp"
 #include "core/pipeline/offline_run.hpp"
 #include "tools/cli/commands.hpp"
+#include "tools/cli/graph_report.hpp"
 #include "tools/cli/progress_bar.hpp"
 #include "tools/cli/store_run.hpp"
 
@@ -91,14 +92,6 @@ MapProductsReport write_outputs(const fs::path& out, const OfflineRun& run, cons
            << f.coeffs[3] << '\n';
   if (!index || !floors) throw IoError(out, "cannot write the run's outputs");
   return products;
-}
-
-// χ² per edge kind after the final optimisation: per_dof near 1 says the weights match the errors.
-nlohmann::json graph_report(const std::map<EdgeKind, Chi2>& chi2) {
-  nlohmann::json kinds = nlohmann::json::object();
-  for (const auto& [kind, c] : chi2)
-    kinds[std::string(to_string(kind))] = {{"edges", c.edges}, {"chi2", c.chi2}, {"dof", c.dof}, {"per_dof", c.per_dof()}};
-  return {{"chi2", kinds}};
 }
 
 nlohmann::json gps_report(const OfflineRun& run, const Dataset& dataset) {

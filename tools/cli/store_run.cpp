@@ -10,6 +10,7 @@
 #include "core/io/trajectory_io.hpp"
 #include "storage/map_store.hpp"
 #include "storage/session_processor.hpp"
+#include "tools/cli/graph_report.hpp"
 #include "tools/cli/progress_bar.hpp"
 
 namespace artslam::cli {
@@ -56,10 +57,7 @@ void write_store_outputs(const MapStore& store, SessionId session, const fs::pat
                            {"wall_s", wall_s},
                            {"scans_per_s", wall_s > 0 ? static_cast<double>(info.frames) / wall_s : 0.0}};
   if (processor) {  // this run processed the session: its graph's consistency, as artslam run reports it
-    nlohmann::json kinds = nlohmann::json::object();
-    for (const auto& [kind, c] : processor->chi2())
-      kinds[std::string(to_string(kind))] = {{"edges", c.edges}, {"chi2", c.chi2}, {"dof", c.dof}, {"per_dof", c.per_dof()}};
-    report["graph"] = {{"chi2", kinds}};
+    report["graph"] = graph_report(processor->chi2());
     const GpsUsage u = processor->gps_usage();
     report["gps"] = {{"keyframe_priors", u.priors},
                      {"imu_orientation_priors", u.imu_priors},
