@@ -208,7 +208,19 @@ try {
   const box = { xmin: centre[0] - 15, xmax: centre[0] + 15, ymin: centre[1] - 15, ymax: centre[1] + 15, zmin: centre[2] - 5, zmax: centre[2] + 10 };
   for (const [k, v] of Object.entries(box)) await page.fill(`#box-${k}`, v.toFixed(2));
   await page.locator('#box-zmax').dispatchEvent('change');
-  const [dl] = await Promise.all([page.waitForEvent('download', { timeout: 60_000 }), page.click('#box-download')]);
+  // An anchored map's PCD comes with its georeferencing sidecar, a second download: wait for both, each by name,
+  // so that the sidecar of one click is never taken for the file of the next.
+  async function downloadWithSidecar(button, timeout) {
+    const named = (suffix) => page.waitForEvent('download', { timeout, predicate: (d) => d.suggestedFilename().endsWith(suffix) });
+    const [file, sidecar] = await Promise.all([named('.pcd'), named('.pcd.json'), page.click(button)]);
+    const sidecarFile = join(work, sidecar.suggestedFilename());
+    await sidecar.saveAs(sidecarFile);
+    let georef = null;
+    try { georef = JSON.parse(readFileSync(sidecarFile, 'utf8')); } catch (e) { log(`${sidecarFile}: ${e.message}`); }
+    return { dl: file, georef };
+  }
+  const { dl, georef: regionGeoref } = await downloadWithSidecar('#box-download', 60_000);
+  check(regionGeoref && typeof regionGeoref === 'object', `the region download comes with its georeferencing sidecar (${dl.suggestedFilename()}.json)`);
   const file = join(work, 'region.pcd');
   await dl.saveAs(file);
   const { pcd, bytes } = readPcd(file);
@@ -224,7 +236,7 @@ try {
   }
 
   // The whole map, as the Exports section downloads it (PCD, map frame).
-  const [full] = await Promise.all([page.waitForEvent('download', { timeout: 120_000 }), page.click('#export-map')]);
+  const { dl: full } = await downloadWithSidecar('#export-map', 120_000);
   await full.saveAs(join(work, 'map.pcd'));
   const whole = readPcd(join(work, 'map.pcd'));
   check(whole.pcd && whole.pcd.points > (pcd?.points ?? 0), `the map download is a PCD with more points than the region (${whole.pcd?.points})`);
