@@ -1,5 +1,6 @@
 #include "api/auth.hpp"
 
+#include <cctype>
 #include <cstdio>
 
 #include "api/errors.hpp"
@@ -25,11 +26,15 @@ bool listed(const std::vector<std::string>& list, const std::string& token) {
 
 void authorize(const Tokens& tokens, const std::string& header, Access needed) {
   if (needed == Access::kOpen || tokens.empty()) return;
-  const std::string scheme = "Bearer ";
   if (header.empty()) throw unauthorized("this call needs an 'Authorization: Bearer <token>' header");
-  if (header.size() <= scheme.size() || header.compare(0, scheme.size(), scheme) != 0)
+  // The scheme is case-insensitive (RFC 9110 §11.1); the token is not.
+  const std::size_t space = header.find(' ');
+  std::string scheme = header.substr(0, space);
+  for (auto& c : scheme) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  const std::size_t start = space == std::string::npos ? header.size() : header.find_first_not_of(' ', space);
+  if (scheme != "bearer" || start == std::string::npos || start >= header.size())
     throw unauthorized("the Authorization header must be 'Bearer <token>'");
-  const std::string token = header.substr(scheme.size());
+  const std::string token = header.substr(start);
   if (listed(tokens.read_write, token)) return;
   if (listed(tokens.read_only, token)) {
     if (needed == Access::kWrite) throw forbidden("this token is read-only; the call changes data");

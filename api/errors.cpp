@@ -9,7 +9,9 @@ ApiError bad_request(const std::string& detail) { return {400, "bad_request", de
 ApiError unauthorized(const std::string& detail) { return {401, "unauthorized", detail}; }
 ApiError forbidden(const std::string& detail) { return {403, "forbidden", detail}; }
 ApiError not_found(const std::string& detail) { return {404, "not_found", detail}; }
+ApiError method_not_allowed(const std::string& detail) { return {405, "method_not_allowed", detail}; }
 ApiError conflict(const std::string& detail) { return {409, "conflict", detail}; }
+ApiError length_required(const std::string& detail) { return {411, "length_required", detail}; }
 ApiError payload_too_large(const std::string& detail) { return {413, "payload_too_large", detail}; }
 ApiError unsupported_media_type(const std::string& detail) { return {415, "unsupported_media_type", detail}; }
 ApiError too_many_requests(const std::string& detail, int retry_after_s) {

@@ -25,7 +25,9 @@ ApiError bad_request(const std::string& detail);              // 400 bad_request
 ApiError unauthorized(const std::string& detail);             // 401 unauthorized: no or unknown token
 ApiError forbidden(const std::string& detail);                // 403 forbidden: read-only token on a write
 ApiError not_found(const std::string& detail);                // 404 not_found: unknown map, session, route
+ApiError method_not_allowed(const std::string& detail);       // 405 method_not_allowed (with an Allow header)
 ApiError conflict(const std::string& detail);                 // 409 conflict: name taken, wrong session state
+ApiError length_required(const std::string& detail);          // 411 length_required: a body without its length
 ApiError payload_too_large(const std::string& detail);        // 413 payload_too_large
 ApiError unsupported_media_type(const std::string& detail);   // 415 unsupported_media_type
 ApiError too_many_requests(const std::string& detail, int retry_after_s);  // 429 too_many_requests

@@ -15,7 +15,8 @@ std::optional<std::string> Exchange::query(const char* key) const {
 
 void reply_json(httplib::Response& res, int status, const nlohmann::json& body) {
   res.status = status;
-  res.set_content(body.dump(), "application/json");
+  // Replace, not throw: a detail may quote bytes a client sent that are not UTF-8.
+  res.set_content(body.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace), "application/json");
 }
 
 void reply_error(httplib::Response& res, const ApiError& error) {
@@ -59,7 +60,7 @@ std::string template_regex(const std::string& path, std::vector<std::string>& na
 }  // namespace
 
 void Router::add(const std::string& method, const std::string& path, Access access,
-                 std::function<void(Exchange&)> handler) {
+                 std::function<void(Exchange&)> handler, std::size_t body_limit) {
   std::vector<std::string> names;
   const std::string regex = template_regex(path, names);
   // The router is gone once the routes are bound: capture what the handler needs, not `this`.
@@ -70,7 +71,7 @@ void Router::add(const std::string& method, const std::string& path, Access acce
       if (options.log) options.log(level, method + " " + req.path + ": " + what);
     };
     try {
-      authorize(options.tokens, req.get_header_value("Authorization"), access);
+      authorize(options.tokens, req.get_header_value("Authorization"), access);  // the guard did; kept for harnesses
       Exchange ex{req, res, {}};
       for (std::size_t i = 0; i < names.size() && i + 1 < req.matches.size(); ++i) ex.path[names[i]] = req.matches[i + 1];
       handler(ex);
@@ -98,6 +99,7 @@ void Router::add(const std::string& method, const std::string& path, Access acce
   else if (method == "DELETE") server_.Delete(regex, wrapped);
   else throw std::logic_error("unsupported method " + method);
   routes_.push_back({method, path, access});
+  bound_.push_back({method, path, std::regex(regex), access, body_limit ? body_limit : options_.max_json_bytes});
 }
 
 }  // namespace artslam::api

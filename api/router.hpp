@@ -3,6 +3,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <regex>
 #include <string>
 #include <vector>
 
@@ -39,15 +40,31 @@ class Router {
       : server_(server), options_(options), metrics_(metrics) {}
   // `path` is a template such as /v1/maps/{map}/sessions/{session}/scans/{seq}; {seq} matches digits,
   // other names any non-empty segment.
-  void add(const std::string& method, const std::string& path, Access access, std::function<void(Exchange&)> handler);
+  // `body_limit`: the most bytes its body may hold (0: options.max_json_bytes).
+  void add(const std::string& method, const std::string& path, Access access, std::function<void(Exchange&)> handler,
+           std::size_t body_limit = 0);
   const std::vector<RouteInfo>& routes() const { return routes_; }
   const RouteOptions& options() const { return options_; }
+
+  // Once every route is added: a check of each request's head before its body is read (request_guard.cpp):
+  // well-formed (one numeric Content-Length, UTF-8 path and query, a length on a POST/PUT: 400, 411), a route
+  // for its path (else 404, or 405 with Allow for another method), and for a body over 1 MiB the token
+  // (401/403) and its declared size (413), answered at once without reading it.
+  void install_guard();
+
+  struct Bound {
+    std::string method, path;
+    std::regex regex;
+    Access access;
+    std::size_t body_limit;
+  };
 
  private:
   httplib::Server& server_;
   const RouteOptions& options_;
   HttpMetrics& metrics_;
   std::vector<RouteInfo> routes_;
+  std::vector<Bound> bound_;
 };
 
 void bind_system_routes(Router& router, MapService& service, HttpMetrics& metrics);

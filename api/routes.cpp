@@ -4,6 +4,7 @@
 
 #include "api/json_codec.hpp"
 #include "api/router.hpp"
+#include "api/validation.hpp"
 
 namespace artslam::api {
 
@@ -14,9 +15,9 @@ std::vector<RouteInfo> bind_routes(httplib::Server& server, MapService& service,
   // httplib answers some failures itself (no route, a body over the limit, a malformed request) with an
   // empty body; give them the API's JSON error. Bodies our handlers wrote are kept.
   server.set_error_handler([limit](const httplib::Request& req, httplib::Response& res) {
-    if (!res.body.empty()) return;
+    if (!res.body.empty() || res.has_header("Content-Type")) return;  // ours (a body, or a provider of one)
     if (res.status == 404)
-      reply_json(res, 404, error_body("not_found", "no route for " + req.method + " " + req.path));
+      reply_json(res, 404, error_body("not_found", "no route for " + req.method + " " + printable(req.path)));
     else if (res.status == 413)
       reply_json(res, 413, error_body("payload_too_large", "request bodies may hold at most " + std::to_string(limit) +
                                                                " bytes"));
@@ -31,6 +32,7 @@ std::vector<RouteInfo> bind_routes(httplib::Server& server, MapService& service,
   bind_session_routes(router, service);
   bind_query_routes(router, service);
   bind_truth_routes(router, service);
+  router.install_guard();
   return router.routes();
 }
 

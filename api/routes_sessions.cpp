@@ -44,7 +44,7 @@ void bind_session_routes(Router& router, MapService& service) {
     const ScanUpload upload = decode_scan_body(ex.req.body, format, seq, stamp);
     const PutScanResult result = service.put_scan(ex.param("map"), ex.param("session"), upload);
     reply_json(ex.res, result.stored ? 201 : 200, to_json(result));
-  });
+  }, limits.max_scan_bytes);
   router.add("GET", session + "/scans", Access::kRead, [&service](Exchange& ex) {
     reply_json(ex.res, 200, to_json(service.scan_inventory(ex.param("map"), ex.param("session"))));
   });

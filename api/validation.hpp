@@ -16,6 +16,11 @@ namespace artslam::api {
 void validate_name(const std::string& name, const char* what);
 bool is_id_reference(std::string_view ref);  // all digits: an id, else a name
 
+bool is_utf8(std::string_view text);  // well-formed UTF-8 (no overlong forms, surrogates or code points > U+10FFFF)
+// `text` fit to quote in an error: at most 64 characters, bytes that are not printable ASCII as \xNN (so a NUL
+// or a stray byte neither cuts the message nor breaks its JSON).
+std::string printable(std::string_view text);
+
 double parse_number(const std::string& text, const char* param);         // finite
 std::uint64_t parse_count(const std::string& text, const char* param);   // non-negative integer
 // "xmin,ymin,xmax,ymax" or "xmin,ymin,zmin,xmax,ymax,zmax" (metres, map frame), min <= max.

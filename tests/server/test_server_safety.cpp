@@ -13,6 +13,7 @@
 #include "core/temp_dir.hpp"
 #include "server/server_config.hpp"
 #include "http_headers.hpp"
+#include "safety_helpers.hpp"
 
 // The Safety rules of issue 7 against the real server (store, pool, routes) on loopback: each bad request
 // class gets its status and a JSON {error, detail}, and the store is unchanged by a refused request.
@@ -25,72 +26,11 @@ using artslam::test::kReadToken;
 using artslam::test::kWriteToken;
 using artslam::test::TempDir;
 using ::testing::HasSubstr;
+using namespace artslam::test::safety;
 
 namespace {
 
-std::string kitti_body(std::size_t points) {
-  std::string body(16 * points, '\0');
-  for (std::size_t i = 0; i < points; ++i) {
-    const float rec[4] = {static_cast<float>(i), 1.f, 2.f, 0.5f};
-    std::memcpy(body.data() + 16 * i, rec, 16);
-  }
-  return body;
-}
-
-struct Answer {
-  int status = 0;
-  std::string error, detail;
-};
-Answer answer(const httplib::Result& r) {
-  if (!r) return {-1, "no answer", ""};
-  const auto j = nlohmann::json::parse(r->body, nullptr, false);
-  if (!j.is_object() || !j.contains("error")) return {r->status, "(not JSON)", r->body};
-  return {r->status, j["error"].get<std::string>(), j["detail"].get<std::string>()};
-}
-
-// A store's counts, to show nothing changed.
-std::string fingerprint(storage::MapStore& store) {
-  std::ostringstream out;
-  for (const auto& m : store.list_maps()) {
-    out << m.name << ":" << m.sessions << ";";
-    for (const auto& s : store.list_sessions(m.id))
-      out << s.name << "/" << storage::to_string(s.state) << "/" << s.scans_received << "/" << s.gps_fixes << "/"
-          << s.imu_samples << ";";
-  }
-  return out.str();
-}
-
-class ServerSafety : public ::testing::Test {
- protected:
-  ServerSafety() : config(make_config()), harness(config, control) {}
-  server::ServerConfig make_config() {
-    auto c = test::test_config(dir / "store.db");
-    c.limits.max_scan_bytes = 32 * 1024;
-    c.limits.max_json_bytes = 4 * 1024;
-    return c;
-  }
-  void SetUp() override {
-    api::ClientOptions o;
-    o.url = harness.url();
-    o.token = kWriteToken;
-    api::ApiClient client(o);
-    client.ensure_map("town");
-    api::CreateSessionRequest r;
-    r.name = "drive";
-    client.ensure_session("town", r);
-    client.put_scan("town", "drive", 0, 0.0, kitti_body(10), api::CloudFormat::kKittiBin);
-  }
-  httplib::Client http() const {
-    httplib::Client c("127.0.0.1", harness.port());
-    c.set_read_timeout(10);
-    return c;
-  }
-  TempDir dir;
-  FakeRunnerControl control;
-  server::ServerConfig config;
-  AppHarness harness;
-  const std::string session = "/v1/maps/town/sessions/drive";
-};
+class ServerSafety : public artslam::test::safety::LoopbackServer {};
 
 }  // namespace
 

@@ -1,0 +1,132 @@
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "raw_http.hpp"
+#include "safety_helpers.hpp"
+
+// Issue 14's findings of an adversarial test, each against the real server on loopback: the request that
+// exposed the defect, and what the server must answer now.
+
+using namespace artslam;
+using artslam::test::kReadToken;
+using artslam::test::kWriteToken;
+using artslam::test::raw_request;
+using artslam::test::RawConnection;
+using ::testing::HasSubstr;
+using namespace artslam::test::safety;
+
+namespace {
+
+class ServerHardening : public LoopbackServer {
+ protected:
+  std::string head(const std::string& method, const std::string& path, const std::string& extra = "") const {
+    return method + " " + path + " HTTP/1.1\r\nHost: 127.0.0.1\r\n" + extra + "\r\n";
+  }
+  static nlohmann::json json_of(const artslam::test::RawAnswer& a) { return nlohmann::json::parse(a.body(), nullptr, false); }
+};
+
+// Item 9: a body is not read before the token is checked, nor when its declared size is over the limit; the
+// answer comes at once (the body is never sent).
+TEST_F(ServerHardening, BodiesAreRefusedOnTheirHeadersBeforeAByteOfThemIsRead) {
+  const std::string before = fingerprint(harness.store());
+  const std::string put = session + "/scans/1?stamp=0.1";
+  for (const auto& [extra, status] : std::vector<std::pair<std::string, int>>{
+           {"Content-Type: application/x-kitti-bin\r\nContent-Length: 67108864\r\n", 401},
+           {"Authorization: Bearer not-a-token-at-all\r\nContent-Length: 67108864\r\n", 401},
+           {"Authorization: Bearer " + kReadToken + "\r\nContent-Length: 67108864\r\n", 403},
+           {"Authorization: Bearer " + kWriteToken + "\r\nContent-Length: 67108864\r\n", 413}}) {
+    const auto a = raw_request(harness.port(), head("PUT", put, extra), 5.0);
+    EXPECT_EQ(a.status(), status) << extra << a.text;
+    EXPECT_LT(a.seconds, 1.0) << extra;
+    EXPECT_TRUE(json_of(a).contains("error")) << a.body();
+  }
+  EXPECT_EQ(fingerprint(harness.store()), before);
+  // A small body is read and refused by its handler: the connection stays good for the next request.
+  RawConnection c(harness.port());
+  const std::string body = kitti_body(4);
+  c.send(head("PUT", put, "Authorization: Bearer wrong-token-here\r\nContent-Type: application/x-kitti-bin\r\n"
+                          "Content-Length: " + std::to_string(body.size()) + "\r\n") + body);
+  EXPECT_EQ(c.receive(5.0).status(), 401);
+  c.send(head("GET", "/healthz"));
+  EXPECT_EQ(c.receive(5.0).status(), 200);
+  EXPECT_EQ(fingerprint(harness.store()), before);
+}
+
+// Items 14 and 15: a Content-Length that is not one byte count is malformed (and two that differ are how a
+// request is smuggled past a proxy): 400 at once, nothing stored.
+TEST_F(ServerHardening, AMalformedOrDoubledContentLengthIs400AtOnce) {
+  const std::string before = fingerprint(harness.store());
+  const std::string auth = "Authorization: Bearer " + kWriteToken + "\r\nContent-Type: application/x-kitti-bin\r\n";
+  const std::string body = kitti_body(2);
+  for (const std::string& lengths : {std::string("Content-Length: -5\r\n"), std::string("Content-Length: 0x20\r\n"),
+                                     std::string("Content-Length: 32, 32\r\n"),
+                                     std::string("Content-Length: 32\r\nContent-Length: 16\r\n"),
+                                     std::string("Content-Length: 32\r\nContent-Length: 32\r\n"),
+                                     std::string("Content-Length: 32\r\nTransfer-Encoding: chunked\r\n")}) {
+    const auto a = raw_request(harness.port(), head("PUT", session + "/scans/1?stamp=0.1", auth + lengths) + body, 5.0);
+    EXPECT_EQ(a.status(), 400) << lengths << a.text;
+    EXPECT_LT(a.seconds, 1.0) << lengths;
+    EXPECT_THAT(json_of(a).value("detail", ""), HasSubstr("Content-Length")) << a.body();
+  }
+  EXPECT_EQ(fingerprint(harness.store()), before);
+}
+
+// Item 16: a known path with a method it does not have is 405 naming what it allows; OPTIONS lists them; a
+// POST without a length is 411.
+TEST_F(ServerHardening, OtherMethodsAre405WithAllowAndABodyWithoutLengthIs411) {
+  const std::string auth = "Authorization: Bearer " + kWriteToken + "\r\n";
+  auto a = raw_request(harness.port(), head("PATCH", session, auth + "Content-Length: 0\r\n"));
+  EXPECT_EQ(a.status(), 405) << a.text;
+  EXPECT_TRUE(a.has_header("Allow: GET, HEAD, OPTIONS")) << a.text;
+  a = raw_request(harness.port(), head("DELETE", session + "/scans", auth));
+  EXPECT_EQ(a.status(), 405) << a.text;
+  EXPECT_TRUE(a.has_header("Allow: GET, HEAD, OPTIONS")) << a.text;
+  a = raw_request(harness.port(), head("OPTIONS", session + "/scans/3", ""));
+  EXPECT_EQ(a.status(), 204) << a.text;
+  EXPECT_TRUE(a.has_header("Allow: PUT, OPTIONS")) << a.text;
+  a = raw_request(harness.port(), head("POST", session + "/finish", auth));
+  EXPECT_EQ(a.status(), 411) << a.text;
+  EXPECT_EQ(json_of(a).value("error", ""), "length_required");
+  // Not the API's paths: still 404.
+  a = raw_request(harness.port(), head("PATCH", "/v1/nothing/here", auth + "Content-Length: 0\r\n"));
+  EXPECT_EQ(a.status(), 404) << a.text;
+}
+
+// Item 19: the scheme of an Authorization header is case-insensitive (RFC 9110 §11.1); the token is not.
+TEST_F(ServerHardening, TheBearerSchemeIsCaseInsensitiveButTheTokenIsNot) {
+  auto c = http();
+  for (const std::string scheme : {"bearer", "BEARER", "Bearer", "bEaReR"})
+    EXPECT_EQ(c.Get("/v1/maps", {{"Authorization", scheme + " " + kReadToken}})->status, 200) << scheme;
+  std::string upper = kReadToken;
+  for (auto& ch : upper) ch = static_cast<char>(std::toupper(static_cast<unsigned char>(ch)));
+  EXPECT_EQ(c.Get("/v1/maps", {{"Authorization", "Bearer " + upper}})->status, 401);
+  EXPECT_EQ(c.Get("/v1/maps", {{"Authorization", "Basic " + kReadToken}})->status, 401);
+  EXPECT_EQ(c.Get("/v1/maps", {{"Authorization", "Bearer"}})->status, 401);
+}
+
+// Item 13: bytes that are not UTF-8 in a path, a name or a query are 400 with a JSON body (the encoder no
+// longer throws inside the error handler), logged and counted.
+TEST_F(ServerHardening, BytesThatAreNotUtf8Are400WithAValidJsonBodyAndCounted) {
+  const std::string auth = "Authorization: Bearer " + kWriteToken + "\r\n";
+  for (const std::string& path : {std::string("/v1/maps/t%FFwn"), std::string("/v1/maps/town?bbox=%C0%AF"),
+                                  std::string("/v1/maps/\xff\xfe"), std::string("/v1/maps/town/sessions/%ED%A0%80")}) {
+    const auto a = raw_request(harness.port(), head("GET", path, auth));
+    EXPECT_EQ(a.status(), 400) << path << a.text;
+    const auto j = json_of(a);
+    ASSERT_TRUE(j.is_object()) << a.body();
+    EXPECT_THAT(j.value("detail", ""), HasSubstr("UTF-8"));
+  }
+  // A name in a JSON body with a stray byte: the error quotes it escaped.
+  auto c = http();
+  const auto r = c.Post("/v1/maps", {{"Authorization", "Bearer " + kWriteToken}}, "{\"name\": \"to\\u0000wn\"}",
+                        "application/json");
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->status, 400);
+  EXPECT_TRUE(nlohmann::json::parse(r->body, nullptr, false).is_object()) << r->body;
+  const auto metrics = c.Get("/metrics")->body;
+  EXPECT_THAT(metrics, HasSubstr("artslam_http_requests_total{route=\"(unrouted)\",method=\"GET\",code=\"400\"} 4"));
+}
+
+}  // namespace
