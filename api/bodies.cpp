@@ -10,6 +10,7 @@
 #include "core/io/cloud_io.hpp"
 #include "core/io/io_error.hpp"
 #include "core/io/oxts.hpp"
+#include "core/types/sensor_checks.hpp"
 
 namespace artslam::api {
 
@@ -60,8 +61,8 @@ Trajectory ground_truth_from_kitti_text(std::string_view body) {
 
 namespace {
 
-template <class T, class Convert>
-std::vector<T> from_oxts_text(std::string_view body, Convert convert) {
+template <class T, class Convert, class Check>
+std::vector<T> from_oxts_text(std::string_view body, Convert convert, Check check) {
   std::vector<T> out;
   std::istringstream in{std::string(body)};
   std::size_t line_no = 0;
@@ -86,6 +87,7 @@ std::vector<T> from_oxts_text(std::string_view body, Convert convert) {
     } catch (const IoError& e) {
       throw bad_request(e.what());
     }
+    if (const auto problem = check(out.back())) throw bad_request(where + ": " + *problem);
   }
   return out;
 }
@@ -93,11 +95,13 @@ std::vector<T> from_oxts_text(std::string_view body, Convert convert) {
 }  // namespace
 
 std::vector<GpsFix> gps_from_oxts_text(std::string_view body) {
-  return from_oxts_text<GpsFix>(body, [](const OxtsRecord& r, double t) { return gps_fix_from_oxts(r, t); });
+  return from_oxts_text<GpsFix>(body, [](const OxtsRecord& r, double t) { return gps_fix_from_oxts(r, t); },
+                                [](const GpsFix& f) { return gps_fix_problem(f); });
 }
 
 std::vector<ImuSample> imu_from_oxts_text(std::string_view body) {
-  return from_oxts_text<ImuSample>(body, [](const OxtsRecord& r, double t) { return imu_sample_from_oxts(r, t); });
+  return from_oxts_text<ImuSample>(body, [](const OxtsRecord& r, double t) { return imu_sample_from_oxts(r, t); },
+                                   [](const ImuSample& s) { return imu_sample_problem(s); });
 }
 
 std::string oxts_text_line(double stamp, const std::string& oxts_values) {

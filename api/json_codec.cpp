@@ -1,5 +1,7 @@
 #include "api/json_codec.hpp"
 
+#include "core/types/sensor_checks.hpp"
+
 #include <cmath>
 #include <stdexcept>
 
@@ -103,8 +105,7 @@ GeoPoint geo_point_from_json(const nlohmann::json& j, const std::string& what) {
   p.latitude = jf::number(j, "latitude", what);
   p.longitude = jf::number(j, "longitude", what);
   p.altitude = jf::optional_number(j, "altitude", what).value_or(0.0);
-  if (std::abs(p.latitude) > 90.0) throw std::invalid_argument(what + ": latitude outside ±90°");
-  if (std::abs(p.longitude) > 180.0) throw std::invalid_argument(what + ": longitude outside ±180°");
+  if (const auto problem = geo_point_problem(p)) throw std::invalid_argument(what + ": " + *problem);
   return p;
 }
 

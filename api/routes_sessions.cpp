@@ -2,6 +2,7 @@
 #include "api/json_codec.hpp"
 #include "api/router.hpp"
 #include "api/validation.hpp"
+#include "core/types/sensor_checks.hpp"
 
 // A session's uploads: scans (idempotent per seq), GPS and IMU (idempotent per stamp), the inventory a
 // resumed upload asks for, and finish (docs/api.md).
@@ -40,6 +41,7 @@ void bind_session_routes(Router& router, MapService& service) {
     const auto stamp_text = ex.query("stamp");
     if (!stamp_text) throw bad_request("parameter 'stamp' (the scan's time in seconds) is missing");
     const double stamp = parse_number(*stamp_text, "stamp");
+    if (const auto problem = stamp_problem(stamp)) throw bad_request("parameter 'stamp': " + *problem);
     const CloudFormat format = scan_body_format(ex.req.get_header_value("Content-Type"), ex.query("format"));
     const ScanUpload upload = decode_scan_body(ex.req.body, format, seq, stamp);
     const PutScanResult result = service.put_scan(ex.param("map"), ex.param("session"), upload);

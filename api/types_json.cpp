@@ -2,6 +2,7 @@
 
 #include "api/json_codec.hpp"
 #include "api/json_fields.hpp"
+#include "core/types/sensor_checks.hpp"
 
 // JSON of the maps, sessions, uploads and queries (docs/api.md).
 
@@ -203,6 +204,7 @@ std::vector<GpsFix> gps_batch_from_json(const nlohmann::json& j) {
   for (std::size_t i = 0; i < list.size(); ++i) {
     try {
       out.push_back(gps_fix_from_json(list[i]));
+      if (const auto problem = gps_fix_problem(out.back())) throw std::invalid_argument(*problem);
     } catch (const std::invalid_argument& e) {
       throw std::invalid_argument("fixes[" + std::to_string(i) + "]: " + e.what());
     }
@@ -222,6 +224,7 @@ std::vector<ImuSample> imu_batch_from_json(const nlohmann::json& j) {
   for (std::size_t i = 0; i < list.size(); ++i) {
     try {
       out.push_back(imu_sample_from_json(list[i]));
+      if (const auto problem = imu_sample_problem(out.back())) throw std::invalid_argument(*problem);
     } catch (const std::invalid_argument& e) {
       throw std::invalid_argument("samples[" + std::to_string(i) + "]: " + e.what());
     }

@@ -72,7 +72,10 @@ std::string printable(std::string_view text) {
 double parse_number(const std::string& text, const char* param) {
   std::size_t pos = 0;
   double v = 0;
+  // Decimal only: std::stod would take "0x10", "inf" and "nan" too.
+  const bool decimal = text.find_first_not_of("0123456789+-.eE") == std::string::npos;
   try {
+    if (!decimal) throw std::invalid_argument(text);
     v = std::stod(text, &pos);
   } catch (...) {
     pos = 0;

@@ -8,6 +8,7 @@
 #include "api/validation.hpp"
 #include "core/config/config.hpp"
 #include "server/store_errors.hpp"
+#include "storage/session_dataset.hpp"
 
 // Maps, sessions and uploads (docs/api.md); the queries are in store_service_queries.cpp.
 
@@ -130,6 +131,7 @@ api::SessionStatus StoreService::create_session(const std::string& map, const ap
     SlamConfig config = options_.base_config;
     for (std::size_t i = 0; i < request.config.size(); ++i)
       apply_yaml(config, request.config[i], "session config layer " + std::to_string(i));
+    storage::parse_session_dataset(request.dataset, "new session: dataset");  // 400 naming the field
     storage::SessionSpec spec;
     spec.name = request.name;
     spec.config = to_yaml(config);

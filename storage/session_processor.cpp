@@ -11,36 +11,20 @@
 #include "core/map/map_products.hpp"
 #include "core/pipeline/pipeline.hpp"
 #include "storage/frontend_state_codec.hpp"
+#include "storage/session_dataset.hpp"
 
 namespace artslam::storage {
 
 namespace {
 
-// The IMU/GPS-to-LiDAR calibration the uploader gave in the session's dataset description:
-// {"T_lidar_imu": [16 numbers, row-major]} (X_lidar = T · X_imu). Identity when absent.
-Eigen::Isometry3d lidar_from_imu(const SessionInfo& info) {
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  if (info.dataset.empty()) return T;
-  const auto j = nlohmann::json::parse(info.dataset, nullptr, false);
-  if (j.is_discarded() || !j.is_object() || !j.contains("T_lidar_imu")) return T;
-  const auto& m = j["T_lidar_imu"];
-  if (!m.is_array() || m.size() != 16)
-    throw StoreError("session " + info.name + ": dataset T_lidar_imu must be 16 numbers, row-major", StoreErrc::kInvalid);
-  for (int i = 0; i < 16; ++i) {
-    if (!m[static_cast<std::size_t>(i)].is_number())
-      throw StoreError("session " + info.name + ": dataset T_lidar_imu holds a non-number", StoreErrc::kInvalid);
-    T.matrix()(i / 4, i % 4) = m[static_cast<std::size_t>(i)].get<double>();
+// The dataset description, checked when the session was created (a store written before that check, or by
+// hand, still gets a clear error).
+SessionDataset dataset_of(const SessionInfo& info) {
+  try {
+    return parse_session_dataset(info.dataset, "session " + info.name + ": dataset");
+  } catch (const std::invalid_argument& e) {
+    throw StoreError(e.what(), StoreErrc::kInvalid);
   }
-  return T;
-}
-
-// How many GPS fixes / IMU samples the uploader said it would send ({"gps_fixes": n, "imu_samples": n} in the
-// dataset description), if it said: once that many are stored the pipeline need not wait for more.
-std::optional<std::uint64_t> declared(const SessionInfo& info, const char* key) {
-  if (info.dataset.empty()) return std::nullopt;
-  const auto j = nlohmann::json::parse(info.dataset, nullptr, false);
-  if (j.is_discarded() || !j.is_object() || !j.contains(key) || !j[key].is_number_unsigned()) return std::nullopt;
-  return j[key].get<std::uint64_t>();
 }
 
 SlamConfig config_of(const SessionInfo& info) {
@@ -128,10 +112,9 @@ struct SessionProcessor::Impl {
       : store(s),
         session(id),
         info(store.get_session(id)),
+        dataset(dataset_of(info)),
         config(config_of(info)),
-        pipeline(config, DriveSetup{lidar_from_imu(info), store.get_map(info.map_id).origin}, sink),
-        gps_declared(declared(info, "gps_fixes")),
-        imu_declared(declared(info, "imu_samples")) {
+        pipeline(config, DriveSetup{dataset.T_lidar_imu, store.get_map(info.map_id).origin}, sink) {
     resume();
   }
 
@@ -176,8 +159,8 @@ struct SessionProcessor::Impl {
       pipeline.add_imu(imu);
     }
     const bool uploaded = store.get_session(session).state != SessionState::kReceiving;
-    if (!gps_closed && (uploaded || (gps_declared && gps_seen >= *gps_declared))) pipeline.close_gps(), gps_closed = true;
-    if (!imu_closed && (uploaded || (imu_declared && imu_seen >= *imu_declared))) pipeline.close_imu(), imu_closed = true;
+    if (!gps_closed && (uploaded || (dataset.gps_fixes && gps_seen >= *dataset.gps_fixes))) pipeline.close_gps(), gps_closed = true;
+    if (!imu_closed && (uploaded || (dataset.imu_samples && imu_seen >= *dataset.imu_samples))) pipeline.close_imu(), imu_closed = true;
   }
 
   std::size_t step(std::size_t max_scans) {
@@ -214,10 +197,10 @@ struct SessionProcessor::Impl {
   MapStore& store;
   SessionId session;
   SessionInfo info;
+  SessionDataset dataset;
   SlamConfig config;
   BatchSink sink;
   Pipeline pipeline;
-  std::optional<std::uint64_t> gps_declared, imu_declared;
 
   std::optional<std::uint64_t> next_seq, last_seq;
   std::optional<double> last_gps, last_imu;

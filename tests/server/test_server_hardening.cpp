@@ -130,3 +130,108 @@ TEST_F(ServerHardening, BytesThatAreNotUtf8Are400WithAValidJsonBodyAndCounted) {
 }
 
 }  // namespace
+
+namespace {
+
+Answer post_json(httplib::Client& c, const std::string& path, const std::string& body) {
+  return answer(c.Post(path, {{"Authorization", "Bearer " + kWriteToken}}, body, "application/json"));
+}
+
+// No answer ever carries SQL or a server path.
+void expect_clean(const Answer& a) {
+  EXPECT_THAT(a.detail, ::testing::Not(HasSubstr("INSERT")));
+  EXPECT_THAT(a.detail, ::testing::Not(HasSubstr("constraint")));
+  EXPECT_THAT(a.detail, ::testing::Not(HasSubstr("/tmp")));
+}
+
+}  // namespace
+
+// Items 5, 12 and 18: garbage fixes and samples are refused naming the record and the field, so they can no
+// longer take a stamp ahead of the real fix (GPS is idempotent per stamp) nor leave a map without an origin.
+TEST_F(ServerHardening, GarbageGpsAndImuAre400NamingTheRecordAndTheFieldAndStoreNothing) {
+  auto c = http();
+  const std::string before = fingerprint(harness.store());
+  const auto fix = [](const std::string& fields) {
+    return R"({"fixes": [{"stamp": 1.0, "lat": 49.0, "lon": 8.4, "alt": 110.0, "status": "rtk_fixed"},
+                         {)" + fields + "}]}";
+  };
+  for (const auto& [fields, field] : std::vector<std::pair<std::string, std::string>>{
+           {R"("stamp": 2.0, "lat": 91, "lon": 8.4, "alt": 110)", "latitude"},
+           {R"("stamp": 2.0, "lat": 49, "lon": 999, "alt": 110)", "longitude"},
+           {R"("stamp": 2.0, "lat": 49, "lon": 8.4, "alt": 1e308)", "altitude"},
+           {R"("stamp": 1e308, "lat": 49, "lon": 8.4, "alt": 110)", "stamp"},
+           {R"("stamp": -1, "lat": 49, "lon": 8.4, "alt": 110)", "stamp"},
+           {R"("stamp": 2.0, "lat": 49, "lon": 8.4, "alt": 110, "satellites": -5)", "satellites"}}) {
+    const auto a = post_json(c, session + "/gps", fix(fields));
+    EXPECT_EQ(a.status, 400) << fields << " " << a.detail;
+    EXPECT_THAT(a.detail, HasSubstr("fixes[1]")) << fields;
+    EXPECT_THAT(a.detail, HasSubstr(field)) << fields;
+    expect_clean(a);
+  }
+  const auto imu = post_json(c, session + "/imu",
+                             R"({"samples": [{"stamp": 1.0, "acc": [0, 0, 1e308], "gyro": [0, 0, 0]}]})");
+  EXPECT_EQ(imu.status, 400) << imu.detail;
+  EXPECT_THAT(imu.detail, HasSubstr("linear_acceleration"));
+  // OXTS text: a line of NaN is refused naming the line, not a NOT NULL constraint.
+  std::string nan_line = "1.5";
+  for (int i = 0; i < 30; ++i) nan_line += " nan";
+  for (const char* sensor : {"/gps", "/imu"}) {
+    const auto a = answer(c.Post(session + sensor, {{"Authorization", "Bearer " + kWriteToken}}, nan_line + "\n", "text/x-oxts"));
+    EXPECT_EQ(a.status, 400) << sensor << " " << a.detail;
+    EXPECT_THAT(a.detail, HasSubstr("line 1")) << sensor;
+    expect_clean(a);
+  }
+  EXPECT_EQ(fingerprint(harness.store()), before);
+  // The real fix of that stamp is still taken.
+  const auto good = c.Post(session + "/gps", {{"Authorization", "Bearer " + kWriteToken}},
+                           R"({"fixes": [{"stamp": 2.0, "lat": 49.0, "lon": 8.4, "alt": 110.0, "status": "rtk_fixed"}]})",
+                           "application/json");
+  ASSERT_TRUE(good);
+  EXPECT_EQ(good->status, 200) << good->body;
+  EXPECT_EQ(nlohmann::json::parse(good->body)["new"], 1);
+}
+
+// Items 6 and 18: geodetic inputs and scan stamps are checked at the API.
+TEST_F(ServerHardening, OriginsAndScanStampsOutsideTheirRangesAre400) {
+  auto c = http();
+  for (const std::string origin : {R"({"latitude": 49, "longitude": 8, "altitude": 1e308})",
+                                   R"({"latitude": 95, "longitude": 8, "altitude": 100})",
+                                   R"({"latitude": 49, "longitude": -181, "altitude": 100})"}) {
+    const auto a = post_json(c, "/v1/maps", R"({"name": "elsewhere", "origin": )" + origin + "}");
+    EXPECT_EQ(a.status, 400) << origin << " " << a.detail;
+    EXPECT_THAT(a.detail, HasSubstr("origin")) << a.detail;
+  }
+  EXPECT_EQ(harness.store().find_map("elsewhere"), std::nullopt);
+  const std::string before = fingerprint(harness.store());
+  for (const std::string stamp : {"1e308", "-1", "0x10", "inf", "nan", "1e400"}) {
+    const auto a = answer(c.Put(session + "/scans/5?stamp=" + stamp, {{"Authorization", "Bearer " + kWriteToken}},
+                                kitti_body(10), "application/x-kitti-bin"));
+    EXPECT_EQ(a.status, 400) << stamp << " " << a.detail;
+    EXPECT_THAT(a.detail, HasSubstr("stamp")) << a.detail;
+  }
+  EXPECT_EQ(fingerprint(harness.store()), before);
+}
+
+// Item 7: the dataset description's fields the pipeline reads are checked when the session is created.
+TEST_F(ServerHardening, ABadDatasetDescriptionIsTheCreatingRequests400) {
+  auto c = http();
+  const std::string identity = "[1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1]";
+  for (const auto& [dataset, what] : std::vector<std::pair<std::string, std::string>>{
+           {R"({"T_lidar_imu": [1, 2, 3]})", "16 numbers"},
+           {R"({"T_lidar_imu": [2,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1]})", "rotation"},
+           {R"({"T_lidar_imu": [1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,1,1]})", "last row"},
+           {R"({"T_lidar_imu": [1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,"x"]})", "T_lidar_imu[15]"},
+           {R"({"gps_fixes": -3})", "gps_fixes"},
+           {R"({"imu_samples": 1e30})", "imu_samples"}}) {
+    const auto a = post_json(c, "/v1/maps/town/sessions", R"({"name": "bad", "dataset": )" + dataset + "}");
+    EXPECT_EQ(a.status, 400) << dataset << " " << a.detail;
+    EXPECT_THAT(a.detail, HasSubstr(what)) << dataset;
+    EXPECT_THAT(a.detail, HasSubstr("dataset")) << dataset;
+  }
+  const auto good = c.Post("/v1/maps/town/sessions", {{"Authorization", "Bearer " + kWriteToken}},
+                           R"({"name": "good", "dataset": {"kind": "kitti_raw", "T_lidar_imu": )" + identity +
+                               R"(, "gps_fixes": 3}})",
+                           "application/json");
+  ASSERT_TRUE(good);
+  EXPECT_EQ(good->status, 201) << good->body;
+}
