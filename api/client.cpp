@@ -178,7 +178,18 @@ SessionStatus ApiClient::ensure_session(const std::string& map, const CreateSess
 }
 
 ScanInventory ApiClient::scan_inventory(const std::string& map, const std::string& session) {
-  return scan_inventory_from_json(parse_answer(call("GET", ref_path(map, session) + "/scans").body, "inventory"));
+  // Page by page: the ranges are as many as the gaps between the scans the server holds.
+  ScanInventory all;
+  for (std::uint64_t from = 0;;) {
+    auto page = scan_inventory_from_json(parse_answer(
+        call("GET", ref_path(map, session) + "/scans?limit=" + std::to_string(InventoryPage::kMaxLimit) +
+                        "&from=" + std::to_string(from)).body,
+        "inventory"));
+    all.received = page.received, all.expected = page.expected, all.missing_count = page.missing_count;
+    all.missing.insert(all.missing.end(), page.missing.begin(), page.missing.end());
+    if (!page.more || page.missing.empty()) return all;
+    from = page.missing.back().last + 1;
+  }
 }
 
 PutScanResult ApiClient::put_scan(const std::string& map, const std::string& session, std::uint64_t seq, double stamp,

@@ -31,8 +31,7 @@ RegionQuery region_query(const Exchange& ex) {
   read_box(ex, q.enu, q.wgs84, true);
   q.session = ex.query("session");
   if (const auto v = ex.query("voxel")) {
-    q.voxel = parse_number(*v, "voxel");
-    if (q.voxel < 0) throw bad_request("parameter 'voxel' must be >= 0 (metres; 0 = every point)");
+    q.voxel = parse_voxel(*v);
   }
   return q;
 }
@@ -50,8 +49,7 @@ ExportRequest export_request(const Exchange& ex, const std::optional<std::string
   r.session = session ? session : ex.query("session");
   read_box(ex, r.enu, r.wgs84, false);
   if (const auto v = ex.query("voxel")) {
-    r.voxel = parse_number(*v, "voxel");
-    if (*r.voxel < 0) throw bad_request("parameter 'voxel' must be >= 0 (metres; 0 = every point)");
+    r.voxel = parse_voxel(*v);
   }
   return r;
 }

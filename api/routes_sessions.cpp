@@ -38,6 +38,9 @@ void bind_session_routes(Router& router, MapService& service) {
   router.add("PUT", session + "/scans/{seq}", Access::kWrite, [&service, &limits](Exchange& ex) {
     check_size(ex.req, limits.max_scan_bytes, "scan");
     const std::uint64_t seq = parse_count(ex.param("seq"), "seq");
+    if (seq >= kMaxScansPerSession)
+      throw bad_request("seq " + std::to_string(seq) + " is beyond the largest a session may hold (" +
+                        std::to_string(kMaxScansPerSession - 1) + ")");
     const auto stamp_text = ex.query("stamp");
     if (!stamp_text) throw bad_request("parameter 'stamp' (the scan's time in seconds) is missing");
     const double stamp = parse_number(*stamp_text, "stamp");
@@ -48,7 +51,12 @@ void bind_session_routes(Router& router, MapService& service) {
     reply_json(ex.res, result.stored ? 201 : 200, to_json(result));
   }, limits.max_scan_bytes);
   router.add("GET", session + "/scans", Access::kRead, [&service](Exchange& ex) {
-    reply_json(ex.res, 200, to_json(service.scan_inventory(ex.param("map"), ex.param("session"))));
+    InventoryPage page;
+    if (const auto from = ex.query("from")) page.from = parse_count(*from, "from");
+    if (const auto limit = ex.query("limit")) page.limit = parse_count(*limit, "limit");
+    if (page.limit < 1 || page.limit > InventoryPage::kMaxLimit)
+      throw bad_request("parameter 'limit' must be 1 to " + std::to_string(InventoryPage::kMaxLimit) + " ranges");
+    reply_json(ex.res, 200, to_json(service.scan_inventory(ex.param("map"), ex.param("session"), page)));
   });
   router.add("POST", session + "/gps", Access::kWrite, [&service, &limits](Exchange& ex) {
     const auto fixes = sensor_batch<GpsFix>(ex, limits.max_json_bytes, gps_batch_from_json, gps_from_oxts_text);

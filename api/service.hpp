@@ -28,7 +28,7 @@ class MapService {
 
   // Idempotent per seq: the same seq twice stores once. Acknowledged only once durable.
   virtual PutScanResult put_scan(const std::string& map, const std::string& session, const ScanUpload& scan) = 0;
-  virtual ScanInventory scan_inventory(const std::string& map, const std::string& session) = 0;
+  virtual ScanInventory scan_inventory(const std::string& map, const std::string& session, const InventoryPage& page) = 0;
   // Idempotent per stamp; return how many were new.
   virtual std::size_t put_gps(const std::string& map, const std::string& session, const std::vector<GpsFix>& fixes) = 0;
   virtual std::size_t put_imu(const std::string& map, const std::string& session,

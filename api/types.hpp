@@ -9,6 +9,7 @@
 
 #include "core/geo/enu_frame.hpp"
 #include "core/types/point_cloud.hpp"
+#include "core/types/scan.hpp"
 
 // The values of the wire contract (docs/api.md): what the routes decode from requests, hand to the service
 // (api/service.hpp) and encode from its answers. Plain structs; JSON in api/json_codec.hpp.
@@ -63,12 +64,23 @@ struct SessionStatus {
   double created_at = 0, updated_at = 0;
 };
 
+// Seqs and expected_scans are below this (10⁸ scans: 115 days at 10 Hz); larger ones are 400.
+inline constexpr std::uint64_t kMaxScansPerSession = 100'000'000;
+
 // What an upload must still send (resume): the seqs not received, from 0 up to expected_scans, or up to
-// the highest received when the count is unknown (then highest = received + missing - 1).
+// the highest received when the count is unknown (then highest = received + missing_count - 1). The missing
+// seqs come as ranges, a page of them from `from` (GET …/scans?from=&limit=): `more` says a next page exists.
 struct ScanInventory {
   std::uint64_t received = 0;
   std::optional<std::uint64_t> expected;
-  std::vector<std::uint64_t> missing;
+  std::uint64_t missing_count = 0;
+  std::vector<SeqRange> missing;
+  bool more = false;
+};
+struct InventoryPage {
+  std::uint64_t from = 0;
+  std::size_t limit = 1000;
+  static constexpr std::size_t kMaxLimit = 10000;
 };
 
 enum class CloudFormat { kKittiBin, kPcd };

@@ -12,6 +12,12 @@ namespace jf = json_fields;
 
 namespace {
 nlohmann::json optional_json(const std::optional<std::uint64_t>& v) { return v ? nlohmann::json(*v) : nlohmann::json(); }
+
+void check_expected_scans(const std::optional<std::uint64_t>& n, const std::string& what) {
+  if (n && *n > kMaxScansPerSession)
+    throw std::invalid_argument(what + ": field 'expected_scans' " + std::to_string(*n) + " is beyond the most a session may hold (" +
+                                std::to_string(kMaxScansPerSession) + ")");
+}
 }  // namespace
 
 nlohmann::json to_json(const MapView& m) {
@@ -145,6 +151,7 @@ CreateSessionRequest create_session_from_json(const nlohmann::json& j) {
   }
   r.keep_raw = jf::optional_flag(j, "keep_raw", what);
   r.expected_scans = jf::optional_count(j, "expected_scans", what);
+  check_expected_scans(r.expected_scans, what);
   return r;
 }
 
@@ -159,11 +166,15 @@ FinishRequest finish_from_json(const nlohmann::json& j) {
   if (j.is_null()) return r;  // an empty body
   jf::require_object(j, "finish");
   r.expected_scans = jf::optional_count(j, "expected_scans", "finish");
+  check_expected_scans(r.expected_scans, "finish");
   return r;
 }
 
 nlohmann::json to_json(const ScanInventory& inv) {
-  return {{"received", inv.received}, {"expected", optional_json(inv.expected)}, {"missing", inv.missing}};
+  nlohmann::json ranges = nlohmann::json::array();
+  for (const auto& r : inv.missing) ranges.push_back({r.first, r.last});
+  return {{"received", inv.received}, {"expected", optional_json(inv.expected)}, {"missing_count", inv.missing_count},
+          {"missing", ranges}, {"more", inv.more}};
 }
 
 ScanInventory scan_inventory_from_json(const nlohmann::json& j) {
@@ -172,11 +183,15 @@ ScanInventory scan_inventory_from_json(const nlohmann::json& j) {
   ScanInventory inv;
   inv.received = jf::count(j, "received", what);
   inv.expected = jf::optional_count(j, "expected", what);
+  inv.missing_count = jf::count(j, "missing_count", what);
+  inv.more = jf::optional_flag(j, "more", what).value_or(false);
   if (!j.contains("missing") || !j["missing"].is_array())
-    throw std::invalid_argument(what + ": field 'missing' must be an array of seqs");
-  for (const auto& s : j["missing"]) {
-    if (!s.is_number_unsigned()) throw std::invalid_argument(what + ": field 'missing' holds a non-seq");
-    inv.missing.push_back(s.get<std::uint64_t>());
+    throw std::invalid_argument(what + ": field 'missing' must be an array of [first, last] seq ranges");
+  for (const auto& r : j["missing"]) {
+    if (!r.is_array() || r.size() != 2 || !r[0].is_number_unsigned() || !r[1].is_number_unsigned() ||
+        r[0].get<std::uint64_t>() > r[1].get<std::uint64_t>())
+      throw std::invalid_argument(what + ": field 'missing' holds something other than a [first, last] range");
+    inv.missing.push_back({r[0].get<std::uint64_t>(), r[1].get<std::uint64_t>()});
   }
   return inv;
 }

@@ -13,11 +13,11 @@ void validate_name(const std::string& name, const char* what) {
   const std::string w(what);
   if (name.empty() || name.size() > 64) throw bad_request(w + " name must have 1 to 64 characters");
   if (!std::isalnum(static_cast<unsigned char>(name[0])))
-    throw bad_request(w + " name '" + name + "' must start with a letter or a digit");
+    throw bad_request(w + " name '" + printable(name) + "' must start with a letter or a digit");
   for (char c : name)
     if (!std::isalnum(static_cast<unsigned char>(c)) && c != '.' && c != '_' && c != '-')
-      throw bad_request(w + " name '" + name + "' may hold only letters, digits, '.', '_' and '-'");
-  if (is_id_reference(name)) throw bad_request(w + " name '" + name + "' must not be all digits (that is an id)");
+      throw bad_request(w + " name '" + printable(name) + "' may hold only letters, digits, '.', '_' and '-'");
+  if (is_id_reference(name)) throw bad_request(w + " name '" + printable(name) + "' must not be all digits (that is an id)");
 }
 
 bool is_id_reference(std::string_view ref) {
@@ -82,6 +82,13 @@ double parse_number(const std::string& text, const char* param) {
   }
   if (text.empty() || pos != text.size() || !std::isfinite(v))
     throw bad_request(std::string("parameter '") + param + "': '" + text + "' is not a finite number");
+  return v;
+}
+
+double parse_voxel(const std::string& text) {
+  const double v = parse_number(text, "voxel");
+  if (v != 0 && !(v >= kMinVoxel && v <= kMaxVoxel))
+    throw bad_request("parameter 'voxel': " + text + " is not 0 (every point) nor within [0.01, 1000] m");
   return v;
 }
 

@@ -22,6 +22,9 @@ bool is_utf8(std::string_view text);  // well-formed UTF-8 (no overlong forms, s
 std::string printable(std::string_view text);
 
 double parse_number(const std::string& text, const char* param);         // finite
+// A voxel edge, metres: 0 (every point) or from kMinVoxel to kMaxVoxel.
+inline constexpr double kMinVoxel = 0.01, kMaxVoxel = 1000.0;
+double parse_voxel(const std::string& text);
 std::uint64_t parse_count(const std::string& text, const char* param);   // non-negative integer
 // "xmin,ymin,xmax,ymax" or "xmin,ymin,zmin,xmax,ymax,zmax" (metres, map frame), min <= max.
 EnuBox parse_enu_box(const std::string& text, const char* param);

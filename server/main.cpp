@@ -47,9 +47,16 @@ int main(int argc, char** argv) {
     if (workers > 0) config.workers.threads = workers;
     if (!log_level.empty()) config.log.level = log_level;
     if (!web_root.empty()) config.http.web_root = web_root;
-    if (!token.empty()) config.tokens.read_write.push_back(token);
+    // Each token is checked where it came from, so an error names that place and not the config file.
+    const auto add_token = [&](const std::string& t, const char* source) {
+      if (t.size() < 8)
+        throw std::runtime_error(std::string(source) + ": a token must have at least 8 characters (this one has " +
+                                 std::to_string(t.size()) + ")");
+      config.tokens.read_write.push_back(t);
+    };
+    if (!token.empty()) add_token(token, "--token");
     if (!token_file.empty()) config.tokens.read_write_file = token_file;
-    if (const char* env = std::getenv("ARTSLAM_TOKEN"); env && *env) config.tokens.read_write.emplace_back(env);
+    if (const char* env = std::getenv("ARTSLAM_TOKEN"); env && *env) add_token(env, "ARTSLAM_TOKEN");
     validate(config, config_file.empty() ? "command line" : config_file);
 
     Logger log(parse_log_level(config.log.level));

@@ -21,11 +21,15 @@ std::vector<std::string> tokens_in_file(const std::string& file) {
   std::ifstream in(file);
   if (!in) throw std::runtime_error(file + ": cannot read the token file");
   std::vector<std::string> tokens;
+  std::size_t line_no = 0;
   for (std::string line; std::getline(in, line);) {
+    ++line_no;
     while (!line.empty() && (line.back() == '\r' || line.back() == ' ' || line.back() == '\t')) line.pop_back();
     const auto first = line.find_first_not_of(" \t");
     if (first == std::string::npos || line[first] == '#') continue;
     tokens.push_back(line.substr(first));
+    if (tokens.back().size() < 8)
+      throw std::runtime_error(file + ":" + std::to_string(line_no) + ": a token must have at least 8 characters");
   }
   return tokens;
 }
@@ -68,6 +72,19 @@ ServerApp::ServerApp(const ServerConfig& config, Logger& log, RunnerFactoryMaker
     log_.log(level == "error" ? LogLevel::kError : LogLevel::kWarn, message);
   };
 
+  // Listen first: an address that cannot be bound fails before the store file is made.
+  http_ = std::make_unique<httplib::Server>();
+  const int threads = config_.http.threads;
+  http_->new_task_queue = [threads] { return new httplib::ThreadPool(static_cast<std::size_t>(threads)); };
+  http_->set_tcp_nodelay(true);
+  http_->set_read_timeout(config_.http.read_timeout_s, 0);
+  http_->set_keep_alive_max_count(1000);
+  port_ = config_.http.port == 0 ? http_->bind_to_any_port(config_.http.host)
+                                 : (http_->bind_to_port(config_.http.host, config_.http.port) ? config_.http.port : -1);
+  if (port_ <= 0)
+    throw std::runtime_error("cannot listen on " + config_.http.host + ":" + std::to_string(config_.http.port) +
+                             " (address in use, or not an address of this machine)");
+
   ServiceOptions service;
   service.base_config = load_config_layers(config_.slam.configs);
   service.max_pending_scans = config_.limits.max_pending_scans;
@@ -84,12 +101,6 @@ ServerApp::ServerApp(const ServerConfig& config, Logger& log, RunnerFactoryMaker
                                               WorkerOptions{config_.workers.threads, config_.workers.scans_per_step}, log_);
   service_ = std::make_unique<StoreService>(*store_, *workers_, std::move(service), log_);
 
-  http_ = std::make_unique<httplib::Server>();
-  const int threads = config_.http.threads;
-  http_->new_task_queue = [threads] { return new httplib::ThreadPool(static_cast<std::size_t>(threads)); };
-  http_->set_tcp_nodelay(true);
-  http_->set_read_timeout(config_.http.read_timeout_s, 0);
-  http_->set_keep_alive_max_count(1000);
   api::bind_routes(*http_, *service_, routes_, metrics_);
   if (const auto web = find_web_folder(config_.http.web_root)) {
     bind_web_assets(*http_, load_web_assets(*web));
@@ -101,11 +112,6 @@ ServerApp::ServerApp(const ServerConfig& config, Logger& log, RunnerFactoryMaker
     http_->set_logger([this](const httplib::Request& req, const httplib::Response& res) {
       log_.debug(req.method + " " + req.path + " " + std::to_string(res.status));
     });
-  port_ = config_.http.port == 0 ? http_->bind_to_any_port(config_.http.host)
-                                 : (http_->bind_to_port(config_.http.host, config_.http.port) ? config_.http.port : -1);
-  if (port_ <= 0)
-    throw std::runtime_error("cannot listen on " + config_.http.host + ":" + std::to_string(config_.http.port) +
-                             " (address in use, or not an address of this machine)");
   resumed_ = workers_->resume_unfinished();
   if (resumed_) log_.info("resuming " + std::to_string(resumed_) + " unfinished sessions");
 }

@@ -193,14 +193,18 @@ api::PutScanResult StoreService::put_scan(const std::string& map, const std::str
   return {stored, scan.seq};
 }
 
-api::ScanInventory StoreService::scan_inventory(const std::string& map, const std::string& session) {
+api::ScanInventory StoreService::scan_inventory(const std::string& map, const std::string& session,
+                                                const api::InventoryPage& page) {
   const auto m = resolve_map(map);
   const auto s = resolve_session(m, session);
   return answer_errors([&] {
+    const auto missing = store_.missing_scans(s.id, page.from, page.limit);
     api::ScanInventory inv;
     inv.received = s.scans_received;
     inv.expected = s.expected_scans;
-    inv.missing = store_.missing_scans(s.id);
+    inv.missing_count = missing.count;
+    inv.missing = missing.ranges;
+    inv.more = missing.more;
     return inv;
   });
 }
@@ -237,14 +241,24 @@ api::SessionStatus StoreService::finish(const std::string& map, const std::strin
   // Idempotent: a session already past receiving is answered as it is (a client retrying its finish).
   if (s.state != storage::SessionState::kReceiving) return status_of(s, m);
   answer_errors([&] {
-    if (request.expected_scans && s.expected_scans != request.expected_scans)
+    if (request.expected_scans && s.expected_scans != request.expected_scans) {
+      // The rule: a finish may say how many scans the drive has, never fewer than were sent.
+      const auto highest = store_.missing_scans(s.id, 0, 0).highest_received;
+      if (highest && *request.expected_scans <= *highest)
+        throw api::conflict("session '" + s.name + "' holds scans up to seq " + std::to_string(*highest) +
+                            "; expected_scans " + std::to_string(*request.expected_scans) + " would drop some");
       store_.set_expected_scans(s.id, *request.expected_scans);
-    const auto missing = store_.missing_scans(s.id);
+    }
+    const auto missing = store_.missing_scans(s.id, 0, 10);
     if (!missing.empty()) {
       std::ostringstream list;
-      for (std::size_t i = 0; i < std::min<std::size_t>(missing.size(), 10); ++i) list << (i ? ", " : "") << missing[i];
-      if (missing.size() > 10) list << ", ...";
-      throw api::conflict("session '" + s.name + "' cannot finish: " + std::to_string(missing.size()) +
+      for (std::size_t i = 0; i < missing.ranges.size(); ++i) {
+        const auto& r = missing.ranges[i];
+        list << (i ? ", " : "") << r.first;
+        if (r.last > r.first) list << "-" << r.last;
+      }
+      if (missing.more) list << ", ...";
+      throw api::conflict("session '" + s.name + "' cannot finish: " + std::to_string(missing.count) +
                           " scans are missing (" + list.str() + ")");
     }
     store_.transition(s.id, storage::SessionState::kProcessing);

@@ -35,7 +35,8 @@ class StoreService : public api::MapService {
   api::SessionStatus get_session(const std::string& map, const std::string& session) override;
 
   api::PutScanResult put_scan(const std::string& map, const std::string& session, const api::ScanUpload& scan) override;
-  api::ScanInventory scan_inventory(const std::string& map, const std::string& session) override;
+  api::ScanInventory scan_inventory(const std::string& map, const std::string& session,
+                                    const api::InventoryPage& page) override;
   std::size_t put_gps(const std::string& map, const std::string& session, const std::vector<GpsFix>& fixes) override;
   std::size_t put_imu(const std::string& map, const std::string& session, const std::vector<ImuSample>& samples) override;
   api::SessionStatus finish(const std::string& map, const std::string& session, const api::FinishRequest& request) override;

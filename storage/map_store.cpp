@@ -169,11 +169,11 @@ std::optional<Scan> MapStore::get_scan(SessionId session, std::uint64_t seq) con
   return select_scan(r.db(), session, seq);
 }
 
-std::vector<std::uint64_t> MapStore::missing_scans(SessionId session) const {
+MissingScans MapStore::missing_scans(SessionId session, std::uint64_t from, std::size_t limit) const {
   auto r = pool_.reader();
   ReadTransaction snapshot(r.db());
   const SessionInfo s = require_session(r.db(), session);
-  return select_missing_seqs(r.db(), session, s.expected_scans);
+  return select_missing_seqs(r.db(), session, s.expected_scans, from, limit);
 }
 
 std::vector<Scan> MapStore::pending_scans(SessionId session, std::size_t limit) const {

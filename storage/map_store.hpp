@@ -1,5 +1,6 @@
 #pragma once
 #include <filesystem>
+#include <limits>
 #include <optional>
 #include <span>
 #include <string>
@@ -77,8 +78,10 @@ class MapStore {
   // copy stands). New seqs are accepted only while the session is receiving (kConflict otherwise).
   bool put_scan(SessionId session, const Scan& scan);
   std::optional<Scan> get_scan(SessionId session, std::uint64_t seq) const;
-  // Seqs not received, from 0 up to expected_scans (or the highest received): what an upload must resend.
-  std::vector<std::uint64_t> missing_scans(SessionId session) const;
+  // Seqs not received, from 0 up to expected_scans (or the highest received): what an upload must resend, as
+  // ranges from `from`, at most `limit` of them (scan_inbox.hpp).
+  MissingScans missing_scans(SessionId session, std::uint64_t from = 0,
+                             std::size_t limit = std::numeric_limits<std::size_t>::max()) const;
   // Stored scans that have no frame pose yet, in seq order, at most `limit`: the pipeline's next input.
   std::vector<Scan> pending_scans(SessionId session, std::size_t limit) const;
 

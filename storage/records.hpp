@@ -10,6 +10,7 @@
 #include "core/graph/graph_edge.hpp"
 #include "core/loop/scan_context.hpp"
 #include "core/tracking/frame_pose.hpp"
+#include "core/types/scan.hpp"
 #include "core/types/keyframe.hpp"
 #include "storage/bbox.hpp"
 #include "storage/session_state.hpp"
@@ -52,6 +53,15 @@ struct SessionInfo {
   std::uint64_t keyframes = 0, edges = 0, loops = 0, gps_fixes = 0, imu_samples = 0;
   std::uint64_t ground_truth = 0;    // truth poses stored (0: none)
   double created_at = 0, updated_at = 0;
+};
+
+// Seqs an upload has not sent: count is all of them, ranges a page of them.
+struct MissingScans {
+  std::uint64_t count = 0;
+  std::vector<SeqRange> ranges;
+  bool more = false;  // ranges beyond this page
+  std::optional<std::uint64_t> highest_received;
+  bool empty() const { return count == 0; }
 };
 
 // A keyframe as the pipeline gives it, with what the back end adds.

@@ -1,5 +1,6 @@
 #include "storage/scan_inbox.hpp"
 
+#include <algorithm>
 #include <limits>
 
 #include "storage/cloud_codec.hpp"
@@ -48,23 +49,43 @@ std::optional<Scan> select_scan(Database& db, SessionId session, std::uint64_t s
   return read_scan(*q, session);
 }
 
-std::vector<std::uint64_t> select_missing_seqs(Database& db, SessionId session, std::optional<std::uint64_t> expected) {
+MissingScans select_missing_seqs(Database& db, SessionId session, std::optional<std::uint64_t> expected,
+                                 std::uint64_t from, std::size_t limit) {
   // A scan counts as received while in the inbox or once it has a pose (the inbox empties when done).
-  auto q = db.cached(
-      "SELECT seq FROM scans WHERE session_id = ?1 UNION SELECT seq FROM frame_poses WHERE session_id = ?1 "
-      "ORDER BY seq");
-  q->bind(1, session);
-  std::vector<std::uint64_t> missing;
-  std::uint64_t next = 0;
-  const std::uint64_t end = expected.value_or(std::numeric_limits<std::uint64_t>::max());
-  while (q->step()) {
+  const char* received_sql =
+      "SELECT seq FROM scans WHERE session_id = ?1 UNION SELECT seq FROM frame_poses WHERE session_id = ?1";
+  auto highest = db.cached(std::string("SELECT MAX(seq), COUNT(*) FROM (") + received_sql + ")");
+  highest->bind(1, session);
+  highest->step();
+  const bool any = highest->column_int(1) > 0;
+  const std::uint64_t end =
+      expected ? *expected : (any ? static_cast<std::uint64_t>(highest->column_int(0)) + 1 : 0);
+  auto below = db.cached(std::string("SELECT COUNT(*) FROM (") + received_sql + ") WHERE seq < ?2");
+  below->bind(1, session).bind(2, static_cast<std::int64_t>(std::min<std::uint64_t>(end, std::numeric_limits<std::int64_t>::max())));
+  below->step();
+  MissingScans out;
+  if (any) out.highest_received = static_cast<std::uint64_t>(highest->column_int(0));
+  out.count = end - static_cast<std::uint64_t>(below->column_int(0));
+
+  auto q = db.cached(std::string("SELECT seq FROM (") + received_sql + ") WHERE seq >= ?2 ORDER BY seq");
+  q->bind(1, session).bind(2, static_cast<std::int64_t>(std::min<std::uint64_t>(from, std::numeric_limits<std::int64_t>::max())));
+  std::uint64_t next = from;
+  const auto gap = [&](std::uint64_t until) {  // [next, until) is missing
+    if (next >= until) return true;
+    if (out.ranges.size() == limit) {
+      out.more = true;
+      return false;
+    }
+    out.ranges.push_back({next, until - 1});
+    return true;
+  };
+  while (next < end && q->step()) {
     const auto seq = static_cast<std::uint64_t>(q->column_int(0));
-    for (; next < seq && next < end; ++next) missing.push_back(next);
+    if (!gap(std::min(seq, end))) return out;
     next = seq + 1;
   }
-  if (expected)
-    for (; next < *expected; ++next) missing.push_back(next);
-  return missing;
+  gap(end);
+  return out;
 }
 
 std::vector<Scan> select_pending_scans(Database& db, SessionId session, std::size_t limit) {

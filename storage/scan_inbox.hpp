@@ -1,5 +1,6 @@
 #pragma once
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <vector>
 
@@ -16,7 +17,11 @@ bool insert_scan(Database& db, SessionId session, std::uint64_t seq, double stam
                  const std::vector<std::uint8_t>& cloud_blob);
 bool scan_exists(Database& db, SessionId session, std::uint64_t seq);
 std::optional<Scan> select_scan(Database& db, SessionId session, std::uint64_t seq);
-std::vector<std::uint64_t> select_missing_seqs(Database& db, SessionId session, std::optional<std::uint64_t> expected);
+// The seqs not received below the end (expected, or the highest received + 1), as ranges: never one entry per
+// seq (a session may expect 10⁸ scans and hold one). Ranges ending before `from` are skipped, the first is
+// clipped to start there; at most `limit` of them.
+MissingScans select_missing_seqs(Database& db, SessionId session, std::optional<std::uint64_t> expected,
+                                 std::uint64_t from = 0, std::size_t limit = std::numeric_limits<std::size_t>::max());
 std::vector<Scan> select_pending_scans(Database& db, SessionId session, std::size_t limit);
 
 }  // namespace artslam::storage

@@ -226,7 +226,7 @@ std::size_t SessionProcessor::step(std::size_t max_scans) {
 bool SessionProcessor::ready_to_finish() const {
   const SessionInfo info = impl_->store.get_session(impl_->session);
   return info.state == SessionState::kProcessing && impl_->store.pending_scans(impl_->session, 1).empty() &&
-         impl_->store.missing_scans(impl_->session).empty();
+         impl_->store.missing_scans(impl_->session, 0, 0).empty();
 }
 
 void SessionProcessor::finish(const std::optional<std::filesystem::path>& products_dir) {

@@ -1,6 +1,7 @@
 #include "core/io/pcd_header.hpp"
 
 #include <cstdint>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -34,6 +35,39 @@ std::size_t to_count(const std::filesystem::path& file, std::size_t line, const 
   }
   if (pos != text.size() || v < 0) throw IoError(file, line, key + " must be a non-negative integer, not '" + text + "'");
   return static_cast<std::size_t>(v);
+}
+
+}  // namespace
+
+namespace {
+
+// PCL reads what it can of an ascii body and ignores the rest: a line short of values, a word that is not a
+// number or lines past POINTS would make a cloud quietly different from the file. Every line is checked.
+void check_ascii_body(std::istream& in, const PcdHeader& h, std::size_t values_per_point, std::size_t data_line,
+                      const std::filesystem::path& file) {
+  in.clear();
+  in.seekg(static_cast<std::streamoff>(h.data_offset));
+  std::size_t points = 0, line_no = data_line;
+  for (std::string line; std::getline(in, line);) {
+    ++line_no;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    const auto t = tokens(line);
+    if (t.empty()) continue;
+    if (points == h.points)
+      throw IoError(file, line_no, "data past the header's POINTS (" + std::to_string(h.points) + ")");
+    if (t.size() != values_per_point)
+      throw IoError(file, line_no, std::to_string(t.size()) + " values; the header's FIELDS and COUNT need " +
+                                       std::to_string(values_per_point));
+    for (const auto& v : t) {
+      char* end = nullptr;
+      std::strtod(v.c_str(), &end);
+      if (end != v.c_str() + v.size()) throw IoError(file, line_no, "'" + v.substr(0, 32) + "' is not a number");
+    }
+    ++points;
+  }
+  if (points < h.points)
+    throw IoError(file, "truncated: " + std::to_string(points) + " data lines, the header's POINTS is " +
+                            std::to_string(h.points));
 }
 
 }  // namespace
@@ -136,6 +170,7 @@ PcdHeader check_pcd_stream(std::istream& in, std::uint64_t file_bytes, const std
       throw IoError(file, "truncated: the compressed body needs " + std::to_string(sizes[0]) + " bytes, the file has " +
                               std::to_string(file_bytes - h.data_offset - 8));
   }
+  if (h.data == "ascii") check_ascii_body(in, h, values_per_point, line_no, file);
   return h;
 }
 

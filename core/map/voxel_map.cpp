@@ -1,6 +1,7 @@
 #include "core/map/voxel_map.hpp"
 
 #include <stdexcept>
+#include <string>
 
 namespace artslam {
 
@@ -12,6 +13,11 @@ void VoxelMap::add(const PointCloud& cloud, const Eigen::Isometry3d& pose) {
   for (std::size_t i = 0; i < cloud.size(); ++i) {
     const Eigen::Vector3d p = pose * cloud.points[i].cast<double>();
     if (!p.allFinite()) continue;
+    // A cell index beyond int32 would be clamped and merge everything far away into one cell: refuse instead.
+    if (p.cwiseAbs().maxCoeff() * inv_resolution_ >= 2147483647.0)
+      throw std::invalid_argument("voxel map: a point " + std::to_string(p.cwiseAbs().maxCoeff()) +
+                                  " m from the origin is beyond the reach of a " + std::to_string(resolution_) +
+                                  " m grid (2^31 cells per axis); use a larger voxel");
     const std::uint32_t id = index_.insert(voxel_key(p, inv_resolution_));  // double keys: far from the origin too
     if (id >= sums_.size()) sums_.resize(id + 1);
     Sum& s = sums_[id];

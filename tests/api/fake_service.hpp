@@ -87,7 +87,8 @@ class FakeService : public api::MapService {
     ++s.scans_received;
     return {true, scan.seq};
   }
-  api::ScanInventory scan_inventory(const std::string& map, const std::string& session) override {
+  api::ScanInventory scan_inventory(const std::string& map, const std::string& session,
+                                    const api::InventoryPage& page) override {
     std::lock_guard lock(mutex);
     auto& s = find_session(map, session);
     api::ScanInventory inv;
@@ -95,8 +96,14 @@ class FakeService : public api::MapService {
     inv.received = list.size();
     inv.expected = s.expected_scans;
     const std::uint64_t end = s.expected_scans ? *s.expected_scans : (list.empty() ? 0 : list.rbegin()->first + 1);
-    for (std::uint64_t i = 0; i < end; ++i)
-      if (!list.count(i)) inv.missing.push_back(i);
+    for (std::uint64_t i = 0; i < end; ++i) {
+      if (list.count(i)) continue;
+      ++inv.missing_count;
+      if (i < page.from) continue;
+      if (!inv.missing.empty() && inv.missing.back().last + 1 == i) inv.missing.back().last = i;
+      else if (inv.missing.size() < page.limit) inv.missing.push_back({i, i});
+      else inv.more = true;
+    }
     return inv;
   }
   std::size_t put_gps(const std::string& map, const std::string& session, const std::vector<GpsFix>& fixes) override {

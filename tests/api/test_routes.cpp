@@ -197,7 +197,13 @@ TEST_F(Routes, ScansAreStoredOnceAndTheAnswerSaysWhether) {
   // The inventory tells a resumed upload what is missing.
   const auto inv = nlohmann::json::parse(c.Get(session + "/scans", h)->body);
   EXPECT_EQ(inv["received"], 2);
-  EXPECT_EQ(inv["missing"], nlohmann::json::array({1, 3}));
+  EXPECT_EQ(inv["missing"], nlohmann::json::parse("[[1, 1], [3, 3]]"));
+  EXPECT_EQ(inv["missing_count"], 2);
+  EXPECT_EQ(inv["more"], false);
+  // Paged: one range a page, from a seq on.
+  const auto page = nlohmann::json::parse(c.Get(session + "/scans?limit=1&from=2", h)->body);
+  EXPECT_EQ(page["missing"], nlohmann::json::parse("[[3, 3]]"));
+  EXPECT_EQ(c.Get(session + "/scans?limit=100000", h)->status, 400);
 }
 
 TEST_F(Routes, BackPressureCarriesRetryAfterAndTheClientWaitsAndRetries) {

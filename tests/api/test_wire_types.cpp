@@ -84,11 +84,13 @@ TEST(WireTypes, ImuSamplesRoundTripAndRefuseABadQuaternion) {
 }
 
 TEST(WireTypes, InventoryAndMapsRoundTrip) {
-  api::ScanInventory inv{5, 9, {1, 6, 7, 8}};
+  api::ScanInventory inv{5, 9, 4, {{1, 1}, {6, 8}}, true};
   const auto back = api::scan_inventory_from_json(api::to_json(inv));
   EXPECT_EQ(back.received, 5u);
   EXPECT_EQ(back.expected, 9u);
+  EXPECT_EQ(back.missing_count, 4u);
   EXPECT_EQ(back.missing, inv.missing);
+  EXPECT_TRUE(back.more);
   api::MapView m;
   m.id = 7;
   m.name = "harbour";

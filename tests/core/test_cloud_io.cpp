@@ -167,6 +167,24 @@ TEST(CloudIo, MalformedPcdHeadersAreRefusedBeforePcl) {
   }
 }
 
+// Issue 14, item 20: PCL reads what it can of an ascii body; a line short of values, a word that is not a
+// number, lines past POINTS or fewer than it are refused with the line.
+TEST(CloudIo, AsciiPcdBodiesMustHoldExactlyTheDeclaredValues) {
+  const std::string head =
+      "VERSION 0.7\nFIELDS x y z intensity\nSIZE 4 4 4 4\nTYPE F F F F\nCOUNT 1 1 1 1\nWIDTH 2\nHEIGHT 1\n"
+      "POINTS 2\nDATA ascii\n";
+  EXPECT_EQ(parse_pcd(head + "1 2 3 0.5\n4 5 6 0.25\n", "ok.pcd")->size(), 2u);
+  EXPECT_EQ(parse_pcd(head + "1 2 3 0.5\n\nnan nan nan 0\n", "blank.pcd")->size(), 1u);  // blank lines, nan as PCL writes
+  const std::pair<std::string, std::string> cases[] = {
+      {"1 2\n3 4\n", "bad.pcd:10: 2 values; the header's FIELDS and COUNT need 4"},
+      {"1 2 3 0.5\n4 5 6 0.25\n7 8 9 1\n", "bad.pcd:12: data past the header's POINTS (2)"},
+      {"1 2 3 0.5\n4 5 six 0.25\n", "bad.pcd:11: 'six' is not a number"},
+      {"1 2 3 0.5\n", "1 data lines, the header's POINTS is 2"},
+  };
+  for (const auto& [body, message] : cases)
+    EXPECT_THAT(error_of([&] { parse_pcd(head + body, "bad.pcd"); }), HasSubstr(message)) << body;
+}
+
 TEST(CloudIo, PlyWithDoubleCoordinatesIsRead) {
   TempDir dir;
   write_text(dir / "d.ply",

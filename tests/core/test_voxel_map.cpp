@@ -36,3 +36,21 @@ TEST(VoxelMap, LargeExtentsDoNotOverflowAndMemoryFollowsOccupiedVoxels) {
   EXPECT_EQ(map.size(), 10u);  // 5 voxels near the origin + 5 far away
   EXPECT_THROW(VoxelMap(0.0), std::invalid_argument);
 }
+
+// Issue 14, item 4: at 1e-12 m a point 10 m away is 10^13 cells out, beyond int32; clamped, every such point
+// fell into one cell (8 of 186 100 points came back). Refused instead, naming what to do.
+TEST(VoxelMap, ACellIndexBeyondInt32IsRefusedNotClamped) {
+  PointCloud c;
+  c.points.emplace_back(10.f, 0.f, 0.f);
+  c.points.emplace_back(11.f, 0.f, 0.f);
+  VoxelMap tiny(1e-12);
+  try {
+    tiny.add(c, Eigen::Isometry3d::Identity());
+    FAIL() << "no error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("larger voxel"), std::string::npos) << e.what();
+  }
+  VoxelMap fine(0.01);
+  fine.add(c, Eigen::Isometry3d::Identity());
+  EXPECT_EQ(fine.size(), 2u);
+}

@@ -1,6 +1,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <nlohmann/json.hpp>
 
 #include "raw_http.hpp"
@@ -234,4 +235,83 @@ TEST_F(ServerHardening, ABadDatasetDescriptionIsTheCreatingRequests400) {
                            "application/json");
   ASSERT_TRUE(good);
   EXPECT_EQ(good->status, 201) << good->body;
+}
+
+// Items 1 and 11: absurd counts and seqs are 400 naming the field (never SQL text), and a session that expects
+// 10^8 scans and holds one answers its inventory and its finish with ranges, at once.
+TEST_F(ServerHardening, HugeSeqsAndCountsAre400AndMissingScansComeAsRanges) {
+  auto c = http();
+  for (const std::string n : {"9223372036854775807", "18446744073709551615", "100000001"}) {
+    const auto a = post_json(c, "/v1/maps/town/sessions", R"({"name": "huge", "expected_scans": )" + n + "}");
+    EXPECT_EQ(a.status, 400) << n << " " << a.detail;
+    EXPECT_THAT(a.detail, HasSubstr("expected_scans"));
+    expect_clean(a);
+  }
+  for (const std::string seq : {"1000000000000000", "9223372036854775808", "100000000"}) {
+    const auto a = answer(c.Put(session + "/scans/" + seq + "?stamp=1", {{"Authorization", "Bearer " + kWriteToken}},
+                                kitti_body(10), "application/x-kitti-bin"));
+    EXPECT_EQ(a.status, 400) << seq << " " << a.detail;
+    EXPECT_THAT(a.detail, HasSubstr("seq"));
+    expect_clean(a);
+  }
+  const auto created = c.Post("/v1/maps/town/sessions", {{"Authorization", "Bearer " + kWriteToken}},
+                              R"({"name": "long", "expected_scans": 100000000})", "application/json");
+  ASSERT_TRUE(created);
+  ASSERT_EQ(created->status, 201) << created->body;
+  const std::string long_session = "/v1/maps/town/sessions/long";
+  ASSERT_EQ(c.Put(long_session + "/scans/0?stamp=0", {{"Authorization", "Bearer " + kWriteToken}}, kitti_body(10),
+                  "application/x-kitti-bin")->status, 201);
+  const auto start = std::chrono::steady_clock::now();
+  const auto inventory = c.Get(long_session + "/scans", {{"Authorization", "Bearer " + kReadToken}});
+  ASSERT_TRUE(inventory);
+  ASSERT_EQ(inventory->status, 200) << inventory->body;
+  EXPECT_LT(inventory->body.size(), 200u) << inventory->body;
+  const auto j = nlohmann::json::parse(inventory->body);
+  EXPECT_EQ(j["missing_count"], 99'999'999u);
+  EXPECT_EQ(j["missing"], nlohmann::json::parse("[[1, 99999999]]"));
+  const auto finish = post_json(c, long_session + "/finish", "{}");
+  EXPECT_EQ(finish.status, 409);
+  EXPECT_THAT(finish.detail, HasSubstr("99999999 scans are missing (1-99999999)"));
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 2.0);
+  EXPECT_EQ(c.Get(long_session + "/scans?limit=0", {{"Authorization", "Bearer " + kReadToken}})->status, 400);
+}
+
+// Item 17: a finish never declares fewer scans than were sent.
+TEST_F(ServerHardening, FinishingWithFewerExpectedScansThanSentIs409) {
+  auto c = http();
+  for (int seq = 1; seq < 8; ++seq)
+    ASSERT_EQ(c.Put(session + "/scans/" + std::to_string(seq) + "?stamp=" + std::to_string(0.1 * seq),
+                    {{"Authorization", "Bearer " + kWriteToken}}, kitti_body(10), "application/x-kitti-bin")->status,
+              201);
+  const auto a = post_json(c, session + "/finish", R"({"expected_scans": 3})");
+  EXPECT_EQ(a.status, 409) << a.detail;
+  EXPECT_THAT(a.detail, HasSubstr("up to seq 7"));
+  EXPECT_EQ(harness.store().get_session(harness.store().find_session(harness.store().find_map("town")->id, "drive")->id).state,
+            storage::SessionState::kReceiving);
+  const auto ok = c.Post(session + "/finish", {{"Authorization", "Bearer " + kWriteToken}}, R"({"expected_scans": 8})",
+                         "application/json");
+  ASSERT_TRUE(ok);
+  EXPECT_EQ(ok->status, 202) << ok->body;
+}
+
+// Item 4: a voxel below the documented minimum is 400 on /points and /export, not 8 points of a map.
+TEST_F(ServerHardening, VoxelsBelowTheMinimumAre400) {
+  auto c = http();
+  const httplib::Headers auth{{"Authorization", "Bearer " + kReadToken}};
+  for (const std::string v : {"1e-300", "1e-12", "0.001", "-1", "1e9"}) {
+    for (const std::string& path : {"/v1/maps/town/points?bbox=-10,-10,10,10&voxel=" + v,
+                                   "/v1/maps/town/export?format=pcd&voxel=" + v}) {
+      const auto a = answer(c.Get(path, auth));
+      EXPECT_EQ(a.status, 400) << path << " " << a.detail;
+      EXPECT_THAT(a.detail, HasSubstr("voxel")) << path;
+    }
+  }
+}
+
+// Item 21: a NUL or a stray byte in a name is quoted escaped, not cut off.
+TEST_F(ServerHardening, ANameWithANulIsQuotedWholeInItsError) {
+  auto c = http();
+  const auto a = post_json(c, "/v1/maps", "{\"name\": \"to\\u0000wn-\\u00ff\"}");
+  EXPECT_EQ(a.status, 400);
+  EXPECT_THAT(a.detail, HasSubstr("to\\x00wn-\\xc3\\xbf")) << a.detail;
 }

@@ -265,3 +265,24 @@ TEST_F(ServerProcess, AnUploadKilledHalfWayResumesWithoutResendingWhatTheServerH
   server->signal(SIGTERM);
   EXPECT_EQ(server->wait(40s), 0);
 }
+
+// Issue 14, item 21: a startup error names where the bad value came from, and a host that cannot be bound
+// leaves no store file behind.
+TEST(ServerStartupMessages, ATokenTooShortNamesItsSourceAndABadHostMakesNoStore) {
+  TempDir dir;
+  const auto store = dir / "maps.db";
+  {
+    ChildProcess p(ARTSLAM_SERVER, {"--port", "0", "--store", store.string()}, dir / "out1", dir / "err1",
+                   {"ARTSLAM_TOKEN=short"});
+    ASSERT_EQ(p.wait(20s), 1);
+    EXPECT_THAT(p.err(), HasSubstr("ARTSLAM_TOKEN: a token must have at least 8 characters (this one has 5)"));
+    EXPECT_THAT(p.err(), ::testing::Not(HasSubstr("server.yaml")));
+  }
+  {
+    ChildProcess p(ARTSLAM_SERVER, {"--port", "0", "--store", store.string(), "--host", "+127.0.0.1"}, dir / "out2",
+                   dir / "err2", {"ARTSLAM_TOKEN=long-enough-token"});
+    ASSERT_EQ(p.wait(20s), 1);
+    EXPECT_THAT(p.err(), HasSubstr("cannot listen on +127.0.0.1"));
+  }
+  EXPECT_FALSE(std::filesystem::exists(store));
+}

@@ -87,7 +87,8 @@ TEST(ServerUploads, ThePutOfASeqAlreadyStoredStoresNothingAndSaysSo) {
   // The inventory lists what a resumed upload must still send.
   const auto inv = c.scan_inventory("town", "drive");
   EXPECT_EQ(inv.received, 1u);
-  EXPECT_EQ(inv.missing, (std::vector<std::uint64_t>{0, 1, 2}));
+  EXPECT_EQ(inv.missing, (std::vector<SeqRange>{{0, 2}}));
+  EXPECT_EQ(inv.missing_count, 3u);
 }
 
 TEST(ServerUploads, ASlowPipelineGetsBackPressureAndNoUploadIsLost) {
@@ -197,7 +198,7 @@ TEST(ServerUploads, ARestartResumesEveryUnfinishedSession) {
   // The half-uploaded session goes on where it was.
   auto c = client_for(second);
   const auto inv = c.scan_inventory("town", "half");
-  EXPECT_EQ(inv.missing, (std::vector<std::uint64_t>{4, 5, 6, 7}));
+  EXPECT_EQ(inv.missing, (std::vector<SeqRange>{{4, 7}}));
 }
 
 TEST(ServerUploads, AFailingPipelineFailsItsSessionWithTheMessage) {

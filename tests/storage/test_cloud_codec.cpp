@@ -192,7 +192,9 @@ TEST(CloudCodec, ExactBlobsKeepTheCloudBitForBit) {
   for (std::size_t i = 0; i < cloud.size(); ++i) {
     EXPECT_EQ(back.points[i], cloud.points[i]) << i;
     EXPECT_EQ(back.time[i], cloud.time[i]) << i;
-    if (cloud.has_intensity()) EXPECT_EQ(back.intensity[i], cloud.intensity[i]) << i;
+    if (cloud.has_intensity()) {
+      EXPECT_EQ(back.intensity[i], cloud.intensity[i]) << i;
+    }
   }
   const auto info = cloud_blob_info(blob);
   EXPECT_EQ(info.points, cloud.size());

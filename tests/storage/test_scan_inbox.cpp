@@ -7,6 +7,7 @@
 using artslam::GpsFix;
 using artslam::ImuSample;
 using artslam::Scan;
+using artslam::SeqRange;
 using artslam::storage::MapStore;
 using artslam::storage::SessionState;
 using artslam::storage::StoreErrc;
@@ -57,12 +58,31 @@ TEST(ScanInbox, RawCloudsComeBackWithinHalfAMillimetre) {
   }
 }
 
-TEST(ScanInbox, MissingSeqsAreTheGapsUpToTheExpectedCount) {
+TEST(ScanInbox, MissingSeqsAreTheGapsUpToTheExpectedCountAsPagedRanges) {
   Fixture f;
   for (std::uint64_t seq : {0, 1, 3, 6}) f.store.put_scan(f.session, Scan{seq, 0.1 * static_cast<double>(seq), random_cloud(10, seq)});
-  EXPECT_EQ(f.store.missing_scans(f.session), (std::vector<std::uint64_t>{2, 4, 5}));
+  auto m = f.store.missing_scans(f.session);
+  EXPECT_EQ(m.count, 3u);
+  EXPECT_EQ(m.ranges, (std::vector<SeqRange>{{2, 2}, {4, 5}}));
+  EXPECT_EQ(m.highest_received, 6u);
+  EXPECT_FALSE(m.more);
   f.store.set_expected_scans(f.session, 9);
-  EXPECT_EQ(f.store.missing_scans(f.session), (std::vector<std::uint64_t>{2, 4, 5, 7, 8}));
+  m = f.store.missing_scans(f.session);
+  EXPECT_EQ(m.count, 5u);
+  EXPECT_EQ(m.ranges, (std::vector<SeqRange>{{2, 2}, {4, 5}, {7, 8}}));
+  // A page: from seq 5, one range; the next page from after it.
+  m = f.store.missing_scans(f.session, 5, 1);
+  EXPECT_EQ(m.count, 5u);
+  EXPECT_EQ(m.ranges, (std::vector<SeqRange>{{5, 5}}));
+  EXPECT_TRUE(m.more);
+  m = f.store.missing_scans(f.session, 6, 1);
+  EXPECT_EQ(m.ranges, (std::vector<SeqRange>{{7, 8}}));
+  EXPECT_FALSE(m.more);
+  // Issue 14, item 1: a session expecting 10^8 scans and holding four is one range, not 10^8 seqs.
+  f.store.set_expected_scans(f.session, 100'000'000);
+  m = f.store.missing_scans(f.session);
+  EXPECT_EQ(m.count, 100'000'000u - 4u);
+  EXPECT_EQ(m.ranges.back(), (SeqRange{7, 99'999'999}));
 }
 
 TEST(ScanInbox, PendingScansAreThoseWithoutAPoseInOrder) {
@@ -80,6 +100,7 @@ TEST(ScanInbox, PendingScansAreThoseWithoutAPoseInOrder) {
   // Processed scans are received: not missing even once the inbox is emptied.
   f.store.transition(f.session, SessionState::kProcessing);
   EXPECT_TRUE(f.store.missing_scans(f.session).empty());
+  EXPECT_TRUE(f.store.missing_scans(f.session).ranges.empty());
 }
 
 TEST(ScanInbox, NewScansOnlyWhileReceiving) {

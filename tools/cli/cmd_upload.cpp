@@ -96,9 +96,9 @@ api::CloudFormat format_of(const fs::path& file) {
 // The seqs still to send: what the server lacks up to its count, and everything past what it has seen.
 std::vector<std::uint64_t> to_send(const api::ScanInventory& inv, std::uint64_t frames) {
   std::set<std::uint64_t> seqs;
-  for (const auto s : inv.missing)
-    if (s < frames) seqs.insert(s);
-  const std::uint64_t seen = inv.expected ? *inv.expected : inv.received + inv.missing.size();
+  for (const auto& r : inv.missing)
+    for (std::uint64_t s = r.first; s <= r.last && s < frames; ++s) seqs.insert(s);
+  const std::uint64_t seen = inv.expected ? *inv.expected : inv.received + inv.missing_count;
   for (std::uint64_t s = seen; s < frames; ++s) seqs.insert(s);
   return {seqs.begin(), seqs.end()};
 }

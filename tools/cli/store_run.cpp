@@ -97,12 +97,13 @@ void run_into_store(const Dataset& dataset, const SlamConfig& config, const Stor
   if (session->state == SessionState::kReceiving) {
     // The inbox keeps what an interrupted run already put there; only the missing scans are read again.
     const auto missing = store.missing_scans(id);
-    ProgressBar upload("store", missing.size());
+    ProgressBar upload("store", missing.count);
     std::size_t n = 0;
-    for (const auto seq : missing) {
-      if (seq < dataset.size()) store.put_scan(id, dataset.load_scan(seq));
-      upload.update(++n);
-    }
+    for (const auto& range : missing.ranges)
+      for (std::uint64_t seq = range.first; seq <= range.last && seq < dataset.size(); ++seq) {
+        store.put_scan(id, dataset.load_scan(seq));
+        upload.update(++n);
+      }
     upload.finish();
     store.put_gps(id, dataset.gps);
     store.put_imu(id, dataset.imu);
