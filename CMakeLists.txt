@@ -41,6 +41,8 @@ find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+# The API's HTTP server (api/http_server.cpp): event-driven, so slow clients hold no thread.
+pkg_check_modules(MHD REQUIRED IMPORTED_TARGET libmicrohttpd)
 
 # PCL as one interface target with SYSTEM includes, so its headers do not flood our warnings.
 add_library(artslam_pcl INTERFACE)

@@ -2,4 +2,4 @@
 file(GLOB_RECURSE ARTSLAM_API_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_library(artslam_api STATIC ${ARTSLAM_API_SOURCES})
 target_link_libraries(artslam_api PUBLIC artslam_core nlohmann_json::nlohmann_json PkgConfig::HTTPLIB
-                      PRIVATE artslam_warnings)
+                      PRIVATE PkgConfig::MHD artslam_warnings)

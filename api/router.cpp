@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "api/json_codec.hpp"
+#include "api/validation.hpp"
 
 namespace artslam::api {
 
@@ -63,15 +64,16 @@ void Router::add(const std::string& method, const std::string& path, Access acce
                  std::function<void(Exchange&)> handler, std::size_t body_limit) {
   std::vector<std::string> names;
   const std::string regex = template_regex(path, names);
-  // The router is gone once the routes are bound: capture what the handler needs, not `this`.
-  auto wrapped = [&options = options_, &metrics = metrics_, method, path, access, names,
+  const RouteOptions& options = table_.options();
+  HttpMetrics& metrics = table_.metrics();
+  auto wrapped = [&options, &metrics, method, path, access, names,
                   handler = std::move(handler)](const httplib::Request& req, httplib::Response& res) {
     const auto start = std::chrono::steady_clock::now();
     const auto log = [&](const std::string& level, const std::string& what) {
-      if (options.log) options.log(level, method + " " + req.path + ": " + what);
+      if (options.log) options.log(level, method + " " + printable(req.path) + ": " + what);
     };
     try {
-      authorize(options.tokens, req.get_header_value("Authorization"), access);  // the guard did; kept for harnesses
+      authorize(options.tokens, req.get_header_value("Authorization"), access);  // the guard did; kept for a table used alone
       Exchange ex{req, res, {}};
       for (std::size_t i = 0; i < names.size() && i + 1 < req.matches.size(); ++i) ex.path[names[i]] = req.matches[i + 1];
       handler(ex);
@@ -93,13 +95,10 @@ void Router::add(const std::string& method, const std::string& path, Access acce
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     metrics.record(path, method, res.status, seconds);
   };
-  if (method == "GET") server_.Get(regex, wrapped);
-  else if (method == "POST") server_.Post(regex, wrapped);
-  else if (method == "PUT") server_.Put(regex, wrapped);
-  else if (method == "DELETE") server_.Delete(regex, wrapped);
-  else throw std::logic_error("unsupported method " + method);
-  routes_.push_back({method, path, access});
-  bound_.push_back({method, path, std::regex(regex), access, body_limit ? body_limit : options_.max_json_bytes});
+  if (method != "GET" && method != "POST" && method != "PUT" && method != "DELETE")
+    throw std::logic_error("unsupported method " + method);
+  table_.add(Route{method, path, std::regex(regex), access, body_limit ? body_limit : options.max_json_bytes, true,
+                   std::move(wrapped)});
 }
 
 }  // namespace artslam::api

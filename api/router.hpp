@@ -3,11 +3,11 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
-#include <regex>
 #include <string>
 #include <vector>
 
 #include "api/errors.hpp"
+#include "api/route_table.hpp"
 #include "api/routes.hpp"
 
 // After Eigen (through api/routes.hpp): httplib pulls in <resolv.h>, whose `_res` macro breaks Eigen.
@@ -32,39 +32,20 @@ void reply_error(httplib::Response& res, const ApiError& error);
 // An empty body is null.
 nlohmann::json json_body(const httplib::Request& req, std::size_t limit);
 
-// Binds routes; lives only while they are bound (handlers keep references to the options and metrics,
-// which must outlive the server).
+// Adds the API's routes to a table: each handler gets its path parameters, the token check, the error mapping
+// and its metrics. Handlers keep references to the options and metrics, which must outlive the table.
 class Router {
  public:
-  Router(httplib::Server& server, const RouteOptions& options, HttpMetrics& metrics)
-      : server_(server), options_(options), metrics_(metrics) {}
+  explicit Router(RouteTable& table) : table_(table) {}
   // `path` is a template such as /v1/maps/{map}/sessions/{session}/scans/{seq}; {seq} matches digits,
   // other names any non-empty segment.
   // `body_limit`: the most bytes its body may hold (0: options.max_json_bytes).
   void add(const std::string& method, const std::string& path, Access access, std::function<void(Exchange&)> handler,
            std::size_t body_limit = 0);
-  const std::vector<RouteInfo>& routes() const { return routes_; }
-  const RouteOptions& options() const { return options_; }
-
-  // Once every route is added: a check of each request's head before its body is read (request_guard.cpp):
-  // well-formed (one numeric Content-Length, UTF-8 path and query, a length on a POST/PUT: 400, 411), a route
-  // for its path (else 404, or 405 with Allow for another method), and for a body over 1 MiB the token
-  // (401/403) and its declared size (413), answered at once without reading it.
-  void install_guard();
-
-  struct Bound {
-    std::string method, path;
-    std::regex regex;
-    Access access;
-    std::size_t body_limit;
-  };
+  const RouteOptions& options() const { return table_.options(); }
 
  private:
-  httplib::Server& server_;
-  const RouteOptions& options_;
-  HttpMetrics& metrics_;
-  std::vector<RouteInfo> routes_;
-  std::vector<Bound> bound_;
+  RouteTable& table_;
 };
 
 void bind_system_routes(Router& router, MapService& service, HttpMetrics& metrics);

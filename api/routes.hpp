@@ -1,6 +1,7 @@
 #pragma once
 #include <cstddef>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -8,11 +9,10 @@
 #include "api/http_metrics.hpp"
 #include "api/service.hpp"
 
-namespace httplib {
-class Server;
-}
 
 namespace artslam::api {
+
+class RouteTable;
 
 struct RouteOptions {
   Tokens tokens;
@@ -29,11 +29,9 @@ struct RouteInfo {
   Access access = Access::kRead;
 };
 
-// Binds the whole API (docs/api.md, /openapi.json) to `service` on `server`: the /v1 routes (token checked
-// first), /healthz, /metrics and /openapi.json, the request size limit (413), and JSON {error, detail}
-// bodies for every failure httplib answers itself (unknown route, oversized or malformed request).
-// `service` and `metrics` must outlive the server. Returns the routes bound, in order.
-std::vector<RouteInfo> bind_routes(httplib::Server& server, MapService& service, const RouteOptions& options,
-                                   HttpMetrics& metrics);
+// The whole API (docs/api.md, /openapi.json) on `service`: the /v1 routes (token checked first), /healthz,
+// /metrics and /openapi.json, with the request limits and JSON {error, detail} bodies for every failure.
+// `service`, `options` and `metrics` must outlive the table. Serve it with api::HttpServer.
+std::shared_ptr<RouteTable> bind_routes(MapService& service, const RouteOptions& options, HttpMetrics& metrics);
 
 }  // namespace artslam::api

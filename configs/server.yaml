@@ -6,8 +6,10 @@
 http:
   host: 127.0.0.1          # listen address; anything beyond loopback needs at least one token
   port: 8080               # listen port; 0 = any free port (the server prints "listening on http://HOST:PORT")
-  threads: 16              # threads answering requests at once (a keep-alive connection holds one while open)
-  read_timeout_s: 30       # a request (headers and body) must arrive within this many seconds
+  threads: 16              # requests handled at once (event-driven: a slow or idle connection holds no thread)
+  read_timeout_s: 30       # a connection that sends nothing for this many seconds is closed
+  max_connections: 2048    # connections open at once; beyond, new ones are refused
+  max_connections_per_client: 512  # connections open at once from one address
   shutdown_timeout_s: 20   # on SIGTERM, how long the exit waits for running processing steps
   web_root: ""             # the built web viewer served at /; "" = the installed one (share/artslam/web), else the build's
 

@@ -10,8 +10,7 @@
 #include "server/store_service.hpp"
 #include "server/web_assets.hpp"
 #include "storage/map_store.hpp"
-// After Eigen (through the headers above): httplib pulls in <resolv.h>, whose `_res` macro breaks Eigen.
-#include <httplib.h>
+#include "api/http_server.hpp"
 
 namespace artslam::server {
 
@@ -72,18 +71,8 @@ ServerApp::ServerApp(const ServerConfig& config, Logger& log, RunnerFactoryMaker
     log_.log(level == "error" ? LogLevel::kError : LogLevel::kWarn, message);
   };
 
-  // Listen first: an address that cannot be bound fails before the store file is made.
-  http_ = std::make_unique<httplib::Server>();
-  const int threads = config_.http.threads;
-  http_->new_task_queue = [threads] { return new httplib::ThreadPool(static_cast<std::size_t>(threads)); };
-  http_->set_tcp_nodelay(true);
-  http_->set_read_timeout(config_.http.read_timeout_s, 0);
-  http_->set_keep_alive_max_count(1000);
-  port_ = config_.http.port == 0 ? http_->bind_to_any_port(config_.http.host)
-                                 : (http_->bind_to_port(config_.http.host, config_.http.port) ? config_.http.port : -1);
-  if (port_ <= 0)
-    throw std::runtime_error("cannot listen on " + config_.http.host + ":" + std::to_string(config_.http.port) +
-                             " (address in use, or not an address of this machine)");
+  // An address that is not one fails before the store file is made.
+  api::check_listen_address(config_.http.host);
 
   ServiceOptions service;
   service.base_config = load_config_layers(config_.slam.configs);
@@ -101,17 +90,22 @@ ServerApp::ServerApp(const ServerConfig& config, Logger& log, RunnerFactoryMaker
                                               WorkerOptions{config_.workers.threads, config_.workers.scans_per_step}, log_);
   service_ = std::make_unique<StoreService>(*store_, *workers_, std::move(service), log_);
 
-  api::bind_routes(*http_, *service_, routes_, metrics_);
+  const auto table = api::bind_routes(*service_, routes_, metrics_);
   if (const auto web = find_web_folder(config_.http.web_root)) {
-    bind_web_assets(*http_, load_web_assets(*web));
+    bind_web_assets(*table, load_web_assets(*web));
     log_.info("viewer at / from " + web->string());
   } else {
     log_.warn("the web viewer is not built (cmake --build builds it; needs Node.js): / answers 404");
   }
-  if (log_.enabled(LogLevel::kDebug))
-    http_->set_logger([this](const httplib::Request& req, const httplib::Response& res) {
-      log_.debug(req.method + " " + req.path + " " + std::to_string(res.status));
-    });
+  api::HttpServerOptions http;
+  http.host = config_.http.host;
+  http.port = config_.http.port;
+  http.handler_threads = config_.http.threads;
+  http.idle_timeout_s = config_.http.read_timeout_s;
+  http.max_connections = config_.http.max_connections;
+  http.max_connections_per_client = config_.http.max_connections_per_client;
+  http_ = std::make_unique<api::HttpServer>(http, table);
+  port_ = http_->port();
   resumed_ = workers_->resume_unfinished();
   if (resumed_) log_.info("resuming " + std::to_string(resumed_) + " unfinished sessions");
 }
@@ -119,33 +113,29 @@ ServerApp::ServerApp(const ServerConfig& config, Logger& log, RunnerFactoryMaker
 ServerApp::~ServerApp() { stop(); }
 
 void ServerApp::run() {
-  {
-    std::lock_guard lock(run_mutex_);
-    if (stopped_) return;
-    entered_ = true;
-  }
-  http_->listen_after_bind();
-  returned_ = true;
+  std::unique_lock lock(run_mutex_);
+  stopped_cv_.wait(lock, [&] { return stopped_; });
 }
 
 bool ServerApp::stop() {
-  bool entered = false;
   {
     std::lock_guard lock(run_mutex_);
     if (stopped_) return clean_;
     stopped_ = true;
-    entered = entered_;
   }
   log_.info("stopping: no new requests; workers end their turn");
   service_->set_stopping();
-  // httplib's stop() only reaches a listener that is running: wait for it to start (or to have failed).
-  while (entered && !http_->is_running() && !returned_) std::this_thread::sleep_for(std::chrono::milliseconds(1));
-  http_->stop();
-  clean_ = workers_->stop(std::chrono::seconds(config_.http.shutdown_timeout_s));
-  if (!clean_)
-    log_.warn("some workers were still busy after " + std::to_string(config_.http.shutdown_timeout_s) +
+  const auto timeout = config_.http.shutdown_timeout_s;
+  // Slow and idle clients are closed with the listener; requests being handled get the timeout.
+  bool clean = http_->stop(timeout);
+  if (!clean) log_.warn("some requests were still being handled after " + std::to_string(timeout) + " s");
+  clean = workers_->stop(std::chrono::seconds(timeout)) && clean;
+  if (!clean)
+    log_.warn("some workers were still busy after " + std::to_string(timeout) +
               " s; their sessions resume from the last persisted step at the next start");
-  return clean_;
+  clean_ = clean;
+  stopped_cv_.notify_all();
+  return clean;
 }
 
 }  // namespace artslam::server

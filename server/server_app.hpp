@@ -1,5 +1,6 @@
 #pragma once
 #include <atomic>
+#include <condition_variable>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -10,8 +11,8 @@
 #include "server/server_config.hpp"
 #include "server/session_runner.hpp"
 
-namespace httplib {
-class Server;
+namespace artslam::api {
+class HttpServer;
 }
 
 namespace artslam::server {
@@ -41,7 +42,7 @@ class ServerApp {
   std::size_t resumed_sessions() const { return resumed_; }
   storage::MapStore& store() { return *store_; }
 
-  // Serves until stop(); returns once the HTTP threads are done.
+  // Serves (from the constructor on) until stop(); returns once stopped.
   void run();
   // From any thread (the SIGTERM handler's): stop accepting, finish the requests in flight, let the
   // workers end their turn within http.shutdown_timeout_s. Returns false if some worker did not stop in
@@ -56,12 +57,12 @@ class ServerApp {
   std::unique_ptr<storage::MapStore> store_;
   std::unique_ptr<SessionWorkers> workers_;
   std::unique_ptr<StoreService> service_;
-  std::unique_ptr<httplib::Server> http_;
+  std::unique_ptr<api::HttpServer> http_;
   int port_ = 0;
   std::size_t resumed_ = 0;
-  std::mutex run_mutex_;  // run() and stop() agree on whether the listener started
-  bool stopped_ = false, entered_ = false;
-  std::atomic<bool> returned_{false};
+  std::mutex run_mutex_;
+  std::condition_variable stopped_cv_;
+  bool stopped_ = false;
   std::atomic<bool> clean_{true};
 };
 

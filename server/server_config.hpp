@@ -11,8 +11,10 @@ struct ServerConfig {
   struct Http {
     std::string host = "127.0.0.1";  // listen address; beyond loopback only with tokens
     int port = 8080;                 // 0: any free port (the chosen one is printed)
-    int threads = 16;                // threads answering requests (a keep-alive connection holds one)
-    int read_timeout_s = 30;         // a request body must arrive within this
+    int threads = 16;                // requests handled at once (a slow or idle connection holds none)
+    int read_timeout_s = 30;         // a connection that sends nothing for this long is closed
+    int max_connections = 2048;      // open at once; beyond, new ones are refused
+    int max_connections_per_client = 512;  // open at once from one address
     int shutdown_timeout_s = 20;     // SIGTERM: the exit waits at most this for running steps
     std::string web_root;            // the built viewer served at /; "" = installed copy, else the build's
   } http;

@@ -7,7 +7,7 @@
 #include <system_error>
 #include <unistd.h>
 
-#include <httplib.h>
+#include "api/route_table.hpp"
 
 namespace artslam::server {
 
@@ -70,11 +70,11 @@ std::shared_ptr<const WebAssets> load_web_assets(const std::filesystem::path& fo
   return assets;
 }
 
-void bind_web_assets(httplib::Server& server, std::shared_ptr<const WebAssets> assets) {
+void bind_web_assets(api::RouteTable& table, std::shared_ptr<const WebAssets> assets) {
   auto serve = [assets](const std::string& name, httplib::Response& res) {
     const auto it = assets->files.find(name);
     if (it == assets->files.end()) {
-      res.status = 404;  // the API's error handler writes the JSON body
+      res.status = 404;  // the route table writes the JSON body
       return;
     }
     res.status = 200;
@@ -87,9 +87,9 @@ void bind_web_assets(httplib::Server& server, std::shared_ptr<const WebAssets> a
     res.set_header("Cache-Control", "no-cache");
     res.set_content(it->second.body, it->second.content_type);
   };
-  server.Get("/", [serve](const httplib::Request&, httplib::Response& res) { serve("index.html", res); });
-  server.Get(R"(/([A-Za-z0-9_][A-Za-z0-9._-]*))",
-             [serve](const httplib::Request& req, httplib::Response& res) { serve(req.matches[1], res); });
+  table.add_page("/", [serve](const httplib::Request&, httplib::Response& res) { serve("index.html", res); });
+  table.add_page(R"(/([A-Za-z0-9_][A-Za-z0-9._-]*))",
+                 [serve](const httplib::Request& req, httplib::Response& res) { serve(req.matches[1], res); });
 }
 
 }  // namespace artslam::server

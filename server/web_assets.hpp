@@ -5,8 +5,8 @@
 #include <memory>
 #include <string>
 
-namespace httplib {
-class Server;
+namespace artslam::api {
+class RouteTable;
 }
 
 namespace artslam::server {
@@ -31,6 +31,6 @@ std::optional<std::filesystem::path> find_web_folder(const std::string& configur
 std::shared_ptr<const WebAssets> load_web_assets(const std::filesystem::path& folder);
 
 // GET / (index.html) and GET /<name> for each file; bind after the API so /healthz and friends win.
-void bind_web_assets(httplib::Server& server, std::shared_ptr<const WebAssets> assets);
+void bind_web_assets(api::RouteTable& table, std::shared_ptr<const WebAssets> assets);
 
 }  // namespace artslam::server

@@ -6,7 +6,7 @@ set -euo pipefail
 PACKAGES=(
   build-essential cmake git pkg-config ccache
   libpcl-dev liboctomap-dev libeigen3-dev libceres-dev libsqlite3-dev sqlite3 libgeographiclib-dev
-  libgtest-dev libgmock-dev libcpp-httplib-dev nlohmann-json3-dev libyaml-cpp-dev libnanoflann-dev
+  libgtest-dev libgmock-dev libcpp-httplib-dev libmicrohttpd-dev nlohmann-json3-dev libyaml-cpp-dev libnanoflann-dev
   libtbb-dev libcli11-dev libbenchmark-dev
   chromium chromium-driver
 )

@@ -7,12 +7,13 @@
 #include <gtest/gtest.h>
 #include <optional>
 
+#include "api/http_server.hpp"
 #include "api/routes.hpp"
 #include "fake_service.hpp"
 // After Eigen (api/routes.hpp): httplib's <resolv.h> defines a `_res` macro that breaks Eigen.
 #include <httplib.h>
 
-// The API's routes on a real httplib server on 127.0.0.1 (any free port), serving `service` in a thread.
+// The API's routes on the real HTTP server (api/http_server.hpp) on 127.0.0.1 (any free port), serving `service` in a thread.
 
 namespace artslam::test {
 
@@ -33,16 +34,12 @@ inline api::RouteOptions test_route_options() {
 class RouteHarness {
  public:
   RouteHarness(api::MapService& service, api::RouteOptions options) : options_(std::move(options)) {
-    routes_ = api::bind_routes(server_, service, options_, metrics_);
-    server_.set_tcp_nodelay(true);
-    port_ = server_.bind_to_any_port("127.0.0.1");
-    thread_ = std::thread([this] { server_.listen_after_bind(); });
-    while (!server_.is_running()) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    const auto table = api::bind_routes(service, options_, metrics_);
+    routes_ = table->routes();
+    server_ = std::make_unique<api::HttpServer>(api::HttpServerOptions{}, table);
+    port_ = server_->port();
   }
-  ~RouteHarness() {
-    server_.stop();
-    thread_.join();
-  }
+  ~RouteHarness() { server_->stop(5); }
   std::string url() const { return "http://127.0.0.1:" + std::to_string(port_); }
   int port() const { return port_; }
   const std::vector<api::RouteInfo>& routes() const { return routes_; }
@@ -56,10 +53,9 @@ class RouteHarness {
  private:
   api::RouteOptions options_;
   api::HttpMetrics metrics_;
-  httplib::Server server_;
+  std::unique_ptr<api::HttpServer> server_;
   std::vector<api::RouteInfo> routes_;
   int port_ = 0;
-  std::thread thread_;
 };
 
 // The route tests' fixture: a fake service holding map "town" with session "drive1" (expecting

@@ -6,6 +6,7 @@
 #include <thread>
 
 #include "child_process.hpp"
+#include "raw_http.hpp"
 #include "core/io/cloud_io.hpp"
 #include "core/io/trajectory_io.hpp"
 #include "core/temp_dir.hpp"
@@ -285,4 +286,28 @@ TEST(ServerStartupMessages, ATokenTooShortNamesItsSourceAndABadHostMakesNoStore)
     EXPECT_THAT(p.err(), HasSubstr("cannot listen on +127.0.0.1"));
   }
   EXPECT_FALSE(std::filesystem::exists(store));
+}
+
+// Issue 14, item 3: SIGTERM with slow and silent clients open exits within the shutdown bound.
+TEST(ServerStartupMessages, SigtermWithSlowClientsOpenExitsWithinTheBound) {
+  TempDir dir;
+  ChildProcess p(ARTSLAM_SERVER, {"--port", "0", "--store", (dir / "maps.db").string()}, dir / "out", dir / "err",
+                 {"ARTSLAM_TOKEN=long-enough-token"});
+  const std::string listening = p.wait_for_line("listening on http://127.0.0.1:", 20s);
+  ASSERT_FALSE(listening.empty()) << p.err();
+  const int port = std::stoi(listening);
+  std::vector<std::unique_ptr<test::RawConnection>> clients;
+  for (int i = 0; i < 60; ++i) {
+    clients.push_back(std::make_unique<test::RawConnection>(port));
+    if (i % 2) clients.back()->send("GET /healthz HTTP/1.1\r\nHost: x\r\nX-Slow: a");  // a head never ended
+  }
+  std::this_thread::sleep_for(200ms);
+  const auto start = std::chrono::steady_clock::now();
+  p.signal(SIGTERM);
+  const auto code = p.wait(30s);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  ASSERT_TRUE(code.has_value()) << "still running 30 s after SIGTERM";
+  EXPECT_EQ(*code, 0) << p.err();
+  std::printf("exit %.2f s after SIGTERM with 60 slow clients\n", seconds);
+  EXPECT_LT(seconds, 5.0);
 }
