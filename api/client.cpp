@@ -213,6 +213,17 @@ std::size_t ApiClient::put_imu(const std::string& map, const std::string& sessio
   return parse_answer(a.body, "imu").value("new", std::size_t{0});
 }
 
+void ApiClient::delete_map(const std::string& map) { call("DELETE", ref_path(map)); }
+
+void ApiClient::delete_session(const std::string& map, const std::string& session) {
+  call("DELETE", ref_path(map, session));
+}
+
+SessionStatus ApiClient::reprocess(const std::string& map, const std::string& session, const ReprocessRequest& request) {
+  const auto a = call("POST", ref_path(map, session) + "/reprocess", to_json(request).dump(), "application/json");
+  return session_status_from_json(parse_answer(a.body, "reprocess"));
+}
+
 SessionStatus ApiClient::finish(const std::string& map, const std::string& session, const FinishRequest& request) {
   const auto a = call("POST", ref_path(map, session) + "/finish", to_json(request).dump(), "application/json");
   return session_status_from_json(parse_answer(a.body, "finish"));

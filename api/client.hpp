@@ -48,6 +48,9 @@ class ApiClient {
   SessionStatus get_session(const std::string& map, const std::string& session);
   SessionStatus create_session(const std::string& map, const CreateSessionRequest& request);
   SessionStatus ensure_session(const std::string& map, const CreateSessionRequest& request);
+  void delete_map(const std::string& map);
+  void delete_session(const std::string& map, const std::string& session);
+  SessionStatus reprocess(const std::string& map, const std::string& session, const ReprocessRequest& request);
 
   ScanInventory scan_inventory(const std::string& map, const std::string& session);
   // `body` is the scan file's bytes as they are (KITTI .bin or PCD).

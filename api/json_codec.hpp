@@ -37,6 +37,8 @@ nlohmann::json to_json(const CreateSessionRequest& request);
 CreateSessionRequest create_session_from_json(const nlohmann::json& j);
 nlohmann::json to_json(const FinishRequest& request);
 FinishRequest finish_from_json(const nlohmann::json& j);
+nlohmann::json to_json(const ReprocessRequest& request);
+ReprocessRequest reprocess_from_json(const nlohmann::json& j);
 
 nlohmann::json to_json(const ScanInventory& inventory);
 ScanInventory scan_inventory_from_json(const nlohmann::json& j);

@@ -89,8 +89,11 @@ json schemas() {
                                       {"expected_scans", integer}}},
                       {"required", {"name"}}}},
       {"ScanInventory", {{"type", "object"},
-                         {"properties", {{"received", integer}, {"expected", integer},
-                                         {"missing", {{"type", "array"}, {"items", integer}}}}}}},
+                         {"properties", {{"received", integer}, {"expected", integer}, {"missing_count", integer},
+                                         {"missing", {{"type", "array"},
+                                                      {"items", {{"type", "array"}, {"items", integer}, {"minItems", 2}, {"maxItems", 2}}},
+                                                      {"description", "[first, last] seq ranges, a page of them"}}},
+                                         {"more", {{"type", "boolean"}}}}}}},
       {"PutScanResult", {{"type", "object"}, {"properties", {{"seq", integer}, {"stored", {{"type", "boolean"}}}}}}},
       {"GpsFix", {{"type", "object"},
                   {"properties", {{"stamp", number}, {"lat", number}, {"lon", number}, {"alt", number},
@@ -109,6 +112,8 @@ json schemas() {
       {"ImuBatch", {{"type", "object"}, {"properties", {{"samples", {{"type", "array"}, {"items", ref("ImuSample")}}}}}}},
       {"BatchResult", {{"type", "object"}, {"properties", {{"received", integer}, {"new", integer}}}}},
       {"Finish", {{"type", "object"}, {"properties", {{"expected_scans", integer}}}}},
+      {"Reprocess", {{"type", "object"},
+                     {"properties", {{"config", {{"description", "SLAM config overlays: a YAML text or a list of them"}}}}}}},
       {"Keyframe", {{"type", "object"},
                     {"properties", {{"session_id", integer}, {"id", integer}, {"scan_seq", integer}, {"stamp", number},
                                     {"pose", pose}, {"points", integer}, {"bounds", {{"type", "object"}}}}}}},
@@ -173,7 +178,18 @@ json build() {
          {{"required", true}, {"content", json_content(ref("NewSession"))}});
   const std::string s = "/v1/maps/{map}/sessions/{session}";
   paths[s]["get"] = op("A session's status and progress", {map, session}, {{"200", reply("status", ref("Session"))}}, false);
-  paths[s + "/scans"]["get"] = op("What an upload must still send (resume)", {map, session},
+  paths[s]["delete"] = op("Delete a session and all it holds (not while it is being mapped)", {map, session},
+                          {{"204", {{"description", "deleted"}}}, {"409", reply("being mapped", ref("Error"))}}, true);
+  paths["/v1/maps/{map}"]["delete"] =
+      op("Delete a map with all its sessions (not while one is being mapped)", {map},
+         {{"204", {{"description", "deleted"}}}, {"409", reply("a session is being mapped", ref("Error"))}}, true);
+  paths[s + "/reprocess"]["post"] =
+      op("Map a done or failed session again from its raw scans, with new config overlays", {map, session},
+         {{"202", reply("processing", ref("Session"))}, {"409", reply("no raw scans kept, or wrong state", ref("Error"))}},
+         true, true, {{"required", false}, {"content", json_content(ref("Reprocess"))}});
+  paths[s + "/scans"]["get"] = op("What an upload must still send (resume), as seq ranges, paged",
+                                  {map, session, query_param("from", "ranges from this seq on", {{"type", "integer"}}),
+                                   query_param("limit", "ranges a page, 1 to 10000", {{"type", "integer"}, {"default", 1000}})},
                                   {{"200", reply("inventory", ref("ScanInventory"))}}, false);
   paths[s + "/scans/{seq}"]["put"] =
       op("Upload scan seq (idempotent: the same seq twice stores once)",

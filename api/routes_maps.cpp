@@ -38,6 +38,18 @@ void bind_map_routes(Router& router, MapService& service) {
   router.add("GET", "/v1/maps/{map}/sessions/{session}", Access::kRead, [&service](Exchange& ex) {
     reply_json(ex.res, 200, to_json(service.get_session(ex.param("map"), ex.param("session"))));
   });
+  router.add("DELETE", "/v1/maps/{map}", Access::kWrite, [&service](Exchange& ex) {
+    service.delete_map(ex.param("map"));
+    ex.res.status = 204;
+  });
+  router.add("DELETE", "/v1/maps/{map}/sessions/{session}", Access::kWrite, [&service](Exchange& ex) {
+    service.delete_session(ex.param("map"), ex.param("session"));
+    ex.res.status = 204;
+  });
+  router.add("POST", "/v1/maps/{map}/sessions/{session}/reprocess", Access::kWrite, [&service, &limits](Exchange& ex) {
+    const auto request = reprocess_from_json(json_body(ex.req, limits.max_json_bytes));
+    reply_json(ex.res, 202, to_json(service.reprocess(ex.param("map"), ex.param("session"), request)));
+  });
 }
 
 }  // namespace artslam::api

@@ -25,6 +25,12 @@ class MapService {
   virtual SessionStatus create_session(const std::string& map, const CreateSessionRequest& request) = 0;
   virtual std::vector<SessionStatus> list_sessions(const std::string& map) = 0;
   virtual SessionStatus get_session(const std::string& map, const std::string& session) = 0;
+  // Deletes the map or session and all it holds, and gives the space back. A session being mapped
+  // (processing) is conflict: wait for done or failed; a receiving one is deleted (its upload ends).
+  virtual void delete_map(const std::string& map) = 0;
+  virtual void delete_session(const std::string& map, const std::string& session) = 0;
+  // A done or failed session mapped again from its raw scans (conflict without them, or in another state).
+  virtual SessionStatus reprocess(const std::string& map, const std::string& session, const ReprocessRequest& request) = 0;
 
   // Idempotent per seq: the same seq twice stores once. Acknowledged only once durable.
   virtual PutScanResult put_scan(const std::string& map, const std::string& session, const ScanUpload& scan) = 0;

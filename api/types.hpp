@@ -98,6 +98,12 @@ struct PutScanResult {
   std::uint64_t seq = 0;
 };
 
+// Maps a done or failed session again from its raw scans (kept with keep_raw) with new SLAM config overlays
+// (YAML texts applied in order on the server's base config, as at creation).
+struct ReprocessRequest {
+  std::vector<std::string> config;
+};
+
 struct FinishRequest {
   std::optional<std::uint64_t> expected_scans;  // refuse to finish while any of these seqs is missing
 };

@@ -13,6 +13,24 @@ namespace jf = json_fields;
 namespace {
 nlohmann::json optional_json(const std::optional<std::uint64_t>& v) { return v ? nlohmann::json(*v) : nlohmann::json(); }
 
+// "config": one YAML text or a list of them.
+std::vector<std::string> config_layers(const nlohmann::json& j, const std::string& what) {
+  std::vector<std::string> out;
+  if (!j.contains("config") || j["config"].is_null()) return out;
+  const auto& c = j["config"];
+  if (c.is_string()) {
+    out.push_back(c.get<std::string>());
+  } else if (c.is_array()) {
+    for (const auto& layer : c) {
+      if (!layer.is_string()) throw std::invalid_argument(what + ": field 'config' must hold YAML texts (strings)");
+      out.push_back(layer.get<std::string>());
+    }
+  } else {
+    throw std::invalid_argument(what + ": field 'config' must be a YAML text or a list of them");
+  }
+  return out;
+}
+
 void check_expected_scans(const std::optional<std::uint64_t>& n, const std::string& what) {
   if (n && *n > kMaxScansPerSession)
     throw std::invalid_argument(what + ": field 'expected_scans' " + std::to_string(*n) + " is beyond the most a session may hold (" +
@@ -132,19 +150,7 @@ CreateSessionRequest create_session_from_json(const nlohmann::json& j) {
   jf::require_object(j, what);
   CreateSessionRequest r;
   r.name = jf::text(j, "name", what);
-  if (j.contains("config") && !j["config"].is_null()) {
-    const auto& c = j["config"];
-    if (c.is_string()) {
-      r.config.push_back(c.get<std::string>());
-    } else if (c.is_array()) {
-      for (const auto& layer : c) {
-        if (!layer.is_string()) throw std::invalid_argument(what + ": field 'config' must hold YAML texts (strings)");
-        r.config.push_back(layer.get<std::string>());
-      }
-    } else {
-      throw std::invalid_argument(what + ": field 'config' must be a YAML text or a list of them");
-    }
-  }
+  r.config = config_layers(j, what);
   if (j.contains("dataset") && !j["dataset"].is_null()) {
     if (!j["dataset"].is_object()) throw std::invalid_argument(what + ": field 'dataset' must be a JSON object");
     r.dataset = j["dataset"].dump();
@@ -167,6 +173,16 @@ FinishRequest finish_from_json(const nlohmann::json& j) {
   jf::require_object(j, "finish");
   r.expected_scans = jf::optional_count(j, "expected_scans", "finish");
   check_expected_scans(r.expected_scans, "finish");
+  return r;
+}
+
+nlohmann::json to_json(const ReprocessRequest& r) { return {{"config", r.config}}; }
+
+ReprocessRequest reprocess_from_json(const nlohmann::json& j) {
+  ReprocessRequest r;
+  if (j.is_null()) return r;  // an empty body: the session's config as it is
+  jf::require_object(j, "reprocess");
+  r.config = config_layers(j, "reprocess");
   return r;
 }
 

@@ -22,6 +22,8 @@ store:
 workers:
   threads: 2               # sessions mapped at once (each runs the SLAM pipeline; more need more cores)
   scans_per_step: 5        # scans a worker maps before another session gets its turn
+  idle_release_s: 60       # a session waiting for scans keeps its pipeline (memory) this long; then it resumes from the store
+  max_held: 8              # pipelines held at once by sessions waiting for scans; the longest idle is released first
 
 tokens:
   read_write: []           # bearer tokens that may upload and read (at least 8 characters each)

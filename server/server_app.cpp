@@ -87,7 +87,8 @@ ServerApp::ServerApp(const ServerConfig& config, Logger& log, RunnerFactoryMaker
   log_.info("store " + config_.store.path + " open");
   RunnerFactory factory = runners ? runners(*store_) : processor_runners(*store_, products_root(config_));
   workers_ = std::make_unique<SessionWorkers>(*store_, std::move(factory),
-                                              WorkerOptions{config_.workers.threads, config_.workers.scans_per_step}, log_);
+                                              WorkerOptions{config_.workers.threads, config_.workers.scans_per_step,
+                                                            config_.workers.idle_release_s, config_.workers.max_held}, log_);
   service_ = std::make_unique<StoreService>(*store_, *workers_, std::move(service), log_);
 
   const auto table = api::bind_routes(*service_, routes_, metrics_);

@@ -36,6 +36,8 @@ std::vector<Field> fields(ServerConfig& c) {
           {"store.scratch_dir", &c.store.scratch_dir},
           {"workers.threads", &c.workers.threads},
           {"workers.scans_per_step", &c.workers.scans_per_step},
+          {"workers.idle_release_s", &c.workers.idle_release_s},
+          {"workers.max_held", &c.workers.max_held},
           {"tokens.read_write", &c.tokens.read_write},
           {"tokens.read_only", &c.tokens.read_only},
           {"tokens.read_write_file", &c.tokens.read_write_file},
@@ -100,6 +102,8 @@ void validate(const ServerConfig& c, const std::string& source) {
   if (c.store.path.empty()) fail(source, "store.path", "must not be empty");
   check_range(source, "workers.threads", c.workers.threads, 1, 256);
   check_range(source, "workers.scans_per_step", c.workers.scans_per_step, 1, 10000);
+  check_range(source, "workers.idle_release_s", c.workers.idle_release_s, 0, 86400);
+  check_range(source, "workers.max_held", c.workers.max_held, 1, 10000);
   if (c.limits.max_scan_bytes < 16) fail(source, "limits.max_scan_bytes", "must be at least 16");
   if (c.limits.max_json_bytes < 1024) fail(source, "limits.max_json_bytes", "must be at least 1024");
   check_range(source, "limits.max_inflight_uploads", c.limits.max_inflight_uploads, 1, 4096);

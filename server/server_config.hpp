@@ -27,6 +27,8 @@ struct ServerConfig {
   struct Workers {
     int threads = 2;          // sessions processed at once
     int scans_per_step = 5;   // scans a worker processes before it lets another session have a turn
+    int idle_release_s = 60;  // a session waiting for scans keeps its pipeline this long, then resumes from the store
+    int max_held = 8;         // pipelines held at once (sessions waiting for scans); the longest idle goes first
   } workers;
   struct TokenConfig {
     std::vector<std::string> read_write, read_only;  // bearer tokens; none at all: /v1 open, loopback only

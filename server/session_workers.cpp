@@ -1,5 +1,7 @@
 #include "server/session_workers.hpp"
 
+#include <algorithm>
+
 namespace artslam::server {
 
 SessionWorkers::SessionWorkers(storage::MapStore& store, RunnerFactory factory, WorkerOptions options, Logger& log)
@@ -29,6 +31,20 @@ void SessionWorkers::notify(storage::SessionId session) {
   enqueue_locked(session, slots_[session]);
 }
 
+bool SessionWorkers::forget(storage::SessionId session) {
+  std::unique_ptr<SessionRunner> runner;
+  {
+    std::lock_guard lock(mutex_);
+    const auto it = slots_.find(session);
+    if (it == slots_.end()) return true;
+    if (it->second.running) return false;
+    runner = std::move(it->second.runner);
+    if (it->second.queued) ready_.erase(std::find(ready_.begin(), ready_.end(), session));
+    slots_.erase(it);
+  }
+  return true;  // the runner goes here, outside the lock
+}
+
 std::size_t SessionWorkers::resume_unfinished() {
   std::size_t n = 0;
   for (const auto state : {storage::SessionState::kProcessing, storage::SessionState::kReceiving})
@@ -55,10 +71,41 @@ WorkerStats SessionWorkers::stats() const {
   return s;
 }
 
+std::vector<std::unique_ptr<SessionRunner>> SessionWorkers::release_locked() {
+  std::vector<std::unique_ptr<SessionRunner>> out;
+  const auto now = std::chrono::steady_clock::now();
+  const auto limit = std::chrono::seconds(options_.idle_release_s);
+  std::vector<std::pair<std::chrono::steady_clock::time_point, Slot*>> idle;
+  std::size_t held = 0;
+  for (auto& [_, slot] : slots_) {
+    if (!slot.runner) continue;
+    ++held;
+    if (!slot.running && !slot.queued && slot.idle_since) idle.emplace_back(*slot.idle_since, &slot);
+  }
+  std::sort(idle.begin(), idle.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  for (const auto& [since, slot] : idle) {
+    if (now - since < limit && held <= static_cast<std::size_t>(options_.max_held)) break;
+    out.push_back(std::move(slot->runner));
+    slot->idle_since.reset();
+    --held;
+  }
+  totals_.released += out.size();
+  return out;
+}
+
 void SessionWorkers::work() {
   std::unique_lock lock(mutex_);
   for (;;) {
-    wake_.wait(lock, [this] { return stopping_ || !ready_.empty(); });
+    // Woken by work, or every second to let go of pipelines idle too long.
+    if (!wake_.wait_for(lock, std::chrono::seconds(1), [this] { return stopping_ || !ready_.empty(); })) {
+      auto released = release_locked();
+      if (!released.empty()) {
+        lock.unlock();
+        released.clear();  // a pipeline's threads are joined here, outside the lock
+        lock.lock();
+      }
+      continue;
+    }
     if (stopping_) break;
     const storage::SessionId id = ready_.front();
     ready_.pop_front();
@@ -73,7 +120,13 @@ void SessionWorkers::work() {
     --running_;
     slot.running = false;
     if (slot.again && !stopping_) enqueue_locked(id, slot);
+    auto released = release_locked();
     idle_.notify_all();
+    if (!released.empty()) {
+      lock.unlock();
+      released.clear();
+      lock.lock();
+    }
   }
   --alive_;
   idle_.notify_all();
@@ -125,6 +178,9 @@ void SessionWorkers::turn(storage::SessionId id, Slot& slot) {
     if (finished) log_.info("session " + std::to_string(id) + ": done");
   } else if (processed > 0) {
     slot.again = true;  // more may be pending: back of the queue, so other sessions get their turn
+    slot.idle_since.reset();
+  } else if (!slot.idle_since) {
+    slot.idle_since = std::chrono::steady_clock::now();  // waiting for its next scan
   }
 }
 

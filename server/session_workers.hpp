@@ -16,11 +16,16 @@ namespace artslam::server {
 struct WorkerOptions {
   int threads = 2;           // sessions processed at once
   int scans_per_step = 5;    // a session's turn: at most this many scans, then the next session's
+  // A session waiting for scans keeps its pipeline (and its memory) at most this long, and at most this many
+  // pipelines are held at once (the longest idle goes first): a released session resumes from the store
+  // when its scans come (issue 14, item 10).
+  int idle_release_s = 60;
+  int max_held = 8;
 };
 
 struct WorkerStats {
   std::size_t queued = 0, running = 0, held = 0;  // sessions waiting for a worker, being stepped, with a runner
-  std::uint64_t steps = 0, scans_processed = 0, finished = 0, failed = 0;
+  std::uint64_t steps = 0, scans_processed = 0, finished = 0, failed = 0, released = 0;
 };
 
 // The bounded pool that maps sessions as their scans arrive (issue 7): `threads` workers take sessions
@@ -39,6 +44,8 @@ class SessionWorkers {
 
   // There may be work for the session (a scan or its finish arrived).
   void notify(storage::SessionId session);
+  // Lets go of the session (it is being deleted): false if a worker is stepping it right now (retry).
+  bool forget(storage::SessionId session);
   // Queues every receiving or processing session of the store (after a restart); returns how many.
   std::size_t resume_unfinished();
   // The progress last reported by the session's runner, if a worker holds it or held it last.
@@ -54,10 +61,13 @@ class SessionWorkers {
     std::unique_ptr<SessionRunner> runner;
     bool queued = false, running = false, again = false;
     std::optional<storage::SessionProgress> last;
+    std::optional<std::chrono::steady_clock::time_point> idle_since;  // waiting for scans since
   };
   void work();
   void turn(storage::SessionId id, Slot& slot);
   void enqueue_locked(storage::SessionId id, Slot& slot);
+  // Runners to drop (idle too long, or beyond max_held, longest idle first); destroyed by the caller, unlocked.
+  std::vector<std::unique_ptr<SessionRunner>> release_locked();
 
   storage::MapStore& store_;
   RunnerFactory factory_;

@@ -158,6 +158,66 @@ api::SessionStatus StoreService::get_session(const std::string& map, const std::
   return status_of(resolve_session(m, session), m);
 }
 
+namespace {
+
+// A session a worker may be mapping cannot be deleted under it (the rule of MapService::delete_session).
+void refuse_if_mapping(const storage::SessionInfo& s) {
+  if (s.state == storage::SessionState::kProcessing)
+    throw api::conflict("session '" + s.name + "' is being mapped; delete it once it is done or failed");
+}
+
+}  // namespace
+
+void StoreService::delete_session(const std::string& map, const std::string& session) {
+  refuse_if_stopping();
+  const auto m = resolve_map(map);
+  const auto s = resolve_session(m, session);
+  refuse_if_mapping(s);
+  if (!workers_.forget(s.id)) throw api::conflict("session '" + s.name + "' is being stepped this moment; retry");
+  answer_errors([&] {
+    store_.delete_session(s.id);
+    store_.reclaim_space();
+  });
+  log_.info("session " + std::to_string(s.id) + " '" + s.name + "' deleted from map '" + m.name + "'");
+}
+
+void StoreService::delete_map(const std::string& map) {
+  refuse_if_stopping();
+  const auto m = resolve_map(map);
+  const auto sessions = answer_errors([&] { return store_.list_sessions(m.id); });
+  for (const auto& s : sessions) refuse_if_mapping(s);
+  for (const auto& s : sessions)
+    if (!workers_.forget(s.id)) throw api::conflict("session '" + s.name + "' is being stepped this moment; retry");
+  answer_errors([&] {
+    store_.delete_map(m.id);
+    store_.reclaim_space();
+  });
+  log_.info("map " + std::to_string(m.id) + " '" + m.name + "' deleted with its " + std::to_string(sessions.size()) +
+            " sessions");
+}
+
+api::SessionStatus StoreService::reprocess(const std::string& map, const std::string& session,
+                                           const api::ReprocessRequest& request) {
+  refuse_if_stopping();
+  const auto m = resolve_map(map);
+  const auto s = resolve_session(m, session);
+  const auto info = answer_errors([&] {
+    // The new overlays on the server's base config, checked now (a bad key is this request's 400); none: as before.
+    std::string config = s.config;
+    if (!request.config.empty()) {
+      SlamConfig c = options_.base_config;
+      for (std::size_t i = 0; i < request.config.size(); ++i)
+        apply_yaml(c, request.config[i], "reprocess config layer " + std::to_string(i));
+      config = to_yaml(c);
+    }
+    store_.reprocess_session(s.id, config);
+    return store_.get_session(s.id);
+  });
+  log_.info("session " + std::to_string(s.id) + " '" + s.name + "': reprocessing");
+  workers_.notify(s.id);
+  return status_of(info, m);
+}
+
 api::PutScanResult StoreService::put_scan(const std::string& map, const std::string& session, const api::ScanUpload& scan) {
   refuse_if_stopping();
   const InflightSlot slot(inflight_, options_.max_inflight_uploads, refused_inflight_);
@@ -238,8 +298,12 @@ api::SessionStatus StoreService::finish(const std::string& map, const std::strin
   refuse_if_stopping();
   const auto m = resolve_map(map);
   auto s = resolve_session(m, session);
-  // Idempotent: a session already past receiving is answered as it is (a client retrying its finish).
-  if (s.state != storage::SessionState::kReceiving) return status_of(s, m);
+  // Idempotent: a session already past receiving is answered as it is (a client retrying its finish), and
+  // one being mapped is handed to the workers again, in case it waits.
+  if (s.state != storage::SessionState::kReceiving) {
+    if (s.state == storage::SessionState::kProcessing) workers_.notify(s.id);
+    return status_of(s, m);
+  }
   answer_errors([&] {
     if (request.expected_scans && s.expected_scans != request.expected_scans) {
       // The rule: a finish may say how many scans the drive has, never fewer than were sent.
@@ -311,6 +375,7 @@ std::string StoreService::metrics() {
   counter("artslam_scans_processed_total", "Scans processed by the workers since start.", w.scans_processed);
   counter("artslam_sessions_finished_total", "Sessions finished since start.", w.finished);
   counter("artslam_sessions_failed_total", "Sessions failed since start.", w.failed);
+  counter("artslam_pipelines_released_total", "Pipelines let go by sessions waiting for scans (they resume).", w.released);
   out << "# HELP artslam_sessions Sessions in the store, by state.\n# TYPE artslam_sessions gauge\n";
   try {
     for (const auto state : {storage::SessionState::kReceiving, storage::SessionState::kProcessing,

@@ -33,6 +33,10 @@ class StoreService : public api::MapService {
   api::SessionStatus create_session(const std::string& map, const api::CreateSessionRequest& request) override;
   std::vector<api::SessionStatus> list_sessions(const std::string& map) override;
   api::SessionStatus get_session(const std::string& map, const std::string& session) override;
+  void delete_map(const std::string& map) override;
+  void delete_session(const std::string& map, const std::string& session) override;
+  api::SessionStatus reprocess(const std::string& map, const std::string& session,
+                               const api::ReprocessRequest& request) override;
 
   api::PutScanResult put_scan(const std::string& map, const std::string& session, const api::ScanUpload& scan) override;
   api::ScanInventory scan_inventory(const std::string& map, const std::string& session,

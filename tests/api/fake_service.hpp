@@ -73,6 +73,30 @@ class FakeService : public api::MapService {
     std::lock_guard lock(mutex);
     return find_session(map, session);
   }
+  void delete_map(const std::string& map) override {
+    std::lock_guard lock(mutex);
+    ++writes;
+    const auto m = find_map(map);
+    std::erase_if(sessions, [&](const auto& kv) { return kv.first.first == m.name; });
+    maps.erase(m.name);
+  }
+  void delete_session(const std::string& map, const std::string& session) override {
+    std::lock_guard lock(mutex);
+    ++writes;
+    const auto s = find_session(map, session);
+    if (s.state == "processing") throw api::conflict("session '" + s.name + "' is being mapped");
+    sessions.erase({s.map, s.name});
+  }
+  std::vector<std::string> last_reprocess_config;
+  api::SessionStatus reprocess(const std::string& map, const std::string& session, const api::ReprocessRequest& r) override {
+    std::lock_guard lock(mutex);
+    ++writes;
+    auto& s = find_session(map, session);
+    if (s.state != "done" && s.state != "failed") throw api::conflict("session '" + s.name + "' is " + s.state);
+    last_reprocess_config = r.config;
+    s.state = "processing";
+    return s;
+  }
   api::PutScanResult put_scan(const std::string& map, const std::string& session, const api::ScanUpload& scan) override {
     std::lock_guard lock(mutex);
     if (busy_left > 0) {

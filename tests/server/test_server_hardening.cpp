@@ -72,7 +72,9 @@ TEST_F(ServerHardening, AMalformedOrDoubledContentLengthIs400AtOnce) {
     EXPECT_EQ(a.status(), 400) << lengths << a.text;
     EXPECT_LT(a.seconds, 1.0) << lengths;
     // libmicrohttpd refuses what it cannot frame itself (its own short page); the rest the guard names.
-    if (const auto j = json_of(a); j.is_object()) EXPECT_THAT(j.value("detail", ""), HasSubstr("Content-Length")) << a.body();
+    if (const auto j = json_of(a); j.is_object()) {
+      EXPECT_THAT(j.value("detail", ""), HasSubstr("Content-Length")) << a.body();
+    }
   }
   EXPECT_EQ(fingerprint(harness.store()), before);
 }
@@ -83,7 +85,7 @@ TEST_F(ServerHardening, OtherMethodsAre405WithAllowAndABodyWithoutLengthIs411) {
   const std::string auth = "Authorization: Bearer " + kWriteToken + "\r\n";
   auto a = raw_request(harness.port(), head("PATCH", session, auth + "Content-Length: 0\r\n"));
   EXPECT_EQ(a.status(), 405) << a.text;
-  EXPECT_TRUE(a.has_header("Allow: GET, HEAD, OPTIONS")) << a.text;
+  EXPECT_TRUE(a.has_header("Allow: GET, DELETE, HEAD, OPTIONS")) << a.text;
   a = raw_request(harness.port(), head("DELETE", session + "/scans", auth));
   EXPECT_EQ(a.status(), 405) << a.text;
   EXPECT_TRUE(a.has_header("Allow: GET, HEAD, OPTIONS")) << a.text;

@@ -311,3 +311,31 @@ TEST(ServerStartupMessages, SigtermWithSlowClientsOpenExitsWithinTheBound) {
   std::printf("exit %.2f s after SIGTERM with 60 slow clients\n", seconds);
   EXPECT_LT(seconds, 5.0);
 }
+
+// Issue 14: deletion and reprocessing from the command line, against the real processes.
+TEST_F(ServerProcess, ArtslamReprocessAndDeleteDoWhatTheySay) {
+  std::string url;
+  auto server = start_server("server", url);
+  ASSERT_FALSE(url.empty()) << server->err();
+  auto upload = cli("upload", {"upload", drive(), "--server", url, "--map", "town", "--session", "loop", "--keep-raw",
+                               "--no-truth", "--wait"});
+  ASSERT_EQ(upload->wait(300s), 0) << upload->err();
+  const auto first = session_json(url, "loop");
+  test::write_text(dir / "nogps.yaml", "graph:\n  use_gps: false\n");
+  auto again = cli("reprocess", {"reprocess", "--server", url, "--map", "town", "--session", "loop", "-c",
+                                 (dir / "nogps.yaml").string(), "--wait"});
+  ASSERT_EQ(again->wait(300s), 0) << again->err();
+  const auto second = session_json(url, "loop");
+  EXPECT_EQ(second["state"], "done");
+  EXPECT_EQ(second["scans_processed"], first["scans_processed"]);
+  auto unconfirmed = cli("delete1", {"delete", "--server", url, "--map", "town", "--session", "loop"});
+  EXPECT_NE(unconfirmed->wait(30s), 0);
+  EXPECT_THAT(unconfirmed->err(), HasSubstr("--yes"));
+  EXPECT_FALSE(session_json(url, "loop").empty());
+  auto del = cli("delete2", {"delete", "--server", url, "--map", "town", "--session", "loop", "--yes"});
+  ASSERT_EQ(del->wait(30s), 0) << del->err();
+  EXPECT_TRUE(session_json(url, "loop").empty());
+  auto del_map = cli("delete3", {"delete", "--server", url, "--map", "town", "--yes"});
+  ASSERT_EQ(del_map->wait(30s), 0) << del_map->err();
+  EXPECT_EQ(http(url).Get("/v1/maps/town")->status, 404);
+}

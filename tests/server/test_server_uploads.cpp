@@ -282,3 +282,118 @@ TEST(ServerUploads, UploadsBeyondTheInflightLimitAre503AndAStoreBusyElsewhereLos
   EXPECT_THAT(metrics->body, HasSubstr("artslam_backpressure_total{reason=\"inflight_uploads\"} 1"));
   EXPECT_THAT(metrics->body, HasSubstr("artslam_uploads_inflight 0"));
 }
+
+// Issue 14, item 10: sessions that wait for scans do not keep their pipelines forever: at most
+// workers.max_held are held, the rest released (longest idle first) and, after workers.idle_release_s, all;
+// a released session resumes from the store when its next scan comes.
+TEST(ServerPipelines, IdleSessionsReleaseTheirPipelinesAndResumeWhenScansCome) {
+  TempDir dir;
+  FakeRunnerControl control;
+  auto config = test::test_config(dir / "store.db");
+  config.workers.max_held = 4;
+  config.workers.idle_release_s = 2;
+  AppHarness h(config, control);
+  auto c = client_for(h);
+  c.ensure_map("town");
+  for (int i = 0; i < 20; ++i) {
+    api::CreateSessionRequest r;
+    r.name = "drive" + std::to_string(i);
+    c.ensure_session("town", r);
+    c.put_scan("town", r.name, 0, 0.0, kitti_body(10, 0), api::CloudFormat::kKittiBin);
+  }
+  const auto gauge = [&](const std::string& name) {
+    httplib::Client raw("127.0.0.1", h.app().port());
+    const std::string text = raw.Get("/metrics")->body;
+    const auto at = text.find("\n" + name + " ");
+    return at == std::string::npos ? -1.0 : std::stod(text.substr(at + name.size() + 2));
+  };
+  // Every session's scan 0 processed; no more than 4 pipelines held meanwhile.
+  for (int i = 0; i < 200 && h.store().get_frame_poses(h.store().find_session(h.store().find_map("town")->id, "drive19")->id).empty(); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  EXPECT_LE(gauge("artslam_sessions_held"), 4.0);
+  EXPECT_GE(gauge("artslam_pipelines_released_total"), 16.0);
+  // All of them go once idle for 2 s.
+  for (int i = 0; i < 100 && gauge("artslam_sessions_held") > 0; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  EXPECT_EQ(gauge("artslam_sessions_held"), 0.0);
+  // A released session goes on from the store.
+  const int built = control.runners_built;
+  c.put_scan("town", "drive3", 1, 0.1, kitti_body(10, 1), api::CloudFormat::kKittiBin);
+  const auto id = h.store().find_session(h.store().find_map("town")->id, "drive3")->id;
+  for (int i = 0; i < 200 && h.store().get_frame_poses(id).size() < 2; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  EXPECT_EQ(h.store().get_frame_poses(id).size(), 2u);
+  EXPECT_EQ(control.runners_built, built + 1);
+}
+
+// Issue 14, deletion and reprocessing through the API: a receiving session is deleted, a processing one is
+// refused (409) until done, a done one with raw scans reprocessed (and without them refused), a map deleted
+// with its sessions; the store's file shrinks.
+TEST(ServerDeletion, SessionsAndMapsAreDeletedDoneOnesReprocessedAndTheSpaceGoesBack) {
+  TempDir dir;
+  FakeRunnerControl control;
+  const auto config = test::test_config(dir / "store.db");
+  const auto wait_state = [](api::ApiClient& c, const std::string& s, const std::string& state) {
+    for (int i = 0; i < 500 && c.get_session("town", s).state != state; ++i)
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    return c.get_session("town", s).state;
+  };
+  {
+    AppHarness h(config, control);
+    auto c = client_for(h);
+    c.ensure_map("town");
+    for (const std::string name : {"kept", "open"}) {
+      api::CreateSessionRequest r;
+      r.name = name;
+      r.keep_raw = true;
+      c.ensure_session("town", r);
+      for (std::uint64_t seq = 0; seq < 20; ++seq)
+        c.put_scan("town", name, seq, 0.1 * static_cast<double>(seq), kitti_body(4000, static_cast<float>(seq)),
+                   api::CloudFormat::kKittiBin);
+    }
+    c.finish("town", "kept", {});
+    EXPECT_EQ(wait_state(c, "kept", "done"), "done");
+  }
+  const auto full = std::filesystem::file_size(dir / "store.db");
+  {
+    AppHarness h(config, control);
+    auto c = client_for(h);
+    httplib::Client raw("127.0.0.1", h.app().port());
+    const httplib::Headers auth = test::bearer(test::kWriteToken);
+    // A receiving session: deleted.
+    EXPECT_EQ(raw.Delete("/v1/maps/town/sessions/open", auth)->status, 204);
+    EXPECT_EQ(raw.Get("/v1/maps/town/sessions/open", auth)->status, 404);
+    // A read-only token may not.
+    EXPECT_EQ(raw.Delete("/v1/maps/town/sessions/kept", test::bearer(test::kReadToken))->status, 403);
+    // A done session with its raw scans: mapped again, with an overlay.
+    const auto again = raw.Post("/v1/maps/town/sessions/kept/reprocess", auth,
+                                R"({"config": "graph:\n  use_gps: false\n"})", "application/json");
+    ASSERT_TRUE(again);
+    EXPECT_EQ(again->status, 202) << again->body;
+    EXPECT_EQ(wait_state(c, "kept", "done"), "done");
+    EXPECT_EQ(raw.Post("/v1/maps/town/sessions/kept/reprocess", auth, R"({"config": "graph:\n  no_such_key: 1\n"})",
+                       "application/json")->status, 400);
+    // Being mapped: refused until done.
+    control.paused = true;
+    api::CreateSessionRequest r;
+    r.name = "busy";
+    c.ensure_session("town", r);
+    c.put_scan("town", "busy", 0, 0.0, kitti_body(10, 0), api::CloudFormat::kKittiBin);
+    c.finish("town", "busy", {});
+    const auto refused = raw.Delete("/v1/maps/town/sessions/busy", auth);
+    EXPECT_EQ(refused->status, 409) << refused->body;
+    EXPECT_EQ(raw.Delete("/v1/maps/town", auth)->status, 409);
+    EXPECT_EQ(raw.Post("/v1/maps/town/sessions/busy/reprocess", auth, "{}", "application/json")->status, 409);
+    control.paused = false;
+    c.finish("town", "busy", {});  // a finish again hands the session to the workers
+    EXPECT_EQ(wait_state(c, "busy", "done"), "done");
+    // The whole map.
+    EXPECT_EQ(raw.Delete("/v1/maps/town", auth)->status, 204);
+    EXPECT_EQ(raw.Get("/v1/maps/town", auth)->status, 404);
+    EXPECT_TRUE(h.store().list_maps().empty());
+  }
+  const auto after = std::filesystem::file_size(dir / "store.db");
+  std::printf("store file: %ju bytes with two sessions of 20 scans, %ju after deleting them\n",
+              static_cast<std::uintmax_t>(full), static_cast<std::uintmax_t>(after));
+  EXPECT_LT(after * 4, full);
+  EXPECT_EQ(storage::MapStore(dir / "store.db").integrity_check(), "ok");
+}

@@ -35,7 +35,7 @@ struct UploadOptions {
   ServerOptions server;
   std::string dataset, map, session;
   std::vector<std::string> configs;
-  bool wait = false, json = false, no_truth = false;
+  bool wait = false, json = false, no_truth = false, keep_raw = false;
   int parallel = 2;
   std::optional<std::uint64_t> limit;
 };
@@ -167,6 +167,7 @@ int run_upload(const UploadOptions& o) {
   for (const auto& c : o.configs) request.config.push_back(text_file(c));
   request.dataset = dataset_json(d, frames);
   request.expected_scans = frames;
+  if (o.keep_raw) request.keep_raw = true;
   auto session = client.ensure_session(map.name, request);
   const std::string ref = std::to_string(session.id);
   std::cerr << "map '" << map.name << "' (id " << map.id << "), session '" << session.name << "' (id " << session.id
@@ -229,6 +230,7 @@ void add_upload_command(CLI::App& app) {
   cmd->add_flag("--json", o->json, "Print the final status as JSON");
   cmd->add_option("--parallel", o->parallel, "Concurrent uploads")->check(CLI::Range(1, 16))->capture_default_str();
   cmd->add_option("--frames", o->limit, "Upload only the first N scans");
+  cmd->add_flag("--keep-raw", o->keep_raw, "Keep the raw scans once done, so the session can be reprocessed");
   cmd->add_flag("--no-truth", o->no_truth, "Do not send the drive's ground truth (sent by default when it has one)");
   cmd->callback([o] {
     const int code = run_upload(*o);

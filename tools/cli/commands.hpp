@@ -13,5 +13,7 @@ void add_status_command(CLI::App& app);
 void add_download_command(CLI::App& app);
 void add_match_command(CLI::App& app);
 void add_export_command(CLI::App& app);
+void add_delete_command(CLI::App& app);
+void add_reprocess_command(CLI::App& app);
 
 }  // namespace artslam::cli

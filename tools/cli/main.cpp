@@ -18,6 +18,8 @@ int main(int argc, char** argv) {
   artslam::cli::add_download_command(app);
   artslam::cli::add_match_command(app);
   artslam::cli::add_export_command(app);
+  artslam::cli::add_delete_command(app);
+  artslam::cli::add_reprocess_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
