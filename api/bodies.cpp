@@ -111,12 +111,16 @@ std::string oxts_text_line(double stamp, const std::string& oxts_values) {
   return out.str();
 }
 
-std::string encode_pcd_binary(const PointCloud& cloud) {
+std::string pcd_binary_header(std::size_t points) {
   std::ostringstream header;
   header << "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS x y z intensity\nSIZE 4 4 4 4\n"
             "TYPE F F F F\nCOUNT 1 1 1 1\nWIDTH "
-         << cloud.size() << "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " << cloud.size() << "\nDATA binary\n";
-  std::string out = header.str();
+         << points << "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " << points << "\nDATA binary\n";
+  return header.str();
+}
+
+std::string encode_pcd_binary(const PointCloud& cloud) {
+  std::string out = pcd_binary_header(cloud.size());
   const std::size_t start = out.size();
   out.resize(start + 16 * cloud.size());
   for (std::size_t i = 0; i < cloud.size(); ++i) {

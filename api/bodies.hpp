@@ -37,8 +37,10 @@ std::string oxts_text_line(double stamp, const std::string& oxts_values);  // wh
 // body holds no pose.
 Trajectory ground_truth_from_kitti_text(std::string_view body);
 
-// A binary PCD (float32 x y z intensity), the same layout core's write_pcd(kBinary) writes.
+// A binary PCD (float32 x y z intensity), the same layout core's write_pcd(kBinary) writes; its header alone
+// (for a body streamed after it).
 std::string encode_pcd_binary(const PointCloud& cloud);
+std::string pcd_binary_header(std::size_t points);
 
 bool is_json_type(const std::string& content_type);
 bool media_type_is(const std::string& content_type, const char* type);  // ignores parameters (; charset=...)

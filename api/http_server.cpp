@@ -1,6 +1,7 @@
 #include "api/http_server.hpp"
 
 #include <arpa/inet.h>
+#include <malloc.h>
 #include <microhttpd.h>
 #include <netdb.h>
 #include <sys/socket.h>
@@ -26,6 +27,11 @@ namespace {
 // A refused request's body is read and dropped up to this size, so its connection stays good for the next
 // request; a larger one is not waited for: the answer goes at once and the connection is closed after it.
 constexpr std::uint64_t kDrainBeforeClosing = 1u << 20;
+
+// glibc keeps freed memory for reuse; after a large answer the process gives it back, so RSS falls again
+// (issue 14, item 8) instead of staying at its peak.
+constexpr std::size_t kLargeAnswer = 8u << 20;
+void give_back_memory() { malloc_trim(0); }
 
 // Runs the handlers: MHD's polling thread only moves bytes, never waits for a handler.
 class HandlerPool {
@@ -82,6 +88,7 @@ struct Call {
 // A content provider's output (httplib's DataSink) cut to MHD's buffers.
 struct Streamed {
   httplib::ContentProvider provider;
+  httplib::ContentProviderResourceReleaser releaser;
   std::size_t length = 0;
   bool chunked = false;
   std::size_t offset = 0;
@@ -116,13 +123,26 @@ ssize_t read_streamed(void* cls, std::uint64_t, char* buf, std::size_t max) {
 MHD_Result queue(MHD_Connection* connection, httplib::Response& res) {
   MHD_Response* r = nullptr;
   if (res.content_provider_) {
-    auto* s = new Streamed{res.content_provider_, res.content_length_, res.is_chunked_content_provider_, 0, {}, false};
+    auto* s = new Streamed{res.content_provider_, res.content_provider_resource_releaser_, res.content_length_,
+                           res.is_chunked_content_provider_, 0, {}, false};
     r = MHD_create_response_from_callback(s->chunked ? MHD_SIZE_UNKNOWN : s->length, 64 * 1024, &read_streamed, s,
-                                          [](void* p) { delete static_cast<Streamed*>(p); });
+                                          [](void* p) {
+                                            auto* streamed = static_cast<Streamed*>(p);
+                                            const auto releaser = std::move(streamed->releaser);
+                                            delete streamed;  // the provider and what it holds (a cloud, a lease)
+                                            if (releaser) releaser(true);
+                                            give_back_memory();
+                                          });
   } else {
     auto* body = new std::string(std::move(res.body));  // handed over, not copied
     r = MHD_create_response_from_buffer_with_free_callback_cls(
-        body->size(), body->data(), [](void* p) { delete static_cast<std::string*>(p); }, body);
+        body->size(), body->data(),
+        [](void* p) {
+          const bool large = static_cast<std::string*>(p)->size() > kLargeAnswer;
+          delete static_cast<std::string*>(p);
+          if (large) give_back_memory();
+        },
+        body);
   }
   if (!r) return MHD_NO;
   for (const auto& [key, value] : res.headers)

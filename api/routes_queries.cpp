@@ -1,3 +1,7 @@
+#include <algorithm>
+#include <charconv>
+#include <memory>
+
 #include "api/bodies.hpp"
 #include "api/json_codec.hpp"
 #include "api/router.hpp"
@@ -9,11 +13,72 @@ namespace artslam::api {
 
 namespace {
 
-void reply_download(httplib::Response& res, const Download& d) {
+// Answers stream from the one copy the service made: a body, or a cloud cut into chunks as it is sent, with
+// the service's lease held until the last byte went (so its limit on heavy answers covers their sending).
+constexpr std::size_t kChunkPoints = 8192;
+
+void reply_download(httplib::Response& res, Download d) {
   res.status = 200;
   for (const auto& [k, v] : d.headers) res.set_header(k, v);
   if (!d.filename.empty()) res.set_header("Content-Disposition", "attachment; filename=\"" + d.filename + "\"");
-  res.set_content(d.body, d.content_type);
+  auto body = std::make_shared<const std::string>(std::move(d.body));
+  res.set_content_provider(body->size(), d.content_type,
+                           [body, lease = d.lease](std::size_t offset, std::size_t length, httplib::DataSink& sink) {
+                             return sink.write(body->data() + offset, std::min<std::size_t>(length, 1u << 20));
+                           });
+}
+
+void stream_pcd(httplib::Response& res, std::shared_ptr<const RegionPoints> p) {
+  auto head = std::make_shared<const std::string>(pcd_binary_header(p->cloud.size()));
+  res.status = 200;
+  res.set_content_provider(head->size() + 16 * p->cloud.size(), kPcdType,
+                           [p, head](std::size_t offset, std::size_t, httplib::DataSink& sink) {
+                             if (offset < head->size()) return sink.write(head->data() + offset, head->size() - offset);
+                             const std::size_t first = (offset - head->size()) / 16;
+                             const std::size_t last = std::min(p->cloud.size(), first + kChunkPoints);
+                             PointCloud part;
+                             part.points.assign(p->cloud.points.begin() + static_cast<std::ptrdiff_t>(first),
+                                                p->cloud.points.begin() + static_cast<std::ptrdiff_t>(last));
+                             if (p->cloud.has_intensity())
+                               part.intensity.assign(p->cloud.intensity.begin() + static_cast<std::ptrdiff_t>(first),
+                                                     p->cloud.intensity.begin() + static_cast<std::ptrdiff_t>(last));
+                             const std::string bytes = encode_pcd_binary(part);
+                             const std::size_t body = bytes.size() - 16 * part.size();  // after its own header
+                             return sink.write(bytes.data() + body, 16 * part.size());
+                           });
+}
+
+// The JSON answer of to_json(RegionPoints), written a chunk of points at a time (≈40 bytes a point, where a
+// JSON document in memory costs ≈300).
+void stream_json(httplib::Response& res, std::shared_ptr<const RegionPoints> p) {
+  res.status = 200;
+  auto next = std::make_shared<std::size_t>(0);
+  res.set_chunked_content_provider("application/json", [p, next](std::size_t, httplib::DataSink& sink) {
+    std::string out;
+    if (*next == 0) {
+      out = "{\"frame\":\"map (ENU at the map origin), metres\",\"fields\":[\"x\",\"y\",\"z\",\"intensity\"],"
+            "\"count\":" + std::to_string(p->cloud.size()) + ",\"keyframes\":" + std::to_string(p->keyframes) +
+            ",\"points_read\":" + std::to_string(p->points_read) + ",\"points\":[";
+    }
+    const std::size_t last = std::min(p->cloud.size(), *next + kChunkPoints);
+    char number[32];
+    const auto put = [&](float v) {
+      const auto r = std::to_chars(number, number + sizeof number, v);
+      out.append(number, r.ptr);
+    };
+    for (std::size_t i = *next; i < last; ++i) {
+      const auto& q = p->cloud.points[i];
+      out += i ? ",[" : "[";
+      put(q.x()), out += ',', put(q.y()), out += ',', put(q.z()), out += ',';
+      put(p->cloud.has_intensity() ? p->cloud.intensity[i] : 0.f);
+      out += ']';
+    }
+    *next = last;
+    if (last == p->cloud.size()) out += "]}";
+    if (!sink.write(out.data(), out.size())) return false;
+    if (last == p->cloud.size()) sink.done();
+    return true;
+  });
 }
 
 // ?bbox=… (ENU metres) or ?bbox_wgs84=… (degrees): exactly one when `required`, at most one otherwise.
@@ -79,17 +144,13 @@ void bind_query_routes(Router& router, MapService& service) {
   router.add("GET", map + "/points", Access::kRead, [&service, &limits](Exchange& ex) {
     const std::string format = ex.query("format").value_or("pcd");
     if (format != "pcd" && format != "json") throw bad_request("parameter 'format': '" + format + "' is not pcd or json");
-    const RegionPoints points = service.region_points(ex.param("map"), region_query(ex));
-    ex.res.set_header("X-Artslam-Keyframes", std::to_string(points.keyframes));
-    if (format == "pcd") {
-      ex.res.status = 200;
-      ex.res.set_content(encode_pcd_binary(points.cloud), kPcdType);
-      return;
-    }
-    if (points.cloud.size() > limits.max_json_points)
-      throw payload_too_large(std::to_string(points.cloud.size()) + " points are more than a JSON answer may hold (" +
+    const auto points = std::make_shared<const RegionPoints>(service.region_points(ex.param("map"), region_query(ex)));
+    ex.res.set_header("X-Artslam-Keyframes", std::to_string(points->keyframes));
+    if (format == "pcd") return stream_pcd(ex.res, points);
+    if (points->cloud.size() > limits.max_json_points)
+      throw payload_too_large(std::to_string(points->cloud.size()) + " points are more than a JSON answer may hold (" +
                               std::to_string(limits.max_json_points) + "); ask for format=pcd, a larger voxel or a smaller box");
-    reply_json(ex.res, 200, to_json(points));
+    stream_json(ex.res, points);
   });
   router.add("GET", session + "/export", Access::kRead, [&service](Exchange& ex) {
     reply_download(ex.res, service.export_map(ex.param("map"), export_request(ex, ex.param("session"))));

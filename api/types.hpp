@@ -3,6 +3,7 @@
 #include <cstdint>
 #include <limits>
 #include <map>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -153,6 +154,7 @@ struct AccuracyReport {
 struct RegionPoints {
   PointCloud cloud;  // map frame
   std::size_t keyframes = 0, points_read = 0;
+  std::shared_ptr<const void> lease;  // what the service counts against its limits until the answer is sent
 };
 
 enum class TrajectoryFormat { kKitti, kTum, kGeoJson };
@@ -172,6 +174,7 @@ struct Download {
   std::string filename;
   std::string body;
   std::map<std::string, std::string> headers;  // extra response headers (e.g. a PCD's georeference)
+  std::shared_ptr<const void> lease;           // held until the answer is sent
 };
 
 struct Health {

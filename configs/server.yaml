@@ -34,7 +34,9 @@ tokens:
 limits:
   max_scan_bytes: 67108864     # largest scan upload body, bytes (a KITTI scan is ~2 MB); larger: 413
   max_json_bytes: 8388608      # largest JSON or OXTS body (GPS, IMU, requests), bytes; larger: 413
-  max_json_points: 2000000     # most points a JSON region answer holds; more: 413 (PCD answers have no limit)
+  max_json_points: 2000000     # most points a JSON region answer holds; more: 413 (ask for PCD)
+  max_answer_points: 20000000  # most points any region answer or export holds; more: 413 (a larger voxel, a smaller box)
+  max_heavy_answers: 4         # region points and exports built or sent at once; more: 503 with Retry-After
   max_pending_scans: 5000      # per session, scans received but not yet mapped; more: 429 with Retry-After; 0 = no limit
   max_inflight_uploads: 16     # scan uploads being decoded and stored at once; more: 503 with Retry-After
 

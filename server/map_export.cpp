@@ -50,11 +50,15 @@ api::Download build_export(const storage::MapStore& store, const ExportScope& sc
     d.headers["X-Artslam-Leaves"] = std::to_string(octree.leaves());
     return d;
   }
-  const auto region = points_of(store, scope);
+  auto region = points_of(store, scope);
+  if (region.cloud.size() > scope.max_points)
+    throw api::payload_too_large(std::to_string(region.cloud.size()) + " points are more than one export may hold (" +
+                                 std::to_string(scope.max_points) + "); ask for a larger voxel or a smaller box");
   MapCloud points;
   points.points.reserve(region.cloud.size());
   for (const auto& p : region.cloud.points) points.points.push_back(p.cast<double>());
-  points.intensity = region.cloud.intensity;
+  points.intensity = std::move(region.cloud.intensity);
+  region.cloud = PointCloud{};  // one copy at a time
   if (request.crs != "enu" && !scope.map.origin)
     throw api::conflict("map '" + scope.map.name + "' has no geodetic origin (no GPS fix yet): only crs=enu exports");
   d.filename = stem + "." + request.format;

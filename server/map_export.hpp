@@ -1,4 +1,5 @@
 #pragma once
+#include <limits>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -17,6 +18,7 @@ struct ExportScope {
   std::optional<storage::BBox> enu;  // neither box: everything
   std::optional<storage::BBoxWgs84> wgs84;
   double voxel = 0;  // m; > 0: points merged on this grid (0: every keyframe point)
+  std::size_t max_points = std::numeric_limits<std::size_t>::max();  // more: 413
 };
 
 // Builds the file of an export (PCD or PLY in ENU, UTM or ECEF; OctoMap .bt) into `dir` with core's

@@ -78,6 +78,8 @@ ServerApp::ServerApp(const ServerConfig& config, Logger& log, RunnerFactoryMaker
   service.base_config = load_config_layers(config_.slam.configs);
   service.max_pending_scans = config_.limits.max_pending_scans;
   service.max_inflight_uploads = config_.limits.max_inflight_uploads;
+  service.max_heavy_answers = config_.limits.max_heavy_answers;
+  service.max_answer_points = config_.limits.max_answer_points;
   service.scratch_dir = config_.store.scratch_dir;
   service.version = routes_.version;
 

@@ -45,6 +45,8 @@ std::vector<Field> fields(ServerConfig& c) {
           {"limits.max_scan_bytes", &c.limits.max_scan_bytes},
           {"limits.max_json_bytes", &c.limits.max_json_bytes},
           {"limits.max_json_points", &c.limits.max_json_points},
+          {"limits.max_answer_points", &c.limits.max_answer_points},
+          {"limits.max_heavy_answers", &c.limits.max_heavy_answers},
           {"limits.max_pending_scans", &c.limits.max_pending_scans},
           {"limits.max_inflight_uploads", &c.limits.max_inflight_uploads},
           {"slam.configs", &c.slam.configs},
@@ -107,6 +109,8 @@ void validate(const ServerConfig& c, const std::string& source) {
   if (c.limits.max_scan_bytes < 16) fail(source, "limits.max_scan_bytes", "must be at least 16");
   if (c.limits.max_json_bytes < 1024) fail(source, "limits.max_json_bytes", "must be at least 1024");
   check_range(source, "limits.max_inflight_uploads", c.limits.max_inflight_uploads, 1, 4096);
+  check_range(source, "limits.max_heavy_answers", c.limits.max_heavy_answers, 1, 1024);
+  if (c.limits.max_answer_points < 1) fail(source, "limits.max_answer_points", "must be at least 1");
   for (const auto& t : c.tokens.read_write)
     if (t.size() < 8) fail(source, "tokens.read_write", "tokens must have at least 8 characters");
   for (const auto& t : c.tokens.read_only)

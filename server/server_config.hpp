@@ -37,7 +37,9 @@ struct ServerConfig {
   struct Limits {
     std::size_t max_scan_bytes = 64u << 20;    // a scan upload body (413 above)
     std::size_t max_json_bytes = 8u << 20;     // a JSON or OXTS body (413 above)
-    std::size_t max_json_points = 2'000'000;   // points in a JSON region answer (413 above; PCD has no limit)
+    std::size_t max_json_points = 2'000'000;   // points in a JSON region answer (413 above)
+    std::size_t max_answer_points = 20'000'000;  // points in any region answer or export (413 above)
+    int max_heavy_answers = 4;                 // region points and exports built or sent at once (503 above)
     std::size_t max_pending_scans = 5000;      // per session, received but not processed (429 above); 0 = none
     int max_inflight_uploads = 16;             // scan uploads being decoded and stored at once (503 above)
   } limits;

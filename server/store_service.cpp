@@ -42,6 +42,18 @@ class InflightSlot {
 
 }  // namespace
 
+std::shared_ptr<const void> StoreService::heavy_lease() {
+  if (heavy_->fetch_add(1) >= options_.max_heavy_answers) {
+    heavy_->fetch_sub(1);
+    ++refused_heavy_;
+    throw api::unavailable("the server is building or sending " + std::to_string(options_.max_heavy_answers) +
+                               " large answers already; retry shortly",
+                           1);
+  }
+  // Returned when the answer's last byte is sent (the routes hold it that long), from whichever thread.
+  return std::shared_ptr<const void>(nullptr, [count = heavy_](const void*) { count->fetch_sub(1); });
+}
+
 StoreService::StoreService(storage::MapStore& store, SessionWorkers& workers, ServiceOptions options, Logger& log)
     : store_(store), workers_(workers), options_(std::move(options)), log_(log) {}
 
@@ -365,7 +377,8 @@ std::string StoreService::metrics() {
   out << "# HELP artslam_backpressure_total Uploads refused to slow a client down (it retries).\n"
          "# TYPE artslam_backpressure_total counter\n"
       << "artslam_backpressure_total{reason=\"pending_scans\"} " << refused_pending_ << '\n'
-      << "artslam_backpressure_total{reason=\"inflight_uploads\"} " << refused_inflight_ << '\n';
+      << "artslam_backpressure_total{reason=\"inflight_uploads\"} " << refused_inflight_ << '\n'
+      << "artslam_backpressure_total{reason=\"heavy_answers\"} " << refused_heavy_ << '\n';
   gauge("artslam_uploads_inflight", "Scan uploads being stored now (limits.max_inflight_uploads above: 503).",
         static_cast<double>(inflight_.load()));
   const WorkerStats w = workers_.stats();

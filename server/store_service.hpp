@@ -15,6 +15,8 @@ struct ServiceOptions {
   SlamConfig base_config;                 // every session's config before its own overlays
   std::size_t max_pending_scans = 5000;   // per session, received but not processed: above, 429; 0 = none
   int max_inflight_uploads = 16;          // scan uploads stored at once: above, 503
+  int max_heavy_answers = 4;              // region points and exports built or sent at once: above, 503
+  std::size_t max_answer_points = 20'000'000;  // points one region or export answer may hold: above, 413
   std::filesystem::path scratch_dir;      // where downloads are built ("" = the system temp folder)
   std::string version;
 };
@@ -77,6 +79,9 @@ class StoreService : public api::MapService {
   std::chrono::steady_clock::time_point started_ = std::chrono::steady_clock::now();
   std::atomic<bool> stopping_{false};
   std::atomic<int> inflight_{0};
+  std::shared_ptr<std::atomic<int>> heavy_ = std::make_shared<std::atomic<int>>(0);
+  std::atomic<std::uint64_t> refused_heavy_{0};
+  std::shared_ptr<const void> heavy_lease();  // 503 when max_heavy_answers are out
   std::atomic<std::uint64_t> scans_stored_{0}, scans_repeated_{0}, scan_bytes_{0}, refused_pending_{0},
       refused_inflight_{0}, gps_stored_{0}, imu_stored_{0};
 };

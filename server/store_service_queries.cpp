@@ -88,11 +88,14 @@ api::RegionPoints StoreService::region_points(const std::string& map, const api:
   storage::PointsOptions o;
   if (query.session) o.session = resolve_session(m, *query.session).id;
   o.voxel = query.voxel;
-  return answer_errors([&] {
-    auto points = query.enu ? store_.points_in_box(m.id, to_store(*query.enu), o)
-                            : store_.points_in_box(m.id, to_store(*query.wgs84), o);
-    return api::RegionPoints{std::move(points.cloud), points.keyframes, points.points_read};
+  auto lease = heavy_lease();
+  auto points = answer_errors([&] {
+    return query.enu ? store_.points_in_box(m.id, to_store(*query.enu), o) : store_.points_in_box(m.id, to_store(*query.wgs84), o);
   });
+  if (points.cloud.size() > options_.max_answer_points)
+    throw api::payload_too_large(std::to_string(points.cloud.size()) + " points are more than one answer may hold (" +
+                                 std::to_string(options_.max_answer_points) + "); ask for a larger voxel or a smaller box");
+  return api::RegionPoints{std::move(points.cloud), points.keyframes, points.points_read, std::move(lease)};
 }
 
 api::Download StoreService::export_map(const std::string& map, const api::ExportRequest& request) {
@@ -102,7 +105,11 @@ api::Download StoreService::export_map(const std::string& map, const api::Export
   scope.voxel = request.voxel.value_or(options_.base_config.map.voxel_resolution);
   if (request.enu) scope.enu = to_store(*request.enu);
   if (request.wgs84) scope.wgs84 = to_store(*request.wgs84);
-  return answer_errors([&] { return build_export(store_, scope, request, options_.base_config.map, options_.scratch_dir); });
+  scope.max_points = options_.max_answer_points;
+  auto lease = heavy_lease();
+  auto d = answer_errors([&] { return build_export(store_, scope, request, options_.base_config.map, options_.scratch_dir); });
+  d.lease = std::move(lease);
+  return d;
 }
 
 }  // namespace artslam::server

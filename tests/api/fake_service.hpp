@@ -156,7 +156,7 @@ class FakeService : public api::MapService {
     std::lock_guard lock(mutex);
     find_map(map);
     if (session) find_session(map, *session);
-    return {"text/plain", "trajectory." + std::string(api::to_string(format)), "1 0 0 0 0 1 0 0 0 0 1 0\n", {}};
+    return {"text/plain", "trajectory." + std::string(api::to_string(format)), "1 0 0 0 0 1 0 0 0 0 1 0\n", {}, nullptr};
   }
   std::vector<api::KeyframeView> region_keyframes(const std::string& map, const api::RegionQuery& q) override {
     std::lock_guard lock(mutex);
@@ -183,7 +183,7 @@ class FakeService : public api::MapService {
     std::lock_guard lock(mutex);
     find_map(map);
     last_export = r;
-    return {"application/octet-stream", "map." + r.format, "bytes", {{"X-Test", "1"}}};
+    return {"application/octet-stream", "map." + r.format, "bytes", {{"X-Test", "1"}}, nullptr};
   }
   std::vector<api::LoopView> loops(const std::string& map, const std::optional<std::string>& session) override {
     std::lock_guard lock(mutex);
@@ -233,7 +233,7 @@ class FakeService : public api::MapService {
     std::lock_guard lock(mutex);
     find_session(map, session);
     last_plot = plot;
-    return {"image/svg+xml", "", "<svg/>", {}};
+    return {"image/svg+xml", "", "<svg/>", {}, nullptr};
   }
   api::Health health() override { return {}; }
   std::string metrics() override { return "artslam_fake_up 1\n"; }

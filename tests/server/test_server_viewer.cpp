@@ -9,6 +9,7 @@
 #include "api/bodies.hpp"
 #include "app_harness.hpp"
 #include "child_process.hpp"
+#include "raw_http.hpp"
 #include "core/config/config.hpp"
 #include "core/eval/report.hpp"
 #include "core/io/dataset.hpp"
@@ -217,4 +218,61 @@ TEST(ServerViewer, TheReportOfASessionStillReceivingCoversTheScansSoFar) {
   // Truth moves 1 m, the estimate stays: after the SE(3) alignment the error is ±0.5 m.
   EXPECT_NEAR(report["evaluation"]["ate"]["rmse"].get<double>(), 0.5, 1e-9);
   EXPECT_NEAR(report["series"]["distance_m"][1].get<double>(), 1.0, 1e-12);
+}
+
+// Issue 14, item 8: region answers stream from one copy of the points (JSON ≈40 bytes a point, not ≈300),
+// hold their heavy-answer lease until sent, and are capped: a client that does not read its answer holds one
+// of limits.max_heavy_answers (1 here) and the next is 503; beyond limits.max_answer_points, 413.
+TEST(ServerViewer, LargeAnswersStreamTheSamePointsHoldTheirLeaseUntilSentAndAreCapped) {
+  TempDir dir;
+  const auto store_path = dir / "store.db";
+  map_simulated_drive(dir.path(), store_path);
+  if (HasFatalFailure()) return;
+  FakeRunnerControl control;
+  auto config = test::test_config(store_path);
+  config.limits.max_heavy_answers = 1;
+  config.limits.max_json_points = 100'000'000;
+  std::size_t total = 0;
+  {
+    AppHarness h(config, control);
+    auto c = client(h, kReadToken);
+    const std::string all = "/v1/maps/town/points?bbox=-1e6,-1e6,1e6,1e6&voxel=0.5";
+    const auto pcd = c.Get(all);
+    ASSERT_TRUE(pcd);
+    ASSERT_EQ(pcd->status, 200);
+    const auto json = json_of(c.Get(all + "&format=json"), 200);
+    total = json["count"].get<std::size_t>();
+    ASSERT_GT(total, 1000u);
+    ASSERT_EQ(json["points"].size(), total);
+    const std::size_t data = pcd->body.find("DATA binary\n") + 12;
+    ASSERT_EQ(pcd->body.size(), data + 16 * total);
+    for (std::size_t i = 0; i < total; i += 97) {
+      float rec[4];
+      std::memcpy(rec, pcd->body.data() + data + 16 * i, sizeof rec);
+      for (int k = 0; k < 4; ++k) ASSERT_EQ(json["points"][i][k].get<float>(), rec[k]) << i;
+    }
+    std::printf("%zu points: PCD %zu bytes, JSON %zu bytes\n", total, pcd->body.size(), json.dump().size());
+
+    // A client that asks for every point and reads nothing holds the one lease.
+    test::RawConnection stalled(h.port());
+    stalled.send("GET /v1/maps/town/points?bbox=-1e6,-1e6,1e6,1e6&voxel=0 HTTP/1.1\r\nHost: x\r\nAuthorization: Bearer " +
+                 kReadToken + "\r\n\r\n");
+    std::this_thread::sleep_for(1500ms);
+    const auto busy = c.Get(all);
+    ASSERT_TRUE(busy);
+    EXPECT_EQ(busy->status, 503) << busy->body;
+    EXPECT_TRUE(busy->has_header("Retry-After"));
+    stalled.receive(30.0);  // read it all: the lease goes back
+  }
+  {
+    AppHarness h(config, control);
+    auto c = client(h, kReadToken);
+    EXPECT_EQ(c.Get("/v1/maps/town/points?bbox=-1e6,-1e6,1e6,1e6&voxel=0.5")->status, 200);
+  }
+  config.limits.max_answer_points = total - 1;
+  AppHarness h(config, control);
+  auto c = client(h, kReadToken);
+  const auto capped = json_of(c.Get("/v1/maps/town/points?bbox=-1e6,-1e6,1e6,1e6&voxel=0.5"), 413);
+  EXPECT_THAT(capped["detail"].get<std::string>(), HasSubstr("larger voxel"));
+  EXPECT_EQ(c.Get("/v1/maps/town/export?format=pcd&voxel=0.5")->status, 413);
 }
