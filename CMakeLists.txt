@@ -12,6 +12,16 @@ set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
 
 option(ARTSLAM_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(ARTSLAM_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+# libFuzzer harnesses of every parser of outside input (tests/fuzz): a build of its own with clang, every
+# target instrumented, ASan + UBSan on (tools/fuzz.sh; tools/dev.sh test runs each for a short while).
+option(ARTSLAM_FUZZ "Build only the libraries and the libFuzzer harnesses (needs clang)" OFF)
+if(ARTSLAM_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "ARTSLAM_FUZZ needs clang: cmake -DCMAKE_CXX_COMPILER=clang++ -DARTSLAM_FUZZ=ON")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
@@ -66,6 +76,11 @@ set(ARTSLAM_INSTALL_DATADIR ${CMAKE_INSTALL_DATADIR}/artslam)
 add_subdirectory(core)
 add_subdirectory(storage)
 add_subdirectory(api)
+if(ARTSLAM_FUZZ)
+  enable_testing()
+  add_subdirectory(tests/fuzz)
+  return()
+endif()
 add_subdirectory(server)
 add_subdirectory(tools)
 

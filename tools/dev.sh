@@ -89,14 +89,33 @@ serve_demo() {
   echo "== artslam-server stopped"
 }
 
+# The libFuzzer harnesses (tests/fuzz), built with clang in a build of their own, each run for
+# FUZZ_SECONDS (default 20) on its seeds; tools/fuzz.sh runs them longer.
+fuzz_tests() {
+  local dir="${FUZZ_BUILD_DIR:-$ROOT/build-fuzz}"
+  cmake -S "$ROOT" -B "$dir" -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_COMPILER=clang++ -DARTSLAM_FUZZ=ON \
+    -DARTSLAM_FUZZ_SECONDS="${FUZZ_SECONDS:-20}" >/dev/null
+  cmake --build "$dir" -j "$JOBS"
+  local log="$dir/fuzz.log" status=0
+  ctest --test-dir "$dir" -j "$JOBS" -V -L fuzz > "$log" 2>&1 || status=$?
+  grep -E "^[0-9]+: (#[0-9]+ +DONE|stat::number_of_executed_units)|tests passed|\*\*\*Failed" "$log" || true
+  if [ "$status" -ne 0 ]; then
+    grep -E "the harness failed|ERROR|SUMMARY" "$log" | head -40
+    echo "a fuzz harness failed; see $log" >&2
+    return 1
+  fi
+}
+
 run_tests() {
   setup
   build -DARTSLAM_REQUIRE_BROWSER_TESTS=ON
   ctest --test-dir "$BUILD_DIR" -j "$JOBS" --output-on-failure --timeout 900
+  fuzz_tests
 }
 
 case "${1:-}" in
   demo) demo ;;
   test) run_tests ;;
+  fuzz) setup; fuzz_tests ;;
   *) echo "usage: tools/dev.sh demo|test" >&2; exit 2 ;;
 esac

@@ -8,6 +8,7 @@ PACKAGES=(
   libpcl-dev liboctomap-dev libeigen3-dev libceres-dev libsqlite3-dev sqlite3 libgeographiclib-dev
   libgtest-dev libgmock-dev libcpp-httplib-dev libmicrohttpd-dev nlohmann-json3-dev libyaml-cpp-dev libnanoflann-dev
   libtbb-dev libcli11-dev libbenchmark-dev
+  clang libclang-rt-14-dev
   chromium chromium-driver
 )
 # The web viewer is built with Node.js and npm (server/web/package.json). A machine that has them already
