@@ -16,7 +16,7 @@ run() {
   mkdir -p "$corpus"
   local start=$SECONDS status=0
   "$DIR/tests/fuzz/$name" -runs="$RUNS" -timeout=10 -rss_limit_mb=2048 -max_len=262144 -print_final_stats=1 \
-    -artifact_prefix="$corpus/crash-" "$corpus" "$ROOT/tests/fuzz/corpus/$name" > "$corpus.long.log" 2>&1 || status=$?
+    -artifact_prefix="$corpus/" "$corpus" "$ROOT/tests/fuzz/corpus/$name" > "$corpus.long.log" 2>&1 || status=$?
   local last execs rss
   last="$(grep -E '^#[0-9]+' "$corpus.long.log" | tail -1)"
   execs="$(sed -n 's/^stat::number_of_executed_units: *//p' "$corpus.long.log")"

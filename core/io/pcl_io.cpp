@@ -123,6 +123,19 @@ std::string lower_extension(const std::filesystem::path& file) {
   return ext;
 }
 
+// PCL's readers throw standard exceptions on some malformed headers (std::out_of_range from a key without a
+// value, found by tests/fuzz/fuzz_clouds): every reader here reports an IoError instead.
+template <class F>
+auto pcl_read(const std::filesystem::path& name, const char* what, F&& read) {
+  try {
+    return read();
+  } catch (const IoError&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw IoError(name, std::string(what) + " (" + e.what() + ")");
+  }
+}
+
 }  // namespace
 
 PointCloudPtr read_pcd(const std::filesystem::path& file, CloudReadReport* report) {
@@ -133,7 +146,7 @@ PointCloudPtr read_pcd(const std::filesystem::path& file, CloudReadReport* repor
   Eigen::Quaternionf orientation;
   int version = 0;
   pcl::PCDReader reader;
-  if (reader.read(file.string(), blob, origin, orientation, version) < 0)
+  if (pcl_read(file, "not a readable PCD file", [&] { return reader.read(file.string(), blob, origin, orientation, version); }) < 0)
     throw IoError(file, "not a readable PCD file (bad header, or truncated data)");
   return from_blob(file, blob, report);
 }
@@ -150,19 +163,22 @@ PointCloudPtr parse_pcd(std::string_view bytes, const std::string& name, CloudRe
   int version = 0, data_type = 0;
   unsigned int data_idx = 0;
   pcl::PCDReader reader;
-  if (reader.readHeader(in, blob, origin, orientation, version, data_type, data_idx) < 0)
+  if (pcl_read(name, "not a readable PCD header",
+               [&] { return reader.readHeader(in, blob, origin, orientation, version, data_type, data_idx); }) < 0)
     throw IoError(name, "not a readable PCD header");
   if (data_idx > bytes.size()) throw IoError(name, "truncated: the body starts past the end");
   int rc = 0;
   if (data_type == 0) {
     in.clear();
     in.seekg(data_idx);
-    rc = reader.readBodyASCII(in, blob, version);
+    rc = pcl_read(name, "not a readable PCD body", [&] { return reader.readBodyASCII(in, blob, version); });
   } else {
     const std::size_t needed = data_type == 2 ? 8 : blob.data.size();
     if (bytes.size() - data_idx < needed) throw IoError(name, "truncated: the binary body is short");
-    rc = reader.readBodyBinary(reinterpret_cast<const unsigned char*>(bytes.data()), blob, version, data_type == 2,
-                               data_idx);
+    rc = pcl_read(name, "not a readable PCD body", [&] {
+      return reader.readBodyBinary(reinterpret_cast<const unsigned char*>(bytes.data()), blob, version, data_type == 2,
+                                   data_idx);
+    });
   }
   if (rc < 0) throw IoError(name, "not a readable PCD body (bad values, or truncated data)");
   return from_blob(name, blob, report);
@@ -175,7 +191,7 @@ PointCloudPtr read_ply(const std::filesystem::path& file, CloudReadReport* repor
   Eigen::Vector4f origin;
   Eigen::Quaternionf orientation;
   int version = 0;
-  if (reader.read(file.string(), blob, origin, orientation, version) < 0)
+  if (pcl_read(file, "not a readable PLY file", [&] { return reader.read(file.string(), blob, origin, orientation, version); }) < 0)
     throw IoError(file, "not a readable PLY file (bad header, or truncated data)");
   return from_blob(file, blob, report);
 }

@@ -185,6 +185,15 @@ TEST(CloudIo, AsciiPcdBodiesMustHoldExactlyTheDeclaredValues) {
     EXPECT_THAT(error_of([&] { parse_pcd(head + body, "bad.pcd"); }), HasSubstr(message)) << body;
 }
 
+// Found by tests/fuzz/fuzz_clouds: a second DATA line without a value made PCL's header reader throw
+// std::out_of_range (an upload's 500); every PCL failure is an IoError naming the input.
+TEST(CloudIo, AHeaderPclChokesOnIsAnIoError) {
+  std::string pcd = "VERSION 0.7\nFIELDS x y z intensity\nSIZE 4 4 4 4\nTYPE F F F F\nCOUNT 1 1 1 1\nWIDTH 2\nHEIGHT 1\n"
+                    "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 2\nDATA binary\nDATA";
+  pcd += std::string(28, '\0');
+  EXPECT_THAT(error_of([&] { parse_pcd(pcd, "choke.pcd"); }), HasSubstr("choke.pcd: not a readable PCD header ("));
+}
+
 TEST(CloudIo, PlyWithDoubleCoordinatesIsRead) {
   TempDir dir;
   write_text(dir / "d.ply",

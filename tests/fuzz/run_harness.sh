@@ -10,7 +10,7 @@ if [ -d "$src/regressions/$name" ] && [ -n "$(ls -A "$src/regressions/$name")" ]
 fi
 [ -d "$src/corpus/$name" ] && cp "$src/corpus/$name"/* "$corpus.seed/"
 "$program" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len=262144 -print_final_stats=1 \
-  -artifact_prefix="$corpus/crash-" "$corpus" "$corpus.seed" > "$corpus.log" 2>&1
+  -artifact_prefix="$corpus/" "$corpus" "$corpus.seed" > "$corpus.log" 2>&1
 status=$?
 grep -E "^#[0-9]+ +DONE|stat::number_of_executed_units|stat::peak_rss_mb" "$corpus.log"
 if [ $status -ne 0 ]; then
