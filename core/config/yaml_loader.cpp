@@ -8,6 +8,7 @@
 #include <fstream>
 #include <limits>
 #include <set>
+#include <optional>
 #include <sstream>
 
 #include "core/config/config.hpp"
@@ -97,10 +98,45 @@ class LayerLoader {
     int column = 0;
   };
 
+  // The line (1-based) of a document marker ('---' or '...' at the start of a line) after the first
+  // document's content, if any.
+  static std::optional<int> second_document_line(const std::string& text) {
+    std::istringstream in(text);
+    bool content = false;
+    int n = 0;
+    for (std::string line; std::getline(in, line);) {
+      ++n;
+      const bool marker = (line.rfind("---", 0) == 0 || line.rfind("...", 0) == 0) &&
+                          (line.size() == 3 || line[3] == ' ' || line[3] == '\t' || line[3] == '\r');
+      if (marker && content) return n;
+      const auto first = line.find_first_not_of(" \t\r");
+      if (!marker && first != std::string::npos && line[first] != '#' && line[0] != '%') content = true;
+    }
+    return std::nullopt;
+  }
+
+  // Anything but blank lines, comments, directives and document markers, or an explicit null.
+  static bool has_content(const std::string& text) {
+    std::istringstream in(text);
+    for (std::string line; std::getline(in, line);) {
+      const auto first = line.find_first_not_of(" \t\r");
+      if (first == std::string::npos || line[first] == '#' || line[0] == '%') continue;
+      const std::string rest = line.substr(first, line.find_last_not_of(" \t\r") - first + 1);
+      if (rest == "---" || rest == "..." || rest == "~" || rest == "null" || rest == "{}") continue;
+      return true;
+    }
+    return false;
+  }
+
   std::vector<SetKey> load(const std::string& text) {
+    // One document: YAML::Load, not LoadAll, which loops forever on a text that starts with ',' (yaml-cpp 0.7;
+    // found by tests/fuzz/fuzz_config: a session's 10 KB overlay held a server thread for good). A second
+    // document is found by its marker instead.
     std::vector<YAML::Node> documents;
     try {
-      documents = YAML::LoadAll(text);
+      documents.push_back(YAML::Load(text));
+      if (const auto line = second_document_line(text))
+        throw ConfigError(source_, "", "expected one YAML document, found another at line " + std::to_string(*line), *line, 1);
     } catch (const YAML::ParserException& e) {
       const std::string near = key_before_line(text, e.mark.line);
       throw ConfigError(source_, "",
@@ -111,6 +147,8 @@ class LayerLoader {
     }
     if (documents.size() > 1)
       fail("", documents[1].Mark(), "expected one YAML document, found " + std::to_string(documents.size()));
+    if (documents[0].IsNull() && has_content(text))  // what Load makes of a stray ',' and the like
+      throw ConfigError(source_, "", "not a YAML mapping of sections (the text holds no key: value)", 1, 1);
     if (!documents.empty() && !documents[0].IsNull()) {
       if (!documents[0].IsMap())
         fail("", documents[0].Mark(), "expected a mapping of sections at the top level, got " +

@@ -19,7 +19,18 @@ OxtsRecord parse_oxts_line(const std::string& line, const std::filesystem::path&
                       &r.wu,  &r.pos_accuracy, &r.vel_accuracy};
   for (std::size_t i = 0; i < 25; ++i) *fields[i] = v[i];
   int* modes[] = {&r.navstat, &r.numsats, &r.posmode, &r.velmode, &r.orimode};
-  for (std::size_t i = 0; i < 5; ++i) *modes[i] = std::isfinite(v[25 + i]) ? static_cast<int>(v[25 + i]) : -1;
+  static constexpr const char* kModeNames[] = {"navstat", "numsats", "posmode", "velmode", "orimode"};
+  for (std::size_t i = 0; i < 5; ++i) {
+    const double m = v[25 + i];
+    if (!std::isfinite(m)) {
+      *modes[i] = -1;  // unknown
+      continue;
+    }
+    // Small codes and counts: beyond int, the cast itself would be undefined (found by tests/fuzz/fuzz_text_files).
+    if (m < -1 || m > 1e6 || m != std::floor(m))
+      throw IoError(file, line_no, std::string("OXTS ") + kModeNames[i] + " must be a whole number from -1 to 1e6");
+    *modes[i] = static_cast<int>(m);
+  }
   return r;
 }
 

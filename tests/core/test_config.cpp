@@ -234,6 +234,9 @@ TEST(Config, NonMappingSectionAndDocumentAreRejected) {
   expect_error("- prefilter\n- loop\n", "", "expected a mapping of sections at the top level");
   expect_error("run:\n  threaded: true\n  threaded: false\n", "run.threaded", "duplicate key");
   expect_error("run:\n  threaded: true\n---\nrun:\n  threaded: false\n", "", "expected one YAML document");
+  // yaml-cpp's LoadAll loops forever on a leading ',' (found by tests/fuzz/fuzz_config); Load refuses it.
+  expect_error(", a\n", "", "");
+  expect_error(",\n", "", "");
 }
 
 TEST(Config, FailedApplyLeavesTheConfigUnchanged) {
