@@ -167,6 +167,22 @@ PointCloudPtr parse_pcd(std::string_view bytes, const std::string& name, CloudRe
                [&] { return reader.readHeader(in, blob, origin, orientation, version, data_type, data_idx); }) < 0)
     throw IoError(name, "not a readable PCD header");
   if (data_idx > bytes.size()) throw IoError(name, "truncated: the body starts past the end");
+  // PCL sizes its buffer from the header as *it* read it (which may differ from our check's reading of a
+  // malformed one): bound that by the bytes there are before it allocates (found by tests/fuzz/fuzz_clouds: an
+  // 890-byte header had it allocate 2 GB).
+  const std::uint64_t need = std::uint64_t{blob.width} * blob.height * blob.point_step;
+  const std::uint64_t body = bytes.size() - data_idx;
+  if (data_type == 0 && std::uint64_t{blob.width} * blob.height > body)
+    throw IoError(name, "truncated: the header declares more points than the ascii body has bytes");
+  if (data_type == 1 && need > body) throw IoError(name, "truncated: the binary body is shorter than its header says");
+  if (data_type == 2) {
+    std::uint32_t sizes[2] = {0, 0};
+    if (body < 8) throw IoError(name, "truncated: binary_compressed body has no size header");
+    std::memcpy(sizes, bytes.data() + data_idx, sizeof sizes);
+    // LZF expands at most ~100 times: a larger claim is not this body's.
+    if (sizes[1] != need || sizes[0] > body - 8 || need > 128 * std::uint64_t{sizes[0]} + 1024)
+      throw IoError(name, "binary_compressed body sizes do not match its header");
+  }
   int rc = 0;
   if (data_type == 0) {
     in.clear();
