@@ -168,10 +168,12 @@ MHD_Result add_param(void* cls, MHD_ValueKind, const char* key, std::size_t key_
 
 bool large_or_unknown_body(const httplib::Request& req) {
   if (req.has_header("Transfer-Encoding")) return true;
-  if (!req.has_header("Content-Length")) return false;
-  const std::string text = req.get_header_value("Content-Length");
-  if (text.empty() || text.size() > 19 || text.find_first_not_of("0123456789") != std::string::npos) return true;
-  return req.get_header_value_count("Content-Length") > 1 || std::stoull(text) > kDrainBeforeClosing;
+  try {
+    const auto length = declared_length(req);
+    return length && *length > kDrainBeforeClosing;
+  } catch (const ApiError&) {
+    return true;  // a length that cannot be trusted frames nothing
+  }
 }
 
 sockaddr_storage resolve(const std::string& host, int port) {

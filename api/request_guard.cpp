@@ -12,8 +12,15 @@ namespace artslam::api {
 
 namespace {
 
-// Exactly one decimal Content-Length (RFC 9112 §6.3: a list, a sign or a second header is an error, and two
-// that differ are how requests are smuggled past a proxy).
+bool chunked(const httplib::Request& req) {
+  std::string te = req.get_header_value("Transfer-Encoding");
+  for (auto& c : te) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return te.find("chunked") != std::string::npos;
+}
+
+}  // namespace
+
+// Two Content-Lengths that differ are how requests are smuggled past a proxy.
 std::optional<std::uint64_t> declared_length(const httplib::Request& req) {
   const std::size_t count = req.get_header_value_count("Content-Length");
   if (count == 0) return std::nullopt;
@@ -25,14 +32,6 @@ std::optional<std::uint64_t> declared_length(const httplib::Request& req) {
     throw bad_request("the request has both Content-Length and Transfer-Encoding; send one");
   return std::stoull(text);
 }
-
-bool chunked(const httplib::Request& req) {
-  std::string te = req.get_header_value("Transfer-Encoding");
-  for (auto& c : te) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return te.find("chunked") != std::string::npos;
-}
-
-}  // namespace
 
 void RouteTable::add_page(const std::string& pattern, Handler handler) {
   routes_.push_back(Route{"GET", pattern, std::regex(pattern), Access::kOpen, 0, false, std::move(handler)});

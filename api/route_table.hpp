@@ -29,6 +29,10 @@ struct Route {
   Handler handler;
 };
 
+// The request's one decimal Content-Length, if it has one; ApiError bad_request for a second header, a list, a
+// sign, or Transfer-Encoding beside it (RFC 9112 §6.3).
+std::optional<std::uint64_t> declared_length(const httplib::Request& req);
+
 class RouteTable {
  public:
   RouteTable(const RouteOptions& options, HttpMetrics& metrics) : options_(options), metrics_(metrics) {}
