@@ -11,6 +11,7 @@
 
 #include "core/io/cloud_io.hpp"
 #include "core/io/io_error.hpp"
+#include "core/io/text_parse.hpp"
 #include "core/io/pcd_header.hpp"
 
 namespace artslam {
@@ -139,16 +140,9 @@ auto pcl_read(const std::filesystem::path& name, const char* what, F&& read) {
 }  // namespace
 
 PointCloudPtr read_pcd(const std::filesystem::path& file, CloudReadReport* report) {
+  // A file gets the checks of an upload: PCL's file reader trusts sizes the bytes do not back.
   require_file(file);
-  check_pcd_file(file);
-  pcl::PCLPointCloud2 blob;
-  Eigen::Vector4f origin;
-  Eigen::Quaternionf orientation;
-  int version = 0;
-  pcl::PCDReader reader;
-  if (pcl_read(file, "not a readable PCD file", [&] { return reader.read(file.string(), blob, origin, orientation, version); }) < 0)
-    throw IoError(file, "not a readable PCD file (bad header, or truncated data)");
-  return from_blob(file, blob, report);
+  return parse_pcd(read_bytes(file), file.string(), report);
 }
 
 PointCloudPtr parse_pcd(std::string_view bytes, const std::string& name, CloudReadReport* report) {

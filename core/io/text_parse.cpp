@@ -43,14 +43,16 @@ std::vector<std::string> split_lines(std::string_view text) {
   return lines;
 }
 
-std::vector<std::string> read_lines(const std::filesystem::path& file) {
+std::string read_bytes(const std::filesystem::path& file) {
   std::ifstream in(file, std::ios::binary);
   if (!in) throw IoError(file, "cannot open file");
   std::ostringstream text;
   text << in.rdbuf();
   if (in.bad()) throw IoError(file, "read error");
-  return split_lines(text.str());
+  return std::move(text).str();
 }
+
+std::vector<std::string> read_lines(const std::filesystem::path& file) { return split_lines(read_bytes(file)); }
 
 bool is_blank(std::string_view line) {
   for (char c : line)

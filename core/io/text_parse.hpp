@@ -13,6 +13,8 @@ std::optional<std::vector<double>> parse_numbers(std::string_view line);
 
 // The lines of a text, without trailing '\r' (a final line break ends the last line, it starts none).
 std::vector<std::string> split_lines(std::string_view text);
+// A whole file's bytes. Throws IoError if it cannot be read.
+std::string read_bytes(const std::filesystem::path& file);
 // The lines of a text file, as split_lines. Throws IoError if the file cannot be read.
 std::vector<std::string> read_lines(const std::filesystem::path& file);
 

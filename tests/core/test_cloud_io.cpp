@@ -194,6 +194,26 @@ TEST(CloudIo, AHeaderPclChokesOnIsAnIoError) {
   EXPECT_THAT(error_of([&] { parse_pcd(pcd, "choke.pcd"); }), HasSubstr("choke.pcd: not a readable PCD header ("));
 }
 
+// Issue 14: a PCD *file* gets the same bounds as an uploaded body. The fuzzer's 890-byte header that PCL
+// reads otherwise than our check (it would allocate 2 GB) is refused from a file too.
+TEST(CloudIo, APcdFileIsBoundedLikeAnUpload) {
+  std::ifstream in(std::filesystem::path(ARTSLAM_SOURCE_DIR) / "tests/fuzz/regressions/fuzz_clouds/pcl-header-2gb-allocation",
+                   std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  ASSERT_GT(bytes.size(), 100u);
+  bytes.erase(0, 1);  // the harness's selector byte
+  TempDir dir;
+  write_text(dir / "huge.pcd", bytes);
+  const std::string error = error_of([&] { read_pcd(dir / "huge.pcd"); });
+  EXPECT_THAT(error, HasSubstr("huge.pcd"));
+  EXPECT_EQ(error, error_of([&] { parse_pcd(bytes, (dir / "huge.pcd").string()); }));  // one reader, one answer
+  // A good file still reads, with its header's fields.
+  const std::string good = "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 1\nHEIGHT 1\n"
+                           "POINTS 1\nDATA ascii\n1 2 3\n";
+  write_text(dir / "good.pcd", good);
+  EXPECT_EQ(read_pcd(dir / "good.pcd")->points.at(0), Eigen::Vector3f(1, 2, 3));
+}
+
 TEST(CloudIo, PlyWithDoubleCoordinatesIsRead) {
   TempDir dir;
   write_text(dir / "d.ply",
