@@ -16,6 +16,7 @@
 #include <mutex>
 #include <stdexcept>
 #include <thread>
+#include <unordered_map>
 
 #include "api/router.hpp"
 #include "api/validation.hpp"
@@ -195,13 +196,57 @@ sockaddr_storage resolve(const std::string& host, int port) {
 void check_listen_address(const std::string& host) { resolve(host, 0); }
 
 struct HttpServer::Impl {
-  explicit Impl(std::shared_ptr<const RouteTable> t, int threads) : table(std::move(t)), pool(threads) {}
+  explicit Impl(std::shared_ptr<const RouteTable> t, int threads, int head_timeout_s)
+      : table(std::move(t)), pool(threads), head_timeout(std::chrono::seconds(head_timeout_s)) {}
+
+  // The head deadline (libmicrohttpd has none: a head dripping a byte a second is never idle). Each open
+  // connection is known with the moment it began waiting for a head; a sweep shuts the socket of one past
+  // its deadline, and libmicrohttpd then closes it as a peer that hung up. Entries go in the CLOSED
+  // notification, under the same lock, and libmicrohttpd closes the socket only after that notification:
+  // a socket number is never shut after it was closed (and perhaps reused).
+  struct Waiting {
+    MHD_socket fd = MHD_INVALID_SOCKET;
+    bool in_head = true;
+    std::chrono::steady_clock::time_point since;
+  };
+  void head_begins(MHD_Connection* c) {
+    std::lock_guard lock(heads_mutex);
+    if (const auto it = heads.find(c); it != heads.end()) it->second.in_head = true, it->second.since = Clock::now();
+  }
+  void head_done(MHD_Connection* c) {
+    std::lock_guard lock(heads_mutex);
+    if (const auto it = heads.find(c); it != heads.end()) it->second.in_head = false;
+  }
+  static void on_connection(void* cls, MHD_Connection* c, void**, MHD_ConnectionNotificationCode code) {
+    auto& self = *static_cast<Impl*>(cls);
+    std::lock_guard lock(self.heads_mutex);
+    if (code == MHD_CONNECTION_NOTIFY_CLOSED) {
+      self.heads.erase(c);
+      return;
+    }
+    const MHD_ConnectionInfo* info = MHD_get_connection_info(c, MHD_CONNECTION_INFO_CONNECTION_FD);
+    if (info) self.heads[c] = Waiting{info->connect_fd, true, Clock::now()};
+  }
+  void sweep_heads() {
+    std::unique_lock lock(heads_mutex);
+    while (!sweeper_stop) {
+      heads_wake.wait_for(lock, std::chrono::seconds(1));
+      const auto now = Clock::now();
+      for (auto& [c, w] : heads)
+        if (w.in_head && w.fd != MHD_INVALID_SOCKET && now - w.since > head_timeout) {
+          ::shutdown(w.fd, SHUT_RDWR);
+          w.fd = MHD_INVALID_SOCKET;  // once
+        }
+    }
+  }
+  using Clock = std::chrono::steady_clock;
 
   static MHD_Result on_request(void* cls, MHD_Connection* connection, const char* url, const char* method,
                                const char*, const char* upload, std::size_t* upload_size, void** con_cls) {
     auto& self = *static_cast<Impl*>(cls);
     auto* call = static_cast<Call*>(*con_cls);
     if (!call) {
+      self.head_done(connection);
       call = new Call;
       *con_cls = call;
       call->req.method = method;
@@ -252,9 +297,10 @@ struct HttpServer::Impl {
     return MHD_YES;
   }
 
-  static void on_completed(void*, MHD_Connection*, void** con_cls, MHD_RequestTerminationCode) {
+  static void on_completed(void* cls, MHD_Connection* connection, void** con_cls, MHD_RequestTerminationCode) {
     delete static_cast<Call*>(*con_cls);
     *con_cls = nullptr;
+    static_cast<Impl*>(cls)->head_begins(connection);  // kept alive: the next head's clock starts
   }
 
   std::shared_ptr<const RouteTable> table;
@@ -266,10 +312,17 @@ struct HttpServer::Impl {
   std::condition_variable idle;
   int in_flight = 0;
   bool stopped = false, clean = true;
+
+  std::chrono::steady_clock::duration head_timeout;
+  std::mutex heads_mutex;
+  std::condition_variable heads_wake;
+  std::unordered_map<MHD_Connection*, Waiting> heads;
+  bool sweeper_stop = false;
+  std::thread sweeper;
 };
 
 HttpServer::HttpServer(const HttpServerOptions& o, std::shared_ptr<const RouteTable> table)
-    : impl_(std::make_unique<Impl>(std::move(table), o.handler_threads)) {
+    : impl_(std::make_unique<Impl>(std::move(table), o.handler_threads, o.head_timeout_s)) {
   sockaddr_storage addr = resolve(o.host, o.port);
   unsigned flags = MHD_USE_INTERNAL_POLLING_THREAD | MHD_USE_EPOLL | MHD_ALLOW_SUSPEND_RESUME;
   if (addr.ss_family == AF_INET6) flags |= MHD_USE_IPv6;
@@ -278,11 +331,13 @@ HttpServer::HttpServer(const HttpServerOptions& o, std::shared_ptr<const RouteTa
       MHD_OPTION_SOCK_ADDR, reinterpret_cast<sockaddr*>(&addr), MHD_OPTION_CONNECTION_TIMEOUT,
       static_cast<unsigned>(o.idle_timeout_s), MHD_OPTION_CONNECTION_LIMIT, static_cast<unsigned>(o.max_connections),
       MHD_OPTION_PER_IP_CONNECTION_LIMIT, static_cast<unsigned>(o.max_connections_per_client),
-      MHD_OPTION_NOTIFY_COMPLETED, &Impl::on_completed, nullptr, MHD_OPTION_END);
+      MHD_OPTION_NOTIFY_COMPLETED, &Impl::on_completed, impl_.get(), MHD_OPTION_NOTIFY_CONNECTION,
+      &Impl::on_connection, impl_.get(), MHD_OPTION_END);
   if (!impl_->daemon)
     throw std::runtime_error("cannot listen on " + o.host + ":" + std::to_string(o.port) +
                              " (address in use, or not an address of this machine)");
   impl_->port = MHD_get_daemon_info(impl_->daemon, MHD_DAEMON_INFO_BIND_PORT)->port;
+  impl_->sweeper = std::thread([s = impl_.get()] { s->sweep_heads(); });
 }
 
 HttpServer::~HttpServer() {
@@ -301,6 +356,12 @@ bool HttpServer::stop(int timeout_s) {
     if (s.daemon) s.listen_fd = MHD_quiesce_daemon(s.daemon);
     s.clean = s.idle.wait_for(lock, std::chrono::seconds(timeout_s), [&] { return s.in_flight == 0; });
   }
+  {
+    std::lock_guard lock(s.heads_mutex);
+    s.sweeper_stop = true;
+  }
+  s.heads_wake.notify_all();
+  if (s.sweeper.joinable()) s.sweeper.join();
   // A connection still suspended in a handler must not be freed under it: then the process's exit ends it.
   if (!s.clean) return false;
   MHD_stop_daemon(s.daemon);

@@ -16,6 +16,8 @@ struct HttpServerOptions {
   int port = 0;                    // 0: any free port
   int handler_threads = 16;        // requests handled at once (a slow handler holds one)
   int idle_timeout_s = 30;         // a connection that sends nothing for this long is closed
+  int head_timeout_s = 30;         // a request head (line + headers) must be whole this long after the
+                                   // connection opened or its previous answer went out, else it is closed
   int max_connections = 2048;      // open at once; beyond, new ones are refused
   int max_connections_per_client = 512;  // from one address
 };

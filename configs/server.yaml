@@ -8,6 +8,8 @@ http:
   port: 8080               # listen port; 0 = any free port (the server prints "listening on http://HOST:PORT")
   threads: 16              # requests handled at once (event-driven: a slow or idle connection holds no thread)
   read_timeout_s: 30       # a connection that sends nothing for this many seconds is closed
+  head_timeout_s: 30       # a request's head (line + headers) must be whole this many seconds after the connection
+                           # opened or its previous answer went out, else the connection is closed (slow heads)
   max_connections: 2048    # connections open at once; beyond, new ones are refused
   max_connections_per_client: 512  # connections open at once from one address
   shutdown_timeout_s: 20   # on SIGTERM, how long the exit waits for running processing steps

@@ -105,6 +105,7 @@ ServerApp::ServerApp(const ServerConfig& config, Logger& log, RunnerFactoryMaker
   http.port = config_.http.port;
   http.handler_threads = config_.http.threads;
   http.idle_timeout_s = config_.http.read_timeout_s;
+  http.head_timeout_s = config_.http.head_timeout_s;
   http.max_connections = config_.http.max_connections;
   http.max_connections_per_client = config_.http.max_connections_per_client;
   http_ = std::make_unique<api::HttpServer>(http, table);

@@ -26,6 +26,7 @@ std::vector<Field> fields(ServerConfig& c) {
           {"http.port", &c.http.port},
           {"http.threads", &c.http.threads},
           {"http.read_timeout_s", &c.http.read_timeout_s},
+          {"http.head_timeout_s", &c.http.head_timeout_s},
           {"http.max_connections", &c.http.max_connections},
           {"http.max_connections_per_client", &c.http.max_connections_per_client},
           {"http.shutdown_timeout_s", &c.http.shutdown_timeout_s},
@@ -98,6 +99,7 @@ void validate(const ServerConfig& c, const std::string& source) {
   check_range(source, "http.port", c.http.port, 0, 65535);
   check_range(source, "http.threads", c.http.threads, 1, 256);
   check_range(source, "http.read_timeout_s", c.http.read_timeout_s, 1, 3600);
+  check_range(source, "http.head_timeout_s", c.http.head_timeout_s, 1, 3600);
   check_range(source, "http.max_connections", c.http.max_connections, 1, 100000);
   check_range(source, "http.max_connections_per_client", c.http.max_connections_per_client, 1, 100000);
   check_range(source, "http.shutdown_timeout_s", c.http.shutdown_timeout_s, 1, 3600);

@@ -13,6 +13,7 @@ struct ServerConfig {
     int port = 8080;                 // 0: any free port (the chosen one is printed)
     int threads = 16;                // requests handled at once (a slow or idle connection holds none)
     int read_timeout_s = 30;         // a connection that sends nothing for this long is closed
+    int head_timeout_s = 30;         // a request's head must be whole this long after it may begin, else closed
     int max_connections = 2048;      // open at once; beyond, new ones are refused
     int max_connections_per_client = 512;  // open at once from one address
     int shutdown_timeout_s = 20;     // SIGTERM: the exit waits at most this for running steps

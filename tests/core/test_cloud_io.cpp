@@ -181,8 +181,8 @@ TEST(CloudIo, AsciiPcdBodiesMustHoldExactlyTheDeclaredValues) {
       {"1 2 3 0.5\n4 5 six 0.25\n", "bad.pcd:11: 'six' is not a number"},
       {"1 2 3 0.5\n", "1 data lines, the header's POINTS is 2"},
   };
-  for (const auto& [body, message] : cases)
-    EXPECT_THAT(error_of([&] { parse_pcd(head + body, "bad.pcd"); }), HasSubstr(message)) << body;
+  for (const auto& c : cases)  // (clang 14 cannot capture structured bindings)
+    EXPECT_THAT(error_of([&] { parse_pcd(head + c.first, "bad.pcd"); }), HasSubstr(c.second)) << c.first;
 }
 
 // Found by tests/fuzz/fuzz_clouds: a second DATA line without a value made PCL's header reader throw

@@ -355,3 +355,43 @@ TEST_F(ServerHardening, HealthzAnswersWithinASecondWhile200SlowSocketsAreOpen) {
   std::printf("healthz with 200 slow sockets open: worst of 10 %.1f ms\n", 1000 * worst);
   EXPECT_LT(worst, 1.0);
 }
+
+// Item 2, the head deadline (http.head_timeout_s): a head that keeps dripping (so it is never idle) and a
+// connection that never sends are closed once their head is late; a client sending whole requests keeps its
+// connection across several of them, its clock starting again after each answer.
+TEST(ServerHeadDeadline, ADrippingHeadIsClosedAtItsDeadlineWholeRequestsKeepTheirConnection) {
+  test::TempDir dir;
+  test::FakeRunnerControl control;
+  auto config = test::test_config(dir / "store.db");
+  config.http.head_timeout_s = 2;
+  config.http.read_timeout_s = 30;
+  test::AppHarness harness(config, control);
+  RawConnection drip(harness.port()), silent(harness.port()), good(harness.port());
+  const std::string head = "GET /healthz HTTP/1.1\r\nHost: 127.0.0.1\r\nX-Slow: ";
+  const auto start = std::chrono::steady_clock::now();
+  const auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
+  double drip_closed_at = -1;
+  int good_answers = 0;
+  for (std::size_t k = 0; elapsed() < 7.0; ++k) {
+    if (drip_closed_at < 0) {
+      drip.send(std::string(1, k < head.size() ? head[k] : 'a'));
+      if (drip.receive(0.2).closed) drip_closed_at = elapsed();
+    } else {
+      std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    }
+    if (k % 7 == 0) {  // a whole request every ~1.4 s on one kept-alive connection
+      ASSERT_TRUE(good.send("GET /healthz HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n")) << "at " << elapsed() << " s";
+      const auto a = good.receive(3.0);
+      ASSERT_EQ(a.status(), 200) << "request " << good_answers << " at " << elapsed() << " s: " << a.text;
+      ASSERT_FALSE(a.closed);
+      ++good_answers;
+    }
+  }
+  EXPECT_GE(good_answers, 4);
+  ASSERT_GT(drip_closed_at, 0) << "the dripping head was never closed";
+  EXPECT_GT(drip_closed_at, 1.5);  // not before its deadline (2 s; swept every second)
+  EXPECT_LT(drip_closed_at, 4.5);
+  EXPECT_TRUE(silent.receive(0.5).closed) << "a connection that never sent a head outlived its deadline";
+  std::printf("dripping head closed after %.1f s (head_timeout_s 2); %d whole requests on one connection\n",
+              drip_closed_at, good_answers);
+}
