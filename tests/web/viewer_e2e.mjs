@@ -105,7 +105,12 @@ try {
   const context = await browser.newContext({ viewport: { width: 1400, height: 860 }, acceptDownloads: true });
   const page = await context.newPage();
   const consoleErrors = [];
-  page.on('console', (m) => { if (m.type() === 'error' && !/401|Unauthorized/.test(m.text())) consoleErrors.push(m.text()); });
+  // After a deletion, requests already in flight for what was deleted answer 404 (the browser logs each): not errors.
+  let deleting = false;
+  page.on('console', (m) => {
+    if (m.type() === 'error' && !/401|Unauthorized/.test(m.text()) && !(deleting && /status of 404/.test(m.text())))
+      consoleErrors.push(m.text());
+  });
   page.on('pageerror', (e) => consoleErrors.push(String(e)));
 
   // No token yet: the page must ask for one.
@@ -264,7 +269,7 @@ try {
   }
 
   // A second session of the same map: listed, and both trajectories drawn once the whole map is shown.
-  const second = spawn(args.artslam, ['upload', drive, '--server', url, '--map', 'town', '--session', 'drive2', '--no-truth', '--wait'],
+  const second = spawn(args.artslam, ['upload', drive, '--server', url, '--map', 'town', '--session', 'drive2', '--no-truth', '--keep-raw', '--wait'],
                        { env, stdio: ['ignore', 'ignore', 'pipe'] });
   children.push(second);
   const secondDone = new Promise((r) => second.on('exit', (code) => r(code)));
@@ -276,6 +281,45 @@ try {
     return s.session === null && s.trajectories === 2 && s.sessions.every((x) => x.state === 'done') && s.in_flight === 0 ? s : null;
   }, Math.max(120_000, 1000 * frames), 250).catch((e) => { log(e.message); return null; });
   check(both, `the map shows both sessions' trajectories (${both?.trajectories}) and keyframes (${both?.keyframes})`);
+
+  // Reprocess and delete from the page: each button asks first (a prompt, a confirmation).
+  const status = async (path) => (await fetch(url + path, { headers: { Authorization: `Bearer ${token}` } })).status;
+  const mapId = (await page.evaluate(() => window.__viewer.stats())).map;
+  const other = (await api(`/v1/maps/${mapId}/sessions`)).sessions.find((x) => x.id !== session.id);
+  const dialogs = [];
+  let answer = true;  // the next dialog's answer: a string for a prompt, true to accept, false to cancel
+  page.on('dialog', async (d) => {
+    dialogs.push({ type: d.type(), message: d.message() });
+    if (answer === false) await d.dismiss(); else await d.accept(typeof answer === 'string' ? answer : undefined);
+  });
+  const sessionButton = (id, action) => `#sessions li[data-session="${id}"] button[data-action=${action}]`;
+  check(other && other.loops > 0, `the second session closed loops (${other?.loops})`);
+  answer = '{loop: {enabled: false}}';
+  await page.click(sessionButton(other.id, 'reprocess'));
+  check(dialogs.at(-1)?.type === 'prompt' && dialogs.at(-1).message.includes('drive2'), 'reprocess asks first, naming the session');
+  const again = await until('the session mapped again without loops', async () => {
+    const s = await api(`/v1/maps/${mapId}/sessions/${other.id}`);
+    return s.state === 'done' && s.loops === 0 ? s : null;
+  }, Math.max(120_000, 1000 * frames), 250).catch((e) => { log(e.message); return null; });
+  check(again, `reprocessed from the page with the overlay: ${again?.keyframes} keyframes, ${again?.loops} loops`);
+  answer = false;
+  deleting = true;
+  await page.click(sessionButton(other.id, 'delete'));
+  await sleep(1500);
+  check(dialogs.at(-1)?.type === 'confirm' && dialogs.at(-1).message.includes('drive2') &&
+        await status(`/v1/maps/${mapId}/sessions/${other.id}`) === 200, 'delete asks first; cancelled, the session stays');
+  answer = true;
+  await page.click(sessionButton(other.id, 'delete'));
+  const gone = await until('one session left in the list', () => page.locator('#sessions li[data-session]').count().then((n) => n === 1), 30_000)
+    .catch(() => false);
+  check(gone && await status(`/v1/maps/${mapId}/sessions/${other.id}`) === 404, 'delete confirmed: the session is gone from the page and the server');
+  await page.click(`#maps li[data-map="${mapId}"] button[data-action=delete]`);
+  const noMaps = await until('no maps left', () => page.locator('#maps li[data-map]').count().then((n) => n === 0), 30_000).catch(() => false);
+  check(noMaps && dialogs.at(-1)?.message.includes('town') && (await api('/v1/maps')).maps.length === 0 &&
+        await page.locator('#sessions li[data-session]').count() === 0, 'the map deleted from the page: no map, no session left');
+  const said = await page.evaluate(() => ({ text: document.getElementById('message').textContent,
+                                            error: document.getElementById('message').classList.contains('error') }));
+  check(!said.error && /map town deleted/.test(said.text), `the page says what it did, no error ("${said.text}")`);
 
   check(consoleErrors.length === 0, `no errors in the page${consoleErrors.length ? `: ${consoleErrors.slice(0, 3).join(' | ')}` : ''}`);
 } catch (e) {

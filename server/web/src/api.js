@@ -30,13 +30,19 @@ export class Api {
     storeToken(token);
   }
 
-  async request(path, { method = 'GET', accept } = {}) {
+  // `body`: sent as JSON.
+  async request(path, { method = 'GET', accept, body } = {}) {
     const headers = {};
     if (this.token) headers.Authorization = `Bearer ${this.token}`;
     if (accept) headers.Accept = accept;
+    const init = { method, headers, cache: 'no-store' };
+    if (body !== undefined) {
+      headers['Content-Type'] = 'application/json';
+      init.body = JSON.stringify(body);
+    }
     let res;
     try {
-      res = await fetch(path, { method, headers, cache: 'no-store' });
+      res = await fetch(path, init);
     } catch (e) {
       throw new ApiError(0, 'network', `the server did not answer (${e.message})`, path);
     }

@@ -75,6 +75,7 @@ function renderMaps() {
     li.querySelector('.name').textContent = m.name;
     li.querySelector('.muted').textContent = `${m.sessions} session${m.sessions === 1 ? '' : 's'}` +
       (m.keyframes !== undefined ? ` · ${m.keyframes} keyframes` : '') + (m.origin ? '' : ' · no GPS origin');
+    li.append(actions(actionButton('delete', `Delete map ${m.name} and all its sessions`, () => deleteMap(m))));
     li.addEventListener('click', () => selectMap(m.id));
     return li;
   }));
@@ -104,6 +105,10 @@ function renderSessions() {
     if (s.ground_truth) parts.push('ground truth');
     if (s.error) parts.push(`error: ${s.error}`);
     li.querySelector('.detail').textContent = parts.join(' · ');
+    const settled = s.state === 'done' || s.state === 'failed';
+    li.append(actions(
+      ...(settled ? [actionButton('reprocess', `Map session ${s.name} again from its raw scans`, () => reprocessSession(s))] : []),
+      actionButton('delete', `Delete session ${s.name}`, () => deleteSession(s))));
     li.addEventListener('click', () => selectSession(state.session === s.id ? null : s.id));
     return li;
   }));
@@ -136,7 +141,14 @@ async function pollMaps() {
 async function pollSessions() {
   if (!state.map) return;
   const map = state.map.id;
-  const [mapView, list] = await Promise.all([api.json(`/v1/maps/${map}`), api.json(`/v1/maps/${map}/sessions`)]);
+  let mapView, list;
+  try {
+    [mapView, list] = await Promise.all([api.json(`/v1/maps/${map}`), api.json(`/v1/maps/${map}/sessions`)]);
+  } catch (e) {
+    if (e.status !== 404) throw e;
+    if (state.map?.id === map) forgetMap();  // deleted meanwhile
+    return;
+  }
   if (state.map?.id !== map) return;
   state.map = mapView;
   state.sessions = list.sessions;
@@ -153,6 +165,81 @@ async function pollSessions() {
 const mapSignature = () => state.sessions.map((s) => `${s.id}:${s.state}:${s.keyframes}:${s.loops}:${s.scans_processed}`).join('|');
 
 function live() { return state.sessions.some((s) => s.state === 'receiving' || s.state === 'processing'); }
+
+// ---- deleting and reprocessing (a write token; each asks first) --------------------------------
+
+function actionButton(label, title, onClick) {
+  const b = document.createElement('button');
+  b.type = 'button';
+  b.className = 'action small';
+  b.dataset.action = label;
+  b.textContent = label;
+  b.title = title;
+  b.addEventListener('click', (e) => { e.stopPropagation(); onClick(); });
+  return b;
+}
+
+function actions(...buttons) {
+  const div = document.createElement('div');
+  div.className = 'actions';
+  div.append(...buttons);
+  return div;
+}
+
+async function deleteSession(s) {
+  const map = state.map;
+  if (!confirm(`Delete session "${s.name}" of map "${map.name}", with its scans, keyframes and pose graph? This cannot be undone.`)) return;
+  try {
+    await api.request(`/v1/maps/${seg(map.id)}/sessions/${seg(s.id)}`, { method: 'DELETE' });
+    message(`session ${s.name} deleted`);
+    if (state.session === s.id) {
+      state.session = null;
+      report.hide();
+    }
+    await pollSessions();
+    await loadMapContent(true);
+  } catch (e) {
+    showError(e);
+  }
+}
+
+async function reprocessSession(s) {
+  const overlay = prompt(`Map session "${s.name}" again from its raw scans (kept only with keep_raw). ` +
+    'Optional SLAM config overlay, YAML on one line, e.g. {loop: {enabled: false}}; empty keeps its config:', '');
+  if (overlay === null) return;
+  try {
+    await api.request(`/v1/maps/${seg(state.map.id)}/sessions/${seg(s.id)}/reprocess`,
+                      { method: 'POST', body: overlay.trim() ? { config: overlay } : {} });
+    message(`session ${s.name} is being mapped again`);
+    await pollSessions();
+  } catch (e) {
+    showError(e);
+  }
+}
+
+// The selected map is gone (deleted here or by someone else): nothing of it stays on the page.
+function forgetMap() {
+  state.map = null;
+  state.session = null;
+  state.sessions = [];
+  points.clear();
+  overlays.clear();
+  report.hide();
+  history.replaceState(null, '', location.pathname);
+  renderSessions();
+}
+
+async function deleteMap(m) {
+  if (!confirm(`Delete map "${m.name}" with its ${m.sessions} session${m.sessions === 1 ? '' : 's'} and all they hold? This cannot be undone.`)) return;
+  try {
+    await api.request(`/v1/maps/${seg(m.id)}`, { method: 'DELETE' });
+    message(`map ${m.name} deleted`);
+    if (state.map?.id === m.id) forgetMap();
+    await pollMaps();
+  } catch (e) {
+    showError(e);
+  }
+}
 
 // ---- the selected map -------------------------------------------------------------------------
 
