@@ -2,6 +2,7 @@
 
 #include <filesystem>
 
+#include "core/temp_dir.hpp"
 #include "storage/sqlite.hpp"
 
 using artslam::storage::Database;
@@ -9,16 +10,17 @@ using artslam::storage::StoreError;
 using artslam::storage::Transaction;
 
 namespace {
-std::string temp_db(const char* name) {
-  auto path = std::filesystem::temp_directory_path() / (std::string("artslam_") + name + "_" +
-                                                        std::to_string(::getpid()) + ".db");
-  std::filesystem::remove(path);
-  return path.string();
-}
+// A database file in a folder of its own, removed with it (WAL and SHM files too).
+struct TempDb {
+  explicit TempDb(const char* name) : path((dir / (std::string(name) + ".db")).string()) {}
+  artslam::test::TempDir dir;
+  std::string path;
+};
 }  // namespace
 
 TEST(Sqlite, OpensInWalModeWithForeignKeys) {
-  Database db(temp_db("wal"));
+  TempDb file("wal");
+  Database db(file.path);
   auto mode = db.prepare("PRAGMA journal_mode");
   ASSERT_TRUE(mode.step());
   EXPECT_EQ(mode.column_text(0), "wal");
@@ -28,7 +30,8 @@ TEST(Sqlite, OpensInWalModeWithForeignKeys) {
 }
 
 TEST(Sqlite, BoundValuesAreNeverInterpretedAsSql) {
-  Database db(temp_db("bind"));
+  TempDb file("bind");
+  Database db(file.path);
   db.exec_script("CREATE TABLE t (name TEXT, value REAL, data BLOB)");
   const std::string hostile = "x'); DROP TABLE t; --";
   const std::uint8_t bytes[] = {0, 1, 2, 255};
@@ -42,7 +45,8 @@ TEST(Sqlite, BoundValuesAreNeverInterpretedAsSql) {
 }
 
 TEST(Sqlite, TransactionRollsBackUnlessCommitted) {
-  Database db(temp_db("tx"));
+  TempDb file("tx");
+  Database db(file.path);
   db.exec_script("CREATE TABLE t (v INTEGER)");
   {
     Transaction tx(db);
@@ -59,7 +63,8 @@ TEST(Sqlite, TransactionRollsBackUnlessCommitted) {
 }
 
 TEST(Sqlite, ErrorsNameTheStatement) {
-  Database db(temp_db("err"));
+  TempDb file("err");
+  Database db(file.path);
   try {
     db.prepare("SELECT * FROM missing_table");
     FAIL() << "expected StoreError";
@@ -73,7 +78,8 @@ TEST(Sqlite, UnopenablePathIsAClearError) {
 }
 
 TEST(Sqlite, CachedStatementsArePreparedOnceAndResetAfterUse) {
-  Database db(temp_db("cache"));
+  TempDb file("cache");
+  Database db(file.path);
   db.exec_script("CREATE TABLE t (v INTEGER); INSERT INTO t VALUES (1), (2), (3)");
   const artslam::storage::Statement* first = nullptr;
   {
@@ -89,7 +95,8 @@ TEST(Sqlite, CachedStatementsArePreparedOnceAndResetAfterUse) {
 }
 
 TEST(Sqlite, AnEmptyBlobIsABlobNotNull) {
-  Database db(temp_db("blob"));
+  TempDb file("blob");
+  Database db(file.path);
   db.exec_script("CREATE TABLE t (b BLOB NOT NULL)");
   const std::vector<std::uint8_t> empty;
   db.prepare("INSERT INTO t VALUES (?)").bind_blob(1, empty).run();
