@@ -61,6 +61,7 @@ OfflineRun run_offline(const Dataset& dataset, const SlamConfig& config,
   OfflineRun run;
   CollectingSink sink(run);
   const auto begin = std::chrono::steady_clock::now();
+  const double cpu_begin = cpu_seconds();
   DriveSetup setup;
   setup.T_lidar_imu = dataset.T_lidar_imu.value_or(Eigen::Isometry3d::Identity());
   Pipeline pipeline(config, setup, sink);
@@ -104,6 +105,7 @@ OfflineRun run_offline(const Dataset& dataset, const SlamConfig& config,
   }
   run.frames = corrected_scan_poses(run.odometry, anchors);
   run.processing_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+  run.processing_cpu_s = cpu_seconds() - cpu_begin;
   if (progress) progress(dataset.size(), dataset.size());
   run.peak_rss_mb = peak_rss_mb();
   return run;

@@ -26,6 +26,7 @@ struct OfflineRun {
   // Scans that could not be read (the run goes on: each enters as an empty scan, so its frame is degraded).
   std::vector<std::pair<std::uint64_t, std::string>> unreadable;
   double processing_s = 0;            // first scan read to last pose
+  double processing_cpu_s = 0;        // CPU time of the process meanwhile (all threads)
   double peak_rss_mb = 0;
 
   // GPS: what screening rejected (with reasons) and how the back end used the rest. The map frame is ENU at

@@ -181,6 +181,8 @@ void add_run_command(CLI::App& app) {
         {"gps", gps_report(run, dataset)},
         {"wall_s", run.processing_s},
         {"scans_per_s", run.processing_s > 0 ? static_cast<double>(run.frames.size()) / run.processing_s : 0.0},
+        {"cpu_s", run.processing_cpu_s},
+        {"cpu_ms_per_scan", run.frames.empty() ? 0.0 : 1000.0 * run.processing_cpu_s / static_cast<double>(run.frames.size())},
         {"peak_rss_mb", run.peak_rss_mb},
         {"keyframe_clouds_mb", keyframe_mb},
         {"mb_per_1000_keyframes",
