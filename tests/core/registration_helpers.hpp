@@ -56,13 +56,24 @@ inline PointCloudPtr random_subset(const PointCloud& cloud, double fraction, uns
   return out;
 }
 
+// Three draws as a vector, z first, one statement each: a constructor's argument order is the compiler's choice
+// (gcc, for which these cases were written, goes right to left; clang left to right), and the test data must be
+// the same whichever builds it.
+template <class Dist, class Rng>
+Eigen::Vector3d draw3(Dist& d, Rng& rng) {
+  const double z = d(rng);
+  const double y = d(rng);
+  const double x = d(rng);
+  return {x, y, z};
+}
+
 // T * p plus isotropic Gaussian noise of `sigma` metres per axis.
 inline PointCloudPtr transformed(const PointCloud& cloud, const Eigen::Isometry3d& T, double sigma, unsigned seed) {
   std::mt19937 rng(seed);
   std::normal_distribution<double> n(0.0, sigma);
   auto out = std::make_shared<PointCloud>();
   for (const auto& p : cloud.points) {
-    const Eigen::Vector3d q = T * p.cast<double>() + (sigma > 0 ? Eigen::Vector3d(n(rng), n(rng), n(rng)) : Eigen::Vector3d::Zero());
+    const Eigen::Vector3d q = T * p.cast<double>() + (sigma > 0 ? draw3(n, rng) : Eigen::Vector3d::Zero());
     out->points.push_back(q.cast<float>());
   }
   return out;
@@ -74,8 +85,8 @@ inline Eigen::Isometry3d random_transform(unsigned seed, double max_angle, doubl
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   std::uniform_real_distribution<double> u01(0.0, 1.0);
-  const Eigen::Vector3d axis = Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized();
-  const Eigen::Vector3d dir = Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized();
+  const Eigen::Vector3d axis = draw3(u, rng).normalized();
+  const Eigen::Vector3d dir = draw3(u, rng).normalized();
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   const double a = u01(rng), t = u01(rng);
   T.linear() = Eigen::AngleAxisd(max_angle * (extreme ? 1.0 : a), axis).toRotationMatrix();

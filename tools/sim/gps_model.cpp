@@ -23,8 +23,17 @@ GpsTrack simulate_gps(const std::vector<Eigen::Isometry3d>& lidar_poses, const s
   // One outage, a tenth of the drive, after its middle.
   const std::size_t out_begin = config.gps_outage ? n * 55 / 100 : n, out_end = config.gps_outage ? n * 65 / 100 : n;
 
+  // A 3-vector of draws, the vertical one scaled. Drawn z, y, x in that order, one statement each: the order
+  // of a constructor's arguments is the compiler's choice (gcc, which made the drives simulated so far, took
+  // them right to left; clang left to right), so only explicit statements give every build the same drive.
+  const auto draw = [&] {
+    const double z = config.gps_vertical_factor * gauss(rng);
+    const double y = gauss(rng);
+    const double x = gauss(rng);
+    return Eigen::Vector3d(x, y, z);
+  };
   GpsTrack track;
-  Eigen::Vector3d bias(gauss(rng), gauss(rng), config.gps_vertical_factor * gauss(rng));
+  Eigen::Vector3d bias = draw();
   bias *= config.gps_bias_sigma;
   for (std::size_t i = 0; i < n; ++i) {
     const std::size_t a = i == 0 ? 0 : i - 1, b = i + 1 < n ? i + 1 : n - 1;
@@ -32,11 +41,11 @@ GpsTrack simulate_gps(const std::vector<Eigen::Isometry3d>& lidar_poses, const s
     if (i > 0) {
       const double phi = std::exp(-(times[i] - times[i - 1]) / config.gps_bias_tau);
       const double q = std::sqrt(1 - phi * phi) * config.gps_bias_sigma;
-      bias = phi * bias + q * Eigen::Vector3d(gauss(rng), gauss(rng), config.gps_vertical_factor * gauss(rng));
+      bias = phi * bias + q * draw();
     }
     const bool degraded = i >= out_begin && i < out_end;
     const double white = degraded ? config.outage_sigma : config.gps_white_sigma;
-    Eigen::Vector3d error = bias + white * Eigen::Vector3d(gauss(rng), gauss(rng), config.gps_vertical_factor * gauss(rng));
+    Eigen::Vector3d error = bias + white * draw();
     if (degraded) error += Eigen::Vector3d(0.5, -0.3, 0.8) * config.outage_sigma;  // multipath pulls one way
 
     const Eigen::Vector3d p = imu[i].translation();

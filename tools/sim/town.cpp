@@ -207,7 +207,11 @@ Town generate_town(const SimConfig& config) {
   std::vector<Hill> hill_list;
   const int n_hills = hills ? 7 : 5;
   for (int k = 0; k < n_hills; ++k) {
-    const Vec2 c(uni(town_lo.x(), town_hi.x()), uni(town_lo.y(), town_hi.y()));
+    // y drawn before x, in statements of their own: a constructor's argument order is the compiler's choice
+    // (gcc, which made the drives so far, went right to left).
+    const double cy = uni(town_lo.y(), town_hi.y());
+    const double cx = uni(town_lo.x(), town_hi.x());
+    const Vec2 c(cx, cy);
     const double amplitude = hills ? uni(4.0, 9.0) : uni(1.0, 3.5);
     hill_list.push_back({rotv(c), (k % 2 ? -1.0 : 1.0) * amplitude, uni(hills ? 90.0 : 70.0, 180.0)});
   }
