@@ -18,6 +18,8 @@ struct CloudReadReport {
 // KITTI Velodyne .bin: little-endian float32 x, y, z, reflectance; 16 bytes a point, no header.
 PointCloudPtr read_kitti_bin(const std::filesystem::path& file, CloudReadReport* report = nullptr);
 void write_kitti_bin(const std::filesystem::path& file, const PointCloud& cloud);
+// The same bytes in memory (an upload's body).
+std::string kitti_bin_bytes(const PointCloud& cloud);
 
 // PCD (ascii, binary, binary_compressed) and PLY (ascii, binary), through PCL. Fields x, y, z are
 // required (float32 or float64); intensity is taken from `intensity`, `reflectance` or `i` if present.

@@ -111,8 +111,8 @@ Dataset open_kitti_odometry(const fs::path& root) {
   Dataset d;
   d.kind = DatasetKind::kKittiOdometry;
   d.root = root;
-  d.scan_files = files_with_extension(root / "velodyne", ".bin");
-  if (d.scan_files.empty()) throw IoError(root / "velodyne", "no .bin scans in the sequence folder");
+  d.scans = scan_files(files_with_extension(root / "velodyne", ".bin"));
+  if (d.size() == 0) throw IoError(root / "velodyne", "no .bin scans in the sequence folder");
   read_times_or_assume(d, root / "times.txt");
   const fs::path calib = root / "calib.txt";
   if (is_file(calib)) {
@@ -137,8 +137,8 @@ Dataset open_kitti_raw(const fs::path& root) {
   Dataset d;
   d.kind = DatasetKind::kKittiRaw;
   d.root = root;
-  d.scan_files = files_with_extension(root / "velodyne_points" / "data", ".bin");
-  if (d.scan_files.empty()) throw IoError(root / "velodyne_points" / "data", "no .bin scans in the drive");
+  d.scans = scan_files(files_with_extension(root / "velodyne_points" / "data", ".bin"));
+  if (d.size() == 0) throw IoError(root / "velodyne_points" / "data", "no .bin scans in the drive");
   const fs::path times = root / "velodyne_points" / "timestamps.txt";
   if (!is_file(times)) throw IoError(times, "missing: a KITTI raw drive needs its scan timestamps");
   d.stamps = read_datetime_file(times);
@@ -183,7 +183,7 @@ Dataset open_pcd_folder(const fs::path& root) {
   Dataset d;
   d.kind = DatasetKind::kPcdFolder;
   d.root = root;
-  d.scan_files = files_with_extension(root, ".pcd");
+  d.scans = scan_files(files_with_extension(root, ".pcd"));
   read_times_or_assume(d, root / "times.txt");
   find_lidar_ground_truth(d);
   return d;
@@ -242,7 +242,7 @@ Scan Dataset::load_scan(std::size_t i, CloudReadReport* report) const {
   Scan scan;
   scan.seq = i;
   scan.stamp = stamps[i];
-  scan.cloud = read_cloud(scan_files[i], report);
+  scan.cloud = scans->read(i, report);
   return scan;
 }
 

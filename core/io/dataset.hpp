@@ -8,6 +8,7 @@
 
 #include "core/io/cloud_io.hpp"
 #include "core/io/oxts.hpp"
+#include "core/io/scan_source.hpp"
 #include "core/io/trajectory_io.hpp"
 #include "core/types/scan.hpp"
 #include "core/types/sensors.hpp"
@@ -23,12 +24,13 @@ struct GroundTruthSource {
   std::filesystem::path file;  // empty for "oxts" (computed from the packets)
 };
 
-// A recorded drive on disk: its scans (loaded on demand), their timestamps, GPS/IMU and calibration.
-// Scan i is the i-th file in name order.
+// A recorded drive: its scans (read on demand from their source: a folder's files in name order, a bag's
+// messages), their timestamps, GPS/IMU and calibration. Every command reads drives through this, whatever
+// their format.
 struct Dataset {
   DatasetKind kind = DatasetKind::kPcdFolder;
   std::filesystem::path root;
-  std::vector<std::filesystem::path> scan_files;
+  ScanSourcePtr scans;
   std::vector<double> stamps;  // seconds, one per scan, never decreasing
 
   std::vector<OxtsRecord> oxts;  // KITTI raw: one packet per scan
@@ -44,7 +46,7 @@ struct Dataset {
   std::optional<GroundTruthSource> ground_truth;
   std::vector<std::string> warnings;  // things the user should know (assumed rates, missing calib, ...)
 
-  std::size_t size() const { return scan_files.size(); }
+  std::size_t size() const { return scans ? scans->size() : 0; }
   double duration() const { return stamps.size() < 2 ? 0.0 : stamps.back() - stamps.front(); }
 
   // Reads scan i. Non-finite points are dropped and counted in `report`.

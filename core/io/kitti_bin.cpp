@@ -63,15 +63,21 @@ PointCloudPtr parse_kitti_bin(std::string_view bytes, const std::string& name, C
   return cloud_from_records(raw.data(), bytes.size() / kBytesPerPoint, report);
 }
 
-void write_kitti_bin(const std::filesystem::path& file, const PointCloud& cloud) {
-  std::vector<float> raw(4 * cloud.size());
+std::string kitti_bin_bytes(const PointCloud& cloud) {
+  std::string bytes(kBytesPerPoint * cloud.size(), '\0');
   for (std::size_t i = 0; i < cloud.size(); ++i) {
-    std::memcpy(&raw[4 * i], cloud.points[i].data(), 3 * sizeof(float));
-    raw[4 * i + 3] = cloud.has_intensity() ? cloud.intensity[i] : 0.f;
+    const float rec[4] = {cloud.points[i].x(), cloud.points[i].y(), cloud.points[i].z(),
+                          cloud.has_intensity() ? cloud.intensity[i] : 0.f};
+    std::memcpy(bytes.data() + kBytesPerPoint * i, rec, kBytesPerPoint);
   }
+  return bytes;
+}
+
+void write_kitti_bin(const std::filesystem::path& file, const PointCloud& cloud) {
+  const std::string bytes = kitti_bin_bytes(cloud);
   std::ofstream out(file, std::ios::binary | std::ios::trunc);
   if (!out) throw IoError(file, "cannot create file");
-  out.write(reinterpret_cast<const char*>(raw.data()), static_cast<std::streamsize>(raw.size() * sizeof(float)));
+  out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
   if (!out) throw IoError(file, "write failed");
 }
 

@@ -83,8 +83,7 @@ const Scans& scans() {
     if (const auto drive = kitti_drive(); !drive.empty()) {
       const Dataset d = open_dataset(drive);
       for (std::size_t i = 0; i < d.size(); ++i) {
-        std::ifstream in(d.scan_files[i], std::ios::binary);
-        out.bodies.emplace_back(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+        out.bodies.push_back(kitti_bin_bytes(*d.load_scan(i).cloud));
         if (i % 8 == 0) out.keyframe_clouds.push_back(prefilter(*d.load_scan(i).cloud, config.prefilter));
       }
       out.source = "KITTI raw 0013";

@@ -22,7 +22,7 @@ struct InfoOptions {
 nlohmann::json describe(const Dataset& d) {
   std::vector<std::size_t> counts;
   counts.reserve(d.size());
-  for (const auto& f : d.scan_files) counts.push_back(count_points(f));
+  for (std::size_t i = 0; i < d.size(); ++i) counts.push_back(d.scans->count_points(i));
   std::sort(counts.begin(), counts.end());
   nlohmann::json points = nullptr;
   if (!counts.empty())

@@ -85,12 +85,16 @@ std::string dataset_json(const Dataset& d, std::size_t frames) {
   return j.dump();
 }
 
-api::CloudFormat format_of(const fs::path& file) {
-  std::string ext = file.extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
-  if (ext == ".bin") return api::CloudFormat::kKittiBin;
-  if (ext == ".pcd") return api::CloudFormat::kPcd;
-  throw IoError(file, "the server takes KITTI .bin and PCD scans, not '" + ext + "'");
+// Scan seq as the server takes it: a file the server reads (KITTI .bin, PCD) goes as it is; any other scan (a
+// bag's message, a PLY file) is read through the dataset and sent as KITTI .bin (x, y, z, intensity).
+std::pair<std::string, api::CloudFormat> scan_body(const Dataset& d, std::uint64_t seq) {
+  if (const auto file = d.scans->file(seq)) {
+    std::string ext = file->extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+    if (ext == ".bin") return {file_bytes(*file), api::CloudFormat::kKittiBin};
+    if (ext == ".pcd") return {file_bytes(*file), api::CloudFormat::kPcd};
+  }
+  return {kitti_bin_bytes(*d.load_scan(seq).cloud), api::CloudFormat::kKittiBin};
 }
 
 // The seqs still to send: what the server lacks up to its count, and everything past what it has seen.
@@ -134,9 +138,8 @@ void send_scans(const UploadOptions& o, const Dataset& d, const std::string& map
           if (!first_error.empty()) return;
         }
         const std::uint64_t seq = seqs[i];
-        const fs::path& file = d.scan_files[seq];
-        const std::string body = file_bytes(file);
-        const auto r = client.put_scan(map, session, seq, d.stamps[seq], body, format_of(file));
+        const auto [body, format] = scan_body(d, seq);
+        const auto r = client.put_scan(map, session, seq, d.stamps[seq], body, format);
         (r.stored ? sent.stored : sent.repeated)++;
         sent.bytes += body.size();
         std::lock_guard lock(mutex);
