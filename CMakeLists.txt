@@ -12,15 +12,45 @@ set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
 
 option(ARTSLAM_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(ARTSLAM_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
-# libFuzzer harnesses of every parser of outside input (tests/fuzz): a build of its own with clang, every
-# target instrumented, ASan + UBSan on (tools/fuzz.sh; tools/dev.sh test runs each for a short while).
-option(ARTSLAM_FUZZ "Build only the libraries and the libFuzzer harnesses (needs clang)" OFF)
+# The sanitizer build: clang, every target instrumented with ASan + UBSan (any finding aborts), the whole
+# test suite and the libFuzzer harnesses of every parser of outside input (tests/fuzz). tools/dev.sh test
+# runs the suite and each harness for a short while in it; tools/fuzz.sh runs the harnesses longer.
+option(ARTSLAM_FUZZ "ASan + UBSan build of everything, with the libFuzzer harnesses (needs clang)" OFF)
 if(ARTSLAM_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
     message(FATAL_ERROR "ARTSLAM_FUZZ needs clang: cmake -DCMAKE_CXX_COMPILER=clang++ -DARTSLAM_FUZZ=ON")
   endif()
-  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
+  # Line tables are enough for the reports' stacks (and a fraction of full debug information's size).
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer
+                      -gline-tables-only)
   add_link_options(-fsanitize=address,undefined)
+  # Coverage instrumentation for libFuzzer only where the harnesses look (the parsers of outside input): in the
+  # rest (registration, the pipeline) it would only slow the suite that runs in this build.
+  set(ARTSLAM_FUZZ_COVERAGE_DIRS core/io core/config core/types api storage/session_dataset.cpp)
+  function(artslam_fuzz_coverage sources)
+    foreach(source ${sources})
+      file(RELATIVE_PATH rel ${PROJECT_SOURCE_DIR} ${source})
+      foreach(dir ${ARTSLAM_FUZZ_COVERAGE_DIRS})
+        string(FIND "${rel}" "${dir}" at)
+        if(at EQUAL 0)
+          set_property(SOURCE ${source} APPEND PROPERTY COMPILE_OPTIONS -fsanitize=fuzzer-no-link)
+        endif()
+      endforeach()
+    endforeach()
+  endfunction()
+else()
+  function(artslam_fuzz_coverage sources)
+  endfunction()
+endif()
+
+# A ThreadSanitizer build (tools/dev.sh test runs the server and dispatch tests in it).
+option(ARTSLAM_TSAN "ThreadSanitizer build of everything" OFF)
+if(ARTSLAM_TSAN)
+  if(ARTSLAM_FUZZ)
+    message(FATAL_ERROR "ARTSLAM_TSAN and ARTSLAM_FUZZ (ASan) cannot be combined")
+  endif()
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=thread)
 endif()
 
 find_program(CCACHE_PROGRAM ccache)
@@ -53,6 +83,16 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 # The API's HTTP server (api/http_server.cpp): event-driven, so slow clients hold no thread.
 pkg_check_modules(MHD REQUIRED IMPORTED_TARGET libmicrohttpd)
+# ROS 1 bags (core/io/rosbag1.cpp): Debian's rosbag storage library and the sensor message headers. Its
+# pkg-config file names a pluginlib.pc Debian does not ship, so the library is found directly.
+pkg_check_modules(ROSCPP REQUIRED IMPORTED_TARGET roscpp_serialization rostime)
+# Its headers include Debian's (ROS 2) pluginlib and class_loader, each one folder deeper than it expects.
+find_library(ROSBAG_STORAGE_LIBRARY rosbag_storage REQUIRED)
+add_library(artslam_rosbag INTERFACE)
+target_link_libraries(artslam_rosbag INTERFACE ${ROSBAG_STORAGE_LIBRARY} PkgConfig::ROSCPP)
+foreach(dir pluginlib class_loader rcutils rcpputils ament_index_cpp)
+  target_include_directories(artslam_rosbag SYSTEM INTERFACE /usr/include/${dir})
+endforeach()
 
 # PCL as one interface target with SYSTEM includes, so its headers do not flood our warnings.
 add_library(artslam_pcl INTERFACE)
@@ -79,7 +119,6 @@ add_subdirectory(api)
 if(ARTSLAM_FUZZ)
   enable_testing()
   add_subdirectory(tests/fuzz)
-  return()
 endif()
 add_subdirectory(server)
 add_subdirectory(tools)

@@ -10,6 +10,9 @@ PACKAGES=(
   libtbb-dev libcli11-dev libbenchmark-dev
   clang libclang-rt-14-dev
   chromium chromium-driver
+  # ROS 1 bags (issue 15): Debian's rosbag storage library and message headers; the Python writer for the tests.
+  librosbag-storage-dev libsensor-msgs-dev libgeometry-msgs-dev libtf2-msgs-dev
+  python3-rosbag python3-sensor-msgs python3-geometry-msgs python3-tf2-msgs
 )
 # The web viewer is built with Node.js and npm (server/web/package.json). A machine that has them already
 # (NodeSource's nodejs bundles npm and conflicts with Debian's npm package) keeps its own.

@@ -4,6 +4,7 @@
 
 #include "core/io/io_error.hpp"
 #include "core/io/kitti_calib.hpp"
+#include "core/io/rosbag1.hpp"
 #include "core/io/text_parse.hpp"
 
 namespace artslam {
@@ -15,6 +16,7 @@ std::string_view to_string(DatasetKind kind) {
     case DatasetKind::kKittiOdometry: return "kitti_odometry";
     case DatasetKind::kKittiRaw: return "kitti_raw";
     case DatasetKind::kPcdFolder: return "pcd_folder";
+    case DatasetKind::kRos1Bag: return "ros1_bag";
   }
   return "unknown";
 }
@@ -215,14 +217,16 @@ Dataset open_at(const fs::path& root, DatasetKind kind) {
     case DatasetKind::kKittiOdometry: return open_kitti_odometry(root);
     case DatasetKind::kKittiRaw: return open_kitti_raw(root);
     case DatasetKind::kPcdFolder: return open_pcd_folder(root);
+    case DatasetKind::kRos1Bag: break;
   }
   throw IoError(root, "unknown dataset kind");
 }
 
 }  // namespace
 
-Dataset open_dataset(const fs::path& path) {
-  if (!is_dir(path)) throw IoError(path, "not a folder (name the folder of a drive)");
+Dataset open_dataset(const fs::path& path, const DatasetTopics& topics) {
+  if (is_file(path) && path.extension() == ".bag") return open_ros1_bag(fs::absolute(path), topics);
+  if (!is_dir(path)) throw IoError(path, "not a folder nor a .bag file (name the folder of a drive, or a bag)");
   const fs::path root = fs::weakly_canonical(fs::absolute(path));
   if (const auto kind = kind_of(root)) return open_at(root, *kind);
   std::vector<fs::path> found;

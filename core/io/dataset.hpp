@@ -15,7 +15,7 @@
 
 namespace artslam {
 
-enum class DatasetKind { kKittiOdometry, kKittiRaw, kPcdFolder };
+enum class DatasetKind { kKittiOdometry, kKittiRaw, kPcdFolder, kRos1Bag };
 std::string_view to_string(DatasetKind kind);
 
 // Where a drive's ground truth comes from, if it has one.
@@ -56,9 +56,14 @@ struct Dataset {
   Trajectory load_ground_truth() const;
 };
 
-// Recognises the dataset at `path`: a KITTI odometry sequence (…/sequences/NN), a KITTI raw drive
+// The topics of a bag's streams; empty: the one topic of its type (an error lists them when there are several).
+struct DatasetTopics {
+  std::string lidar, gps, imu;
+};
+
+// Recognises the dataset at `path`: a ROS 1 bag (a .bag file; `topics` names its streams), a KITTI odometry sequence (…/sequences/NN), a KITTI raw drive
 // (…/<date>_drive_NNNN_sync) or a folder of PCD files. A folder that is none of these but holds exactly
 // one of them a few levels down is taken as that one. Throws IoError with the reason otherwise.
-Dataset open_dataset(const std::filesystem::path& path);
+Dataset open_dataset(const std::filesystem::path& path, const DatasetTopics& topics = {});
 
 }  // namespace artslam

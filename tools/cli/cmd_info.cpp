@@ -9,6 +9,7 @@
 #include "artslam/version.hpp"
 #include "core/io/dataset.hpp"
 #include "tools/cli/commands.hpp"
+#include "tools/cli/dataset_options.hpp"
 
 namespace artslam::cli {
 
@@ -17,6 +18,7 @@ namespace {
 struct InfoOptions {
   std::string path, export_truth;
   bool json = false;
+  DatasetTopics topics;
 };
 
 nlohmann::json describe(const Dataset& d) {
@@ -108,13 +110,14 @@ void print_table(const nlohmann::json& j) {
 void add_info_command(CLI::App& app) {
   auto options = std::make_shared<InfoOptions>();
   auto* cmd = app.add_subcommand("info", "Describe a dataset: kind, frames, duration, points, GPS/IMU, truth");
-  cmd->add_option("path", options->path, "Dataset folder (KITTI odometry sequence, KITTI raw drive, PCD folder)")
+  add_topic_options(*cmd, options->topics);
+  cmd->add_option("path", options->path, "Drive: a folder (KITTI odometry sequence, KITTI raw drive, PCD files) or a ROS 1 .bag")
       ->required();
   cmd->add_flag("--json", options->json, "Print JSON instead of a table");
   cmd->add_option("--export-truth", options->export_truth,
                   "Write the ground truth as LiDAR poses (KITTI format, frame 0 = identity) to this file");
   cmd->callback([options] {
-    const Dataset dataset = open_dataset(options->path);
+    const Dataset dataset = open_dataset(options->path, options->topics);
     if (!options->export_truth.empty()) write_kitti_trajectory(options->export_truth, dataset.load_ground_truth());
     const auto j = describe(dataset);
     if (options->json) {

@@ -17,6 +17,7 @@
 #include "core/registration/surface_offsets.hpp"
 #include "core/util/geometry.hpp"
 #include "tools/cli/commands.hpp"
+#include "tools/cli/dataset_options.hpp"
 
 // `artslam match`: one scan pair of a dataset, registered as the tracker prepares scans, set against
 // the dataset's truth. For checking a matcher, a setting, or the truth itself (docs/frontend.md).
@@ -29,6 +30,7 @@ struct MatchOptions {
   std::string dataset, guess = "identity", json;
   std::vector<std::string> configs;
   std::size_t target = 0, source = 1;
+  DatasetTopics topics;
   double min_z = -std::numeric_limits<double>::infinity(), min_range = 0.0;
 };
 
@@ -91,7 +93,7 @@ std::string offsets_text(const nlohmann::json& o) {
 
 void run(const MatchOptions& o) {
   const SlamConfig config = load_config_layers(o.configs);
-  const Dataset dataset = open_dataset(o.dataset);
+  const Dataset dataset = open_dataset(o.dataset, o.topics);
   check_index(dataset, o.target);
   check_index(dataset, o.source);
   std::optional<Trajectory> truth;
@@ -158,7 +160,8 @@ void add_match_command(CLI::App& app) {
   auto o = std::make_shared<MatchOptions>();
   auto* cmd = app.add_subcommand(
       "match", "Register one scan of a dataset onto another (as the tracker prepares them) and compare with the truth");
-  cmd->add_option("dataset", o->dataset, "Dataset folder (see artslam info)")->required();
+  cmd->add_option("dataset", o->dataset, "Drive folder or bag (see artslam info)")->required();
+  add_topic_options(*cmd, o->topics);
   cmd->add_option("--target", o->target, "Index of the target scan")->capture_default_str();
   cmd->add_option("--source", o->source, "Index of the scan registered onto it")->capture_default_str();
   cmd->add_option("-c,--config", o->configs,

@@ -17,6 +17,7 @@
 #include "core/map/map_products.hpp"
 #include "core/pipeline/offline_run.hpp"
 #include "tools/cli/commands.hpp"
+#include "tools/cli/dataset_options.hpp"
 #include "tools/cli/graph_report.hpp"
 #include "tools/cli/progress_bar.hpp"
 #include "tools/cli/store_run.hpp"
@@ -31,6 +32,7 @@ struct RunOptions {
   std::string dataset, output, gt, gt_format = "auto", calib;
   std::vector<std::string> configs;
   bool sequential = false, no_eval = false;
+  DatasetTopics topics;
   StoreRunOptions store;
 };
 
@@ -126,7 +128,8 @@ nlohmann::json gps_report(const OfflineRun& run, const Dataset& dataset) {
 void add_run_command(CLI::App& app) {
   auto o = std::make_shared<RunOptions>();
   auto* cmd = app.add_subcommand("run", "Run ART-SLAM offline on a dataset and write trajectories and a report");
-  cmd->add_option("dataset", o->dataset, "Dataset folder (see artslam info)")->required();
+  cmd->add_option("dataset", o->dataset, "Drive folder or bag (see artslam info)")->required();
+  add_topic_options(*cmd, o->topics);
   cmd->add_option("-c,--config", o->configs, "YAML config overlays on the defaults, applied in order");
   cmd->add_option("-o,--output", o->output, "Output folder")->required();
   cmd->add_flag("--sequential", o->sequential, "One thread, deterministic (bit-identical runs)");
@@ -140,7 +143,7 @@ void add_run_command(CLI::App& app) {
   cmd->callback([o] {
     SlamConfig config = load_config_layers(o->configs);
     if (o->sequential) config.run.threaded = false;
-    const Dataset dataset = open_dataset(o->dataset);
+    const Dataset dataset = open_dataset(o->dataset, o->topics);
     for (const auto& w : dataset.warnings) std::cerr << "warning: " << w << '\n';
     const fs::path out = o->output;
     if (!o->store.store.empty()) {

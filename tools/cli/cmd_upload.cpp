@@ -16,6 +16,7 @@
 #include "core/io/dataset.hpp"
 #include "core/io/io_error.hpp"
 #include "tools/cli/commands.hpp"
+#include "tools/cli/dataset_options.hpp"
 #include "tools/cli/progress_bar.hpp"
 #include "tools/cli/server_options.hpp"
 #include "tools/cli/session_wait.hpp"
@@ -36,6 +37,7 @@ struct UploadOptions {
   std::string dataset, map, session;
   std::vector<std::string> configs;
   bool wait = false, json = false, no_truth = false, keep_raw = false;
+  DatasetTopics topics;
   int parallel = 2;
   std::optional<std::uint64_t> limit;
 };
@@ -158,7 +160,7 @@ void send_scans(const UploadOptions& o, const Dataset& d, const std::string& map
 }
 
 int run_upload(const UploadOptions& o) {
-  const Dataset d = open_dataset(o.dataset);
+  const Dataset d = open_dataset(o.dataset, o.topics);
   for (const auto& w : d.warnings) std::cerr << "warning: " << w << '\n';
   const std::uint64_t frames = o.limit ? std::min<std::uint64_t>(*o.limit, d.size()) : d.size();
   if (frames == 0) throw std::runtime_error(o.dataset + ": the drive has no scans");
@@ -224,7 +226,8 @@ int run_upload(const UploadOptions& o) {
 void add_upload_command(CLI::App& app) {
   auto o = std::make_shared<UploadOptions>();
   auto* cmd = app.add_subcommand("upload", "Stream a recorded drive to artslam-server, resuming what it already has");
-  cmd->add_option("dataset", o->dataset, "Drive folder: KITTI raw or odometry, or PCD files (see artslam info)")->required();
+  cmd->add_option("dataset", o->dataset, "Drive: a folder (KITTI raw or odometry, PCD files) or a ROS 1 .bag (see artslam info)")->required();
+  add_topic_options(*cmd, o->topics);
   add_server_options(*cmd, o->server);
   cmd->add_option("--map", o->map, "Map name (created if missing)")->required();
   cmd->add_option("--session", o->session, "Session name (created if missing; default: the drive's folder name)");

@@ -1,0 +1,234 @@
+#include "core/io/rosbag1.hpp"
+
+#include <rosbag/bag.h>
+#include <rosbag/view.h>
+#include <sensor_msgs/Imu.h>
+#include <sensor_msgs/NavSatFix.h>
+#include <sensor_msgs/PointCloud2.h>
+#include <tf2_msgs/TFMessage.h>
+
+#include <algorithm>
+#include <map>
+#include <mutex>
+#include <numeric>
+
+#include "core/io/io_error.hpp"
+#include "core/io/ros_messages.hpp"
+
+namespace artslam {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+// ROS 1's generated messages name `Allocator::rebind`, which C++20 took out of std::allocator: the messages are
+// read with an allocator that still has it (the serialisation is the same whatever the allocator).
+template <class T>
+struct RosAllocator : std::allocator<T> {
+  using value_type = T;
+  RosAllocator() = default;
+  template <class U>
+  RosAllocator(const RosAllocator<U>&) noexcept {}
+  template <class U>
+  struct rebind {
+    using other = RosAllocator<U>;
+  };
+};
+template <class A, class B>
+bool operator==(const RosAllocator<A>&, const RosAllocator<B>&) { return true; }
+
+using PointCloud2 = sensor_msgs::PointCloud2_<RosAllocator<void>>;
+using NavSatFix = sensor_msgs::NavSatFix_<RosAllocator<void>>;
+using Imu = sensor_msgs::Imu_<RosAllocator<void>>;
+using TFMessage = tf2_msgs::TFMessage_<RosAllocator<void>>;
+
+constexpr const char* kCloudType = "sensor_msgs/PointCloud2";
+constexpr const char* kFixType = "sensor_msgs/NavSatFix";
+constexpr const char* kImuType = "sensor_msgs/Imu";
+
+double seconds(const ros::Time& t) { return t.toSec(); }
+
+PointCloud2Msg view_of(const PointCloud2& m) {
+  PointCloud2Msg v;
+  v.stamp = seconds(m.header.stamp);
+  v.frame_id = std::string(m.header.frame_id.begin(), m.header.frame_id.end());
+  v.height = m.height;
+  v.width = m.width;
+  for (const auto& f : m.fields) v.fields.push_back({std::string(f.name.begin(), f.name.end()), f.offset, f.datatype, f.count});
+  v.is_bigendian = m.is_bigendian;
+  v.point_step = m.point_step;
+  v.row_step = m.row_step;
+  v.data = std::span<const std::uint8_t>(m.data.data(), m.data.size());
+  return v;
+}
+
+// The topic of `type` to read: the one named (it must exist with that type), else the only one.
+std::string choose(const fs::path& file, const std::map<std::string, std::string>& types, const std::string& type,
+                   const std::string& wanted, const char* flag, bool required) {
+  std::vector<std::string> candidates;
+  for (const auto& [topic, t] : types)
+    if (t == type) candidates.push_back(topic);
+  if (!wanted.empty()) {
+    const auto it = types.find(wanted);
+    if (it == types.end()) throw IoError(file, "no topic '" + wanted + "' in the bag (" + flag + ")");
+    if (it->second != type) throw IoError(file, "topic '" + wanted + "' holds " + it->second + ", not " + type);
+    return wanted;
+  }
+  if (candidates.size() == 1) return candidates.front();
+  if (candidates.empty()) {
+    if (required) throw IoError(file, std::string("no ") + type + " topic in the bag");
+    return {};
+  }
+  std::string list;
+  for (const auto& c : candidates) list += " " + c;
+  throw IoError(file, std::to_string(candidates.size()) + " " + type + " topics (" + list.substr(1) + "): name one with " + flag);
+}
+
+// The scans of one topic, read on demand (rosbag's reader is not thread safe: one read at a time).
+class BagScans : public ScanSource {
+ public:
+  BagScans(std::shared_ptr<rosbag::Bag> bag, fs::path file, std::string topic, std::vector<rosbag::MessageInstance> messages)
+      : bag_(std::move(bag)), file_(std::move(file)), topic_(std::move(topic)), messages_(std::move(messages)) {}
+  std::size_t size() const override { return messages_.size(); }
+  std::string name(std::size_t i) const override { return file_.string() + ": " + topic_ + " message " + std::to_string(i); }
+  PointCloudPtr read(std::size_t i, CloudReadReport* report) const override {
+    std::lock_guard lock(mutex_);
+    PointCloud2::ConstPtr m;
+    try {
+      m = messages_.at(i).instantiate<PointCloud2>();
+    } catch (const std::exception& e) {
+      throw IoError(name(i), std::string("unreadable (") + e.what() + ")");
+    }
+    if (!m) throw IoError(name(i), "not a sensor_msgs/PointCloud2");
+    return cloud_from_pointcloud2(view_of(*m), name(i), report);
+  }
+
+ private:
+  std::shared_ptr<rosbag::Bag> bag_;  // the messages point into it
+  fs::path file_;
+  std::string topic_;
+  std::vector<rosbag::MessageInstance> messages_;
+  mutable std::mutex mutex_;
+};
+
+template <class Msg, class F>
+void for_each_message(rosbag::Bag& bag, const std::string& topic, F&& f) {
+  if (topic.empty()) return;
+  rosbag::View view(bag, rosbag::TopicQuery(topic));
+  std::size_t k = 0;
+  for (const rosbag::MessageInstance& m : view) f(m.instantiate<Msg>(), k++);
+}
+
+}  // namespace
+
+Dataset open_ros1_bag(const fs::path& file, const DatasetTopics& wanted) {
+  auto bag = std::make_shared<rosbag::Bag>();
+  try {
+    bag->open(file.string(), rosbag::bagmode::Read);
+  } catch (const rosbag::BagUnindexedException&) {
+    throw IoError(file, "the bag has no index (its recorder stopped before writing it): `rosbag reindex` it first");
+  } catch (const std::exception& e) {
+    // A bag's index sits at its end: a recording cut short (or a copy) leaves the header pointing past the end.
+    throw IoError(file, std::string("not a readable ROS 1 bag: truncated, or not a bag (") + e.what() +
+                            "); a recording cut short can be repaired with `rosbag reindex`");
+  }
+  Dataset d;
+  d.kind = DatasetKind::kRos1Bag;
+  d.root = file;
+  try {
+    std::map<std::string, std::string> types;
+    {
+      rosbag::View all(*bag);
+      for (const auto* c : all.getConnections()) types[c->topic] = c->datatype;
+    }
+    const std::string lidar = choose(file, types, kCloudType, wanted.lidar, "--lidar-topic", true);
+    const std::string gps = choose(file, types, kFixType, wanted.gps, "--gps-topic", false);
+    const std::string imu = choose(file, types, kImuType, wanted.imu, "--imu-topic", false);
+
+    // Scans in header-stamp order (a bag is in receive order; a driver stamps each sweep itself).
+    std::vector<rosbag::MessageInstance> messages;
+    std::vector<double> stamps;
+    std::string lidar_frame;
+    {
+      rosbag::View view(*bag, rosbag::TopicQuery(lidar));
+      for (const rosbag::MessageInstance& m : view) {
+        const auto pc = m.instantiate<PointCloud2>();
+        if (!pc) throw IoError(file, lidar + " message " + std::to_string(messages.size()) + ": not a PointCloud2");
+        messages.push_back(m);
+        stamps.push_back(seconds(pc->header.stamp));
+        if (lidar_frame.empty()) lidar_frame.assign(pc->header.frame_id.begin(), pc->header.frame_id.end());
+      }
+    }
+    if (messages.empty()) throw IoError(file, "topic " + lidar + " holds no scans");
+    std::vector<std::size_t> order(messages.size());
+    std::iota(order.begin(), order.end(), 0);
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return stamps[a] < stamps[b]; });
+    std::vector<rosbag::MessageInstance> sorted;
+    for (const auto i : order) sorted.push_back(messages[i]), d.stamps.push_back(stamps[i]);
+    for (std::size_t i = 1; i < d.stamps.size(); ++i)
+      if (d.stamps[i] == d.stamps[i - 1])
+        d.warnings.push_back(file.string() + ": " + lidar + " message " + std::to_string(order[i]) + " repeats the stamp before it");
+    d.scans = std::make_shared<BagScans>(bag, file, lidar, std::move(sorted));
+
+    std::string imu_frame, gps_frame;
+    for_each_message<NavSatFix>(*bag, gps, [&](const NavSatFix::ConstPtr& m, std::size_t k) {
+      if (!m) throw IoError(file, gps + " message " + std::to_string(k) + ": not a NavSatFix");
+      NavSatFixMsg v;
+      v.stamp = seconds(m->header.stamp);
+      v.frame_id.assign(m->header.frame_id.begin(), m->header.frame_id.end());
+      v.status = m->status.status;
+      v.service = m->status.service;
+      v.latitude = m->latitude;
+      v.longitude = m->longitude;
+      v.altitude = m->altitude;
+      std::copy(m->position_covariance.begin(), m->position_covariance.end(), v.position_covariance.begin());
+      v.position_covariance_type = m->position_covariance_type;
+      d.gps.push_back(gps_fix_from(v));
+      if (gps_frame.empty()) gps_frame = v.frame_id;
+    });
+    for_each_message<Imu>(*bag, imu, [&](const Imu::ConstPtr& m, std::size_t k) {
+      if (!m) throw IoError(file, imu + " message " + std::to_string(k) + ": not an Imu");
+      ImuMsg v;
+      v.stamp = seconds(m->header.stamp);
+      v.frame_id.assign(m->header.frame_id.begin(), m->header.frame_id.end());
+      v.orientation = Eigen::Quaterniond(m->orientation.w, m->orientation.x, m->orientation.y, m->orientation.z);
+      v.orientation_covariance0 = m->orientation_covariance[0];
+      v.angular_velocity = {m->angular_velocity.x, m->angular_velocity.y, m->angular_velocity.z};
+      v.linear_acceleration = {m->linear_acceleration.x, m->linear_acceleration.y, m->linear_acceleration.z};
+      d.imu.push_back(imu_sample_from(v));
+      if (imu_frame.empty()) imu_frame = v.frame_id;
+    });
+    const auto by_stamp = [](const auto& a, const auto& b) { return a.stamp < b.stamp; };
+    std::stable_sort(d.gps.begin(), d.gps.end(), by_stamp);
+    std::stable_sort(d.imu.begin(), d.imu.end(), by_stamp);
+
+    // The GPS/IMU unit's place on the LiDAR: /tf_static, from the IMU's frame (else the GPS's).
+    std::vector<StaticTransform> transforms;
+    if (types.count("/tf_static"))
+      for_each_message<TFMessage>(*bag, "/tf_static", [&](const TFMessage::ConstPtr& m, std::size_t) {
+        if (!m) return;
+        for (const auto& t : m->transforms) {
+          StaticTransform s;
+          s.parent.assign(t.header.frame_id.begin(), t.header.frame_id.end());
+          s.child.assign(t.child_frame_id.begin(), t.child_frame_id.end());
+          s.T = Eigen::Translation3d(t.transform.translation.x, t.transform.translation.y, t.transform.translation.z) *
+                Eigen::Quaterniond(t.transform.rotation.w, t.transform.rotation.x, t.transform.rotation.y,
+                                   t.transform.rotation.z).normalized();
+          transforms.push_back(s);
+        }
+      });
+    const std::string unit = !imu_frame.empty() ? imu_frame : gps_frame;
+    if (!unit.empty() && !d.gps.empty()) {
+      if (unit == lidar_frame) d.T_lidar_imu = Eigen::Isometry3d::Identity();
+      else if (const auto T = static_transform(transforms, lidar_frame, unit)) d.T_lidar_imu = *T;
+      else
+        d.warnings.push_back(file.string() + ": no /tf_static path from '" + unit + "' to the LiDAR frame '" + lidar_frame +
+                             "'; GPS/IMU lever arm unknown");
+    }
+  } catch (const rosbag::BagException& e) {
+    throw IoError(file, std::string("unreadable bag (") + e.what() + ")");
+  }
+  return d;
+}
+
+}  // namespace artslam

@@ -1,0 +1,104 @@
+// ROS 1 bags (issue 15): a simulated drive written as a bag by an independent writer (Debian's python3-rosbag,
+// tools/bags/kitti_to_ros1_bag.py) reads to the same drive as its folder, and maps to the same trajectory.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <fstream>
+
+#include "core/io/dataset.hpp"
+#include "core/io/io_error.hpp"
+#include "core/pipeline/offline_run.hpp"
+#include "core/temp_dir.hpp"
+#include "tools/sim/simulate.hpp"
+
+using namespace artslam;
+using artslam::test::TempDir;
+using ::testing::HasSubstr;
+
+namespace {
+
+void write_bag(const std::filesystem::path& drive, const std::filesystem::path& bag, const std::string& options = "") {
+  const std::string command = "/usr/bin/python3 " ARTSLAM_SOURCE_DIR "/tools/bags/kitti_to_ros1_bag.py '" + drive.string() +
+                              "' '" + bag.string() + "' " + options + " > /dev/null";
+  ASSERT_EQ(std::system(command.c_str()), 0) << command;
+}
+
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST(Ros1Bag, ADriveReadsTheSameFromItsBagAsFromItsFolderAndMapsTheSame) {
+  TempDir dir;
+  sim::SimConfig sc;
+  sc.scenario = sim::Scenario::kLoop;
+  sc.frames = 40;
+  sc.seed = 7;
+  sim::simulate_drive(sc, dir / "drive");
+  const Dataset folder = open_dataset(dir / "drive");
+  for (const std::string compression : {"none", "bz2", "lz4"}) {
+    const auto bag_file = dir / ("drive_" + compression + ".bag");
+    write_bag(dir / "drive", bag_file, "--compression " + compression);
+    const Dataset bag = open_dataset(bag_file);
+    EXPECT_EQ(bag.kind, DatasetKind::kRos1Bag);
+    ASSERT_EQ(bag.size(), folder.size()) << compression;
+    for (std::size_t i = 0; i < bag.size(); ++i) EXPECT_NEAR(bag.stamps[i], folder.stamps[i], 1e-6) << i;
+    for (const std::size_t i : {std::size_t{0}, bag.size() / 2, bag.size() - 1}) {
+      const auto a = folder.load_scan(i).cloud, b = bag.load_scan(i).cloud;
+      ASSERT_EQ(a->size(), b->size()) << compression << " scan " << i;
+      EXPECT_EQ(a->points, b->points);
+      EXPECT_EQ(a->intensity, b->intensity);
+    }
+    ASSERT_EQ(bag.gps.size(), folder.gps.size());
+    for (std::size_t i = 0; i < bag.gps.size(); ++i) {
+      EXPECT_DOUBLE_EQ(bag.gps[i].latitude, folder.gps[i].latitude);
+      EXPECT_NEAR(bag.gps[i].stamp, folder.gps[i].stamp, 1e-6);
+      EXPECT_EQ(bag.gps[i].status, folder.gps[i].status);
+      EXPECT_TRUE(bag.gps[i].covariance.isApprox(folder.gps[i].covariance));
+    }
+    ASSERT_EQ(bag.imu.size(), folder.imu.size());
+    ASSERT_TRUE(bag.imu[0].orientation && folder.imu[0].orientation);
+    EXPECT_LT(bag.imu[0].orientation->angularDistance(*folder.imu[0].orientation), 1e-9);
+    ASSERT_TRUE(bag.T_lidar_imu && folder.T_lidar_imu) << "the extrinsics come from /tf_static";
+    EXPECT_TRUE(bag.T_lidar_imu->isApprox(*folder.T_lidar_imu, 1e-9));
+  }
+
+  // The whole pipeline, GPS and IMU fused: the same trajectory from both (bar: 1 mm).
+  const OfflineRun a = run_offline(folder, SlamConfig{});
+  const OfflineRun b = run_offline(open_dataset(dir / "drive_lz4.bag"), SlamConfig{});
+  ASSERT_EQ(a.frames.size(), b.frames.size());
+  double worst = 0;
+  for (std::size_t i = 0; i < a.frames.size(); ++i)
+    worst = std::max(worst, (a.frames[i].pose.translation() - b.frames[i].pose.translation()).norm());
+  EXPECT_LT(worst, 1e-3);
+  EXPECT_EQ(a.loops.size(), b.loops.size());
+  EXPECT_EQ(a.keyframes.size(), b.keyframes.size());
+  std::printf("folder vs bag: %zu scans, worst per-scan position difference %.2e m\n", a.frames.size(), worst);
+}
+
+TEST(Ros1Bag, BadBagsAndTopicsAreClearErrors) {
+  TempDir dir;
+  sim::SimConfig sc;
+  sc.frames = 4;
+  sim::simulate_drive(sc, dir / "drive");
+  write_bag(dir / "drive", dir / "d.bag");
+  // A topic that does not exist, or holds another type.
+  EXPECT_THAT(error_of([&] { open_dataset(dir / "d.bag", {"/nope", "", ""}); }), HasSubstr("no topic '/nope'"));
+  EXPECT_THAT(error_of([&] { open_dataset(dir / "d.bag", {"/gps/fix", "", ""}); }),
+              HasSubstr("holds sensor_msgs/NavSatFix, not sensor_msgs/PointCloud2"));
+  // Not a bag; a bag cut short (its index is at the end: the recorder stopped).
+  std::ofstream(dir / "x.bag") << "#ROSBAG V2.0\nnot really";
+  EXPECT_THAT(error_of([&] { open_dataset(dir / "x.bag"); }), HasSubstr("x.bag"));
+  std::filesystem::copy_file(dir / "d.bag", dir / "cut.bag");
+  std::filesystem::resize_file(dir / "cut.bag", std::filesystem::file_size(dir / "d.bag") / 2);
+  const std::string cut = error_of([&] { open_dataset(dir / "cut.bag"); });
+  EXPECT_THAT(cut, HasSubstr("cut.bag"));
+  EXPECT_FALSE(cut.empty());
+}
