@@ -9,7 +9,7 @@ ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 DIR="${FUZZ_BUILD_DIR:-$ROOT/build-fuzz}"
 RUNS="${1:-1000000}"
 export CCACHE_BASEDIR="${CCACHE_BASEDIR:-$ROOT}"
-cmake -S "$ROOT" -B "$DIR" -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_COMPILER=clang++ -DARTSLAM_FUZZ=ON >/dev/null
+cmake -S "$ROOT" -B "$DIR" -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_COMPILER=clang++ -DARTSLAM_FUZZ=ON -DARTSLAM_BUILD_BENCHMARKS=OFF >/dev/null
 cmake --build "$DIR" -j "${JOBS:-2}"
 run() {
   local name="$1" corpus="$DIR/tests/fuzz/corpus/$1"

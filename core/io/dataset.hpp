@@ -46,6 +46,17 @@ struct Dataset {
   std::optional<GroundTruthSource> ground_truth;
   std::vector<std::string> warnings;  // things the user should know (assumed rates, missing calib, ...)
 
+  // What a recording holds (a bag's topics), for `artslam info`: each stream, the one read as what.
+  struct Stream {
+    std::string topic, type;
+    std::size_t messages = 0;
+    double first = 0, last = 0;  // stamps of its first and last message (recording time)
+    std::string used_as;         // "scans", "gps", "imu", "extrinsics" or ""
+  };
+  std::vector<Stream> streams;
+  std::string scan_fields;                // the scans' point fields as recorded, "" when not known
+  std::vector<std::string> static_frames;  // "parent -> child" of the static transforms
+
   std::size_t size() const { return scans ? scans->size() : 0; }
   double duration() const { return stamps.size() < 2 ? 0.0 : stamps.back() - stamps.front(); }
 

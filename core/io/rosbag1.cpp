@@ -141,9 +141,15 @@ Dataset open_ros1_bag(const fs::path& file, const DatasetTopics& wanted) {
       rosbag::View all(*bag);
       for (const auto* c : all.getConnections()) types[c->topic] = c->datatype;
     }
+    for (const auto& [topic, type] : types) {
+      rosbag::View v(*bag, rosbag::TopicQuery(topic));
+      d.streams.push_back({topic, type, v.size(), seconds(v.getBeginTime()), seconds(v.getEndTime()), ""});
+    }
     const std::string lidar = choose(file, types, kCloudType, wanted.lidar, "--lidar-topic", true);
     const std::string gps = choose(file, types, kFixType, wanted.gps, "--gps-topic", false);
     const std::string imu = choose(file, types, kImuType, wanted.imu, "--imu-topic", false);
+    for (auto& s : d.streams)
+      s.used_as = s.topic == lidar ? "scans" : s.topic == gps ? "gps" : s.topic == imu ? "imu" : s.topic == "/tf_static" ? "extrinsics" : "";
 
     // Scans in header-stamp order (a bag is in receive order; a driver stamps each sweep itself).
     std::vector<rosbag::MessageInstance> messages;
@@ -156,7 +162,18 @@ Dataset open_ros1_bag(const fs::path& file, const DatasetTopics& wanted) {
         if (!pc) throw IoError(file, lidar + " message " + std::to_string(messages.size()) + ": not a PointCloud2");
         messages.push_back(m);
         stamps.push_back(seconds(pc->header.stamp));
-        if (lidar_frame.empty()) lidar_frame.assign(pc->header.frame_id.begin(), pc->header.frame_id.end());
+        if (lidar_frame.empty()) {
+          lidar_frame.assign(pc->header.frame_id.begin(), pc->header.frame_id.end());
+          static const char* kTypes[] = {"?", "int8", "uint8", "int16", "uint16", "int32", "uint32", "float32", "float64"};
+          for (const auto& f : pc->fields)
+            d.scan_fields += (d.scan_fields.empty() ? "" : " ") + std::string(f.name.begin(), f.name.end()) + ":" +
+                             kTypes[f.datatype <= 8 ? f.datatype : 0];
+          std::vector<PointField2> fields;
+          for (const auto& f : pc->fields) fields.push_back({std::string(f.name.begin(), f.name.end()), f.offset, f.datatype, f.count});
+          if (const auto t = point_time_field(fields); t != PointTimeField::kNone)
+            d.scan_fields += "; per-point time: " + std::string(to_string(t));
+          d.scan_fields += "; frame " + lidar_frame;
+        }
       }
     }
     if (messages.empty()) throw IoError(file, "topic " + lidar + " holds no scans");
@@ -215,6 +232,7 @@ Dataset open_ros1_bag(const fs::path& file, const DatasetTopics& wanted) {
                 Eigen::Quaterniond(t.transform.rotation.w, t.transform.rotation.x, t.transform.rotation.y,
                                    t.transform.rotation.z).normalized();
           transforms.push_back(s);
+          d.static_frames.push_back(s.parent + " -> " + s.child);
         }
       });
     const std::string unit = !imu_frame.empty() ? imu_frame : gps_frame;

@@ -21,6 +21,17 @@ struct InfoOptions {
   DatasetTopics topics;
 };
 
+nlohmann::json streams_json(const Dataset& d) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const auto& s : d.streams) {
+    const double span = s.last - s.first;
+    out.push_back({{"topic", s.topic}, {"type", s.type}, {"messages", s.messages}, {"duration_s", span},
+                   {"rate_hz", span > 0 && s.messages > 1 ? static_cast<double>(s.messages - 1) / span : 0.0},
+                   {"used_as", s.used_as}});
+  }
+  return out;
+}
+
 nlohmann::json describe(const Dataset& d) {
   std::vector<std::size_t> counts;
   counts.reserve(d.size());
@@ -65,6 +76,9 @@ nlohmann::json describe(const Dataset& d) {
           {"ground_truth", truth},
           {"calibration", {{"lidar_imu", d.T_lidar_imu.has_value()}, {"cam_lidar", d.T_cam_lidar.has_value()}}},
           {"warnings", d.warnings},
+          {"streams", streams_json(d)},
+          {"scan_fields", d.scan_fields},
+          {"static_frames", d.static_frames},
           {"version", std::string(kVersion) + " (" + kGitRevision + ")"}};
 }
 
@@ -102,6 +116,15 @@ void print_table(const nlohmann::json& j) {
   row("ground truth", gt["present"].get<bool>()
                           ? gt["source"].get<std::string>() + (gt.contains("file") ? " (" + gt["file"].get<std::string>() + ")" : "")
                           : "none");
+  for (const auto& s : j["streams"]) {
+    std::ostringstream t;
+    t << s["topic"].get<std::string>() << "  " << s["type"].get<std::string>() << "  " << s["messages"].get<std::size_t>()
+      << " messages, " << std::fixed << std::setprecision(1) << s["rate_hz"].get<double>() << " Hz";
+    if (!s["used_as"].get<std::string>().empty()) t << "  -> " << s["used_as"].get<std::string>();
+    row("topic", t.str());
+  }
+  if (!j["scan_fields"].get<std::string>().empty()) row("scan fields", j["scan_fields"].get<std::string>());
+  for (const auto& f : j["static_frames"]) row("tf_static", f.get<std::string>());
   for (const auto& w : j["warnings"]) std::cout << "  warning: " << w.get<std::string>() << '\n';
 }
 
