@@ -148,7 +148,10 @@ PointCloudPtr read_pcd(const std::filesystem::path& file, CloudReadReport* repor
 PointCloudPtr parse_pcd(std::string_view bytes, const std::string& name, CloudReadReport* report) {
   // Our header check first (PCL trusts the header), then PCL's stream header reader and memory body reader.
   std::istringstream in{std::string(bytes)};
-  check_pcd_stream(in, bytes.size(), name);
+  const PcdHeader checked = check_pcd_stream(in, bytes.size(), name);
+  // PCL's header reader sees only the lines our check read (found by tests/fuzz/fuzz_clouds: a second DATA line
+  // and a POINTS line after the first DATA had PCL's header reader allocate 5 GB before a byte of the body).
+  in.str(std::string(bytes.substr(0, checked.data_offset)));
   in.clear();
   in.seekg(0);
   pcl::PCLPointCloud2 blob;
@@ -160,7 +163,9 @@ PointCloudPtr parse_pcd(std::string_view bytes, const std::string& name, CloudRe
   if (pcl_read(name, "not a readable PCD header",
                [&] { return reader.readHeader(in, blob, origin, orientation, version, data_type, data_idx); }) < 0)
     throw IoError(name, "not a readable PCD header");
-  if (data_idx > bytes.size()) throw IoError(name, "truncated: the body starts past the end");
+  if (data_idx != checked.data_offset)
+    throw IoError(name, "PCL reads this header otherwise than its lines say (the body would start at byte " +
+                            std::to_string(data_idx) + ", not " + std::to_string(checked.data_offset) + ")");
   // PCL sizes its buffer from the header as *it* read it (which may differ from our check's reading of a
   // malformed one): bound that by the bytes there are before it allocates (found by tests/fuzz/fuzz_clouds: an
   // 890-byte header had it allocate 2 GB).
@@ -179,6 +184,7 @@ PointCloudPtr parse_pcd(std::string_view bytes, const std::string& name, CloudRe
   }
   int rc = 0;
   if (data_type == 0) {
+    in.str(std::string(bytes));  // the whole input again, for the body
     in.clear();
     in.seekg(data_idx);
     rc = pcl_read(name, "not a readable PCD body", [&] { return reader.readBodyASCII(in, blob, version); });

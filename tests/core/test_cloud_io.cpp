@@ -186,12 +186,19 @@ TEST(CloudIo, AsciiPcdBodiesMustHoldExactlyTheDeclaredValues) {
 }
 
 // Found by tests/fuzz/fuzz_clouds: a second DATA line without a value made PCL's header reader throw
-// std::out_of_range (an upload's 500); every PCL failure is an IoError naming the input.
-TEST(CloudIo, AHeaderPclChokesOnIsAnIoError) {
+// std::out_of_range (an upload's 500), and a POINTS line after the DATA line made it allocate 5 GB. PCL's
+// header reader now sees only the lines our check read: what follows the first DATA line is the body (here 32
+// bytes, the two points the header declares).
+TEST(CloudIo, PclReadsOnlyTheHeaderLinesOurCheckRead) {
   std::string pcd = "VERSION 0.7\nFIELDS x y z intensity\nSIZE 4 4 4 4\nTYPE F F F F\nCOUNT 1 1 1 1\nWIDTH 2\nHEIGHT 1\n"
                     "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 2\nDATA binary\nDATA";
   pcd += std::string(28, '\0');
-  EXPECT_THAT(error_of([&] { parse_pcd(pcd, "choke.pcd"); }), HasSubstr("choke.pcd: not a readable PCD header ("));
+  EXPECT_EQ(parse_pcd(pcd, "choke.pcd")->size() + 0u, 2u);
+  std::string huge = "VERSION 0.7\nFIELDS x y z intensity\nSIZE 4 4 4 4\nTYPE F F F F\nCOUNT 1 1 1 1\nWIDTH 2\nHEIGHT 1\n"
+                     "POINTS 2\nDATA binary\n";
+  const std::string body = "POINTS 333333333\n";
+  huge += body + std::string(32 - body.size(), '\0');  // the body: 32 bytes from the DATA line's end
+  EXPECT_EQ(parse_pcd(huge, "huge.pcd")->size() + 0u, 2u);
 }
 
 // Issue 14: a PCD *file* gets the same bounds as an uploaded body. The fuzzer's 890-byte header that PCL
@@ -204,9 +211,15 @@ TEST(CloudIo, APcdFileIsBoundedLikeAnUpload) {
   bytes.erase(0, 1);  // the harness's selector byte
   TempDir dir;
   write_text(dir / "huge.pcd", bytes);
-  const std::string error = error_of([&] { read_pcd(dir / "huge.pcd"); });
-  EXPECT_THAT(error, HasSubstr("huge.pcd"));
-  EXPECT_EQ(error, error_of([&] { parse_pcd(bytes, (dir / "huge.pcd").string()); }));  // one reader, one answer
+  // One reader, one answer (an error naming the file, or the same points), and never PCL's 2 GB.
+  std::size_t from_file = 0, from_bytes = 0;
+  const std::string error = error_of([&] { from_file = read_pcd(dir / "huge.pcd")->size(); });
+  EXPECT_EQ(error, error_of([&] { from_bytes = parse_pcd(bytes, (dir / "huge.pcd").string())->size(); }));
+  EXPECT_EQ(from_file, from_bytes);
+  EXPECT_LE(from_file, bytes.size());
+  if (error != "no error") {
+    EXPECT_THAT(error, HasSubstr("huge.pcd"));
+  }
   // A good file still reads, with its header's fields.
   const std::string good = "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 1\nHEIGHT 1\n"
                            "POINTS 1\nDATA ascii\n1 2 3\n";
