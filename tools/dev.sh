@@ -1,7 +1,10 @@
 #!/usr/bin/env bash
 # The project's two entry points (README quick start):
 #   tools/dev.sh demo   set up, build, install, and run the main job end to end
-#   tools/dev.sh test   set up, build, and run the whole test suite
+#   tools/dev.sh test   set up, build, and run the whole test suite (then again in the ASan+UBSan build, with
+#                       the fuzz harnesses)
+#   tools/dev.sh asan   the suite and the fuzz harnesses in the ASan + UBSan build only
+#   tools/dev.sh tsan   the server and dispatch tests in the TSan build only
 # Environment: BUILD_DIR (default build), JOBS (default 2), PREFIX (default install).
 set -euo pipefail
 
@@ -89,13 +92,24 @@ serve_demo() {
   echo "== artslam-server stopped"
 }
 
-# The libFuzzer harnesses (tests/fuzz), built with clang in a build of their own, each run for
-# FUZZ_SECONDS (default 20) on its seeds; tools/fuzz.sh runs them longer.
-fuzz_tests() {
-  local dir="${FUZZ_BUILD_DIR:-$ROOT/build-fuzz}"
-  cmake -S "$ROOT" -B "$dir" -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_COMPILER=clang++ -DARTSLAM_FUZZ=ON \
-    -DARTSLAM_FUZZ_SECONDS="${FUZZ_SECONDS:-20}" >/dev/null
+# The sanitizer build (issue 14): clang, everything instrumented with ASan + UBSan (a finding fails the test that
+# met it; leaks too). The whole suite runs in it but the browser test (run in the main build), then each
+# libFuzzer harness (tests/fuzz) for FUZZ_SECONDS (default 20); tools/fuzz.sh runs them longer.
+sanitizer_build() {
+  local dir="$1"; shift
+  cmake -S "$ROOT" -B "$dir" -DCMAKE_BUILD_TYPE=Release -DARTSLAM_BUILD_BENCHMARKS=OFF "$@" >/dev/null
   cmake --build "$dir" -j "$JOBS"
+}
+
+asan_tests() {
+  local dir="${FUZZ_BUILD_DIR:-$ROOT/build-fuzz}"
+  sanitizer_build "$dir" -DCMAKE_CXX_COMPILER=clang++ -DARTSLAM_FUZZ=ON -DARTSLAM_FUZZ_SECONDS="${FUZZ_SECONDS:-20}"
+  echo "== the test suite under ASan + UBSan ($dir)"
+  ASAN_OPTIONS="detect_leaks=1:abort_on_error=0:detect_stack_use_after_return=0" \
+  LSAN_OPTIONS="suppressions=$ROOT/tests/sanitizers/lsan.supp:print_suppressions=0" \
+  UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1" \
+    ctest --test-dir "$dir" -j "$JOBS" --output-on-failure --timeout 1800 -LE "fuzz|browser"
+  echo "== the fuzz harnesses, ${FUZZ_SECONDS:-20} s each"
   local log="$dir/fuzz.log" status=0
   ctest --test-dir "$dir" -j "$JOBS" -V -L fuzz > "$log" 2>&1 || status=$?
   grep -E "^[0-9]+: (#[0-9]+ +DONE|stat::number_of_executed_units)|tests passed|\*\*\*Failed" "$log" || true
@@ -106,16 +120,28 @@ fuzz_tests() {
   fi
 }
 
+# A ThreadSanitizer build (issue 14): the server's tests (in-process and as processes) and the dispatch tests.
+tsan_tests() {
+  local dir="${TSAN_BUILD_DIR:-$ROOT/build-tsan}"
+  cmake -S "$ROOT" -B "$dir" -DCMAKE_BUILD_TYPE=Release -DARTSLAM_BUILD_BENCHMARKS=OFF -DARTSLAM_TSAN=ON >/dev/null
+  cmake --build "$dir" -j "$JOBS" --target artslam_server_tests artslam_core_tests
+  echo "== the server and dispatch tests under TSan ($dir)"
+  export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$ROOT/tests/sanitizers/tsan.supp"
+  ctest --test-dir "$dir" -j "$JOBS" --output-on-failure --timeout 1800 -L server
+  ctest --test-dir "$dir" -j "$JOBS" --output-on-failure --timeout 600 -R '^Dispatch\.'
+}
+
 run_tests() {
   setup
   build -DARTSLAM_REQUIRE_BROWSER_TESTS=ON
   ctest --test-dir "$BUILD_DIR" -j "$JOBS" --output-on-failure --timeout 900
-  fuzz_tests
+  asan_tests
 }
 
 case "${1:-}" in
   demo) demo ;;
   test) run_tests ;;
-  fuzz) setup; fuzz_tests ;;
-  *) echo "usage: tools/dev.sh demo|test" >&2; exit 2 ;;
+  asan) setup; asan_tests ;;
+  tsan) setup; tsan_tests ;;
+  *) echo "usage: tools/dev.sh demo|test|asan|tsan" >&2; exit 2 ;;
 esac
