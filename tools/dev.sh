@@ -13,6 +13,9 @@ BUILD_DIR="${BUILD_DIR:-$ROOT/build}"
 PREFIX="${PREFIX:-$ROOT/install}"
 JOBS="${JOBS:-2}"
 export CCACHE_BASEDIR="${CCACHE_BASEDIR:-$ROOT}"
+# The sanitizer builds carry line tables; without this ccache hashes the build folder into them, so a clone in
+# another folder (CI) would recompile everything.
+export CCACHE_NOHASHDIR="${CCACHE_NOHASHDIR:-1}"
 
 setup() { bash "$ROOT/tools/setup.sh"; }
 
