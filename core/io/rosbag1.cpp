@@ -163,14 +163,12 @@ Dataset open_ros1_bag(const fs::path& file, const DatasetTopics& wanted) {
         messages.push_back(m);
         stamps.push_back(seconds(pc->header.stamp));
         if (lidar_frame.empty()) {
-          lidar_frame.assign(pc->header.frame_id.begin(), pc->header.frame_id.end());
+          const PointCloud2Msg first = view_of(*pc);
+          lidar_frame = first.frame_id;
           static const char* kTypes[] = {"?", "int8", "uint8", "int16", "uint16", "int32", "uint32", "float32", "float64"};
-          for (const auto& f : pc->fields)
-            d.scan_fields += (d.scan_fields.empty() ? "" : " ") + std::string(f.name.begin(), f.name.end()) + ":" +
-                             kTypes[f.datatype <= 8 ? f.datatype : 0];
-          std::vector<PointField2> fields;
-          for (const auto& f : pc->fields) fields.push_back({std::string(f.name.begin(), f.name.end()), f.offset, f.datatype, f.count});
-          if (const auto t = point_time_field(fields); t != PointTimeField::kNone)
+          for (const auto& f : first.fields)
+            d.scan_fields += (d.scan_fields.empty() ? "" : " ") + f.name + ":" + kTypes[f.datatype <= 8 ? f.datatype : 0];
+          if (const auto t = point_time_field(first.fields); t != PointTimeField::kNone)
             d.scan_fields += "; per-point time: " + std::string(to_string(t));
           d.scan_fields += "; frame " + lidar_frame;
         }

@@ -13,6 +13,7 @@
 #include "tools/sim/simulate.hpp"
 
 using namespace artslam;
+using artslam::test::error_of;
 using artslam::test::TempDir;
 using ::testing::HasSubstr;
 
@@ -22,15 +23,6 @@ void write_bag(const std::filesystem::path& drive, const std::filesystem::path& 
   const std::string command = "/usr/bin/python3 " ARTSLAM_SOURCE_DIR "/tools/bags/kitti_to_ros1_bag.py '" + drive.string() +
                               "' '" + bag.string() + "' " + options + " > /dev/null";
   ASSERT_EQ(std::system(command.c_str()), 0) << command;
-}
-
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  return "";
 }
 
 }  // namespace
@@ -100,5 +92,5 @@ TEST(Ros1Bag, BadBagsAndTopicsAreClearErrors) {
   std::filesystem::resize_file(dir / "cut.bag", std::filesystem::file_size(dir / "d.bag") / 2);
   const std::string cut = error_of([&] { open_dataset(dir / "cut.bag"); });
   EXPECT_THAT(cut, HasSubstr("cut.bag"));
-  EXPECT_FALSE(cut.empty());
+  EXPECT_NE(cut, "no error");
 }

@@ -15,6 +15,7 @@
 #include "api/json_codec.hpp"
 #include "core/io/dataset.hpp"
 #include "core/io/io_error.hpp"
+#include "core/io/text_parse.hpp"
 #include "tools/cli/commands.hpp"
 #include "tools/cli/dataset_options.hpp"
 #include "tools/cli/progress_bar.hpp"
@@ -41,12 +42,6 @@ struct UploadOptions {
   int parallel = 2;
   std::optional<std::uint64_t> limit;
 };
-
-std::string file_bytes(const fs::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw IoError(file, "cannot read scan");
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
 
 std::string text_file(const std::string& path) {
   std::ifstream in(path);
@@ -93,8 +88,8 @@ std::pair<std::string, api::CloudFormat> scan_body(const Dataset& d, std::uint64
   if (const auto file = d.scans->file(seq)) {
     std::string ext = file->extension().string();
     std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
-    if (ext == ".bin") return {file_bytes(*file), api::CloudFormat::kKittiBin};
-    if (ext == ".pcd") return {file_bytes(*file), api::CloudFormat::kPcd};
+    if (ext == ".bin") return {read_bytes(*file), api::CloudFormat::kKittiBin};
+    if (ext == ".pcd") return {read_bytes(*file), api::CloudFormat::kPcd};
   }
   return {kitti_bin_bytes(*d.load_scan(seq).cloud), api::CloudFormat::kKittiBin};
 }
