@@ -7,6 +7,7 @@
 
 #include "core/io/cloud_io.hpp"
 #include "core/io/io_error.hpp"
+#include "core/io/text_parse.hpp"
 #include "core/io/trajectory_io.hpp"
 #include "temp_dir.hpp"
 
@@ -204,9 +205,8 @@ TEST(CloudIo, PclReadsOnlyTheHeaderLinesOurCheckRead) {
 // Issue 14: a PCD *file* gets the same bounds as an uploaded body. The fuzzer's 890-byte header that PCL
 // reads otherwise than our check (it would allocate 2 GB) is refused from a file too.
 TEST(CloudIo, APcdFileIsBoundedLikeAnUpload) {
-  std::ifstream in(std::filesystem::path(ARTSLAM_SOURCE_DIR) / "tests/fuzz/regressions/fuzz_clouds/pcl-header-2gb-allocation",
-                   std::ios::binary);
-  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::string bytes =
+      read_bytes(std::filesystem::path(ARTSLAM_SOURCE_DIR) / "tests/fuzz/regressions/fuzz_clouds/pcl-header-2gb-allocation");
   ASSERT_GT(bytes.size(), 100u);
   bytes.erase(0, 1);  // the harness's selector byte
   TempDir dir;
