@@ -15,6 +15,7 @@ SessionWorkers::~SessionWorkers() {
 }
 
 void SessionWorkers::enqueue_locked(storage::SessionId id, Slot& slot) {
+  if (slot.leaving) return;
   if (slot.running) {
     slot.again = true;  // the worker re-queues it when its turn ends
     return;
@@ -31,15 +32,24 @@ void SessionWorkers::notify(storage::SessionId session) {
   enqueue_locked(session, slots_[session]);
 }
 
-bool SessionWorkers::forget(storage::SessionId session) {
+bool SessionWorkers::forget(storage::SessionId session, std::chrono::milliseconds bound) {
   std::unique_ptr<SessionRunner> runner;
   {
-    std::lock_guard lock(mutex_);
+    std::unique_lock lock(mutex_);
+    // A turn is a few scans: waiting for it spares the client a retry (a restart resumes sessions still
+    // receiving, so one may be stepped just when it is deleted).
     const auto it = slots_.find(session);
     if (it == slots_.end()) return true;
-    if (it->second.running) return false;
-    runner = std::move(it->second.runner);
-    if (it->second.queued) ready_.erase(std::find(ready_.begin(), ready_.end(), session));
+    Slot& slot = it->second;  // std::map: stays valid while the lock is let go, as only a forget erases it
+    if (slot.leaving) return false;  // another delete of it waits already
+    slot.leaving = true;
+    if (!idle_.wait_for(lock, bound, [&] { return !slot.running; })) {
+      slot.leaving = false;
+      enqueue_locked(session, slot);  // whatever the turn left for later
+      return false;
+    }
+    runner = std::move(slot.runner);
+    if (slot.queued) ready_.erase(std::find(ready_.begin(), ready_.end(), session));
     slots_.erase(it);
   }
   return true;  // the runner goes here, outside the lock

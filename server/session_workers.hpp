@@ -44,8 +44,9 @@ class SessionWorkers {
 
   // There may be work for the session (a scan or its finish arrived).
   void notify(storage::SessionId session);
-  // Lets go of the session (it is being deleted): false if a worker is stepping it right now (retry).
-  bool forget(storage::SessionId session);
+  // Lets go of the session (it is being deleted), waiting up to `bound` for a turn being stepped to end:
+  // false if it is still being stepped then (retry).
+  bool forget(storage::SessionId session, std::chrono::milliseconds bound = std::chrono::seconds(10));
   // Queues every receiving or processing session of the store (after a restart); returns how many.
   std::size_t resume_unfinished();
   // The progress last reported by the session's runner, if a worker holds it or held it last.
@@ -60,6 +61,7 @@ class SessionWorkers {
   struct Slot {
     std::unique_ptr<SessionRunner> runner;
     bool queued = false, running = false, again = false;
+    bool leaving = false;  // being forgotten: no new turn
     std::optional<storage::SessionProgress> last;
     std::optional<std::chrono::steady_clock::time_point> idle_since;  // waiting for scans since
   };

@@ -1,5 +1,7 @@
 #pragma once
 #include <atomic>
+#include <chrono>
+#include <thread>
 #include <memory>
 
 #include "server/session_runner.hpp"
@@ -13,6 +15,7 @@ namespace artslam::test {
 struct FakeRunnerControl {
   std::atomic<bool> paused{false};
   std::atomic<int> runners_built{0};
+  std::atomic<int> step_ms{0};  // each step takes at least this long (a turn caught mid-way)
 };
 
 class FakeRunner : public server::SessionRunner {
@@ -24,6 +27,7 @@ class FakeRunner : public server::SessionRunner {
   }
   std::size_t step(std::size_t max_scans) override {
     if (control_.paused) return 0;
+    if (control_.step_ms > 0) std::this_thread::sleep_for(std::chrono::milliseconds(control_.step_ms.load()));
     std::vector<FramePose> frames;
     for (const auto& scan : store_.pending_scans(session_, max_scans)) {
       if (scan.seq != next_) break;

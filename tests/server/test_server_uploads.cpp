@@ -397,3 +397,27 @@ TEST(ServerDeletion, SessionsAndMapsAreDeletedDoneOnesReprocessedAndTheSpaceGoes
   EXPECT_LT(after * 4, full);
   EXPECT_EQ(storage::MapStore(dir / "store.db").integrity_check(), "ok");
 }
+
+// A session deleted while a worker steps it (a restart resumes sessions still receiving, so this happens):
+// the delete waits for the turn to end instead of answering 409, and nothing of the session is left.
+TEST(ServerDeletion, ASessionBeingSteppedIsDeletedOnceItsTurnEnds) {
+  TempDir dir;
+  FakeRunnerControl control;
+  control.step_ms = 600;
+  AppHarness h(test::test_config(dir / "store.db"), control);
+  auto c = client_for(h);
+  c.ensure_map("town");
+  api::CreateSessionRequest r;
+  r.name = "live";
+  c.ensure_session("town", r);
+  c.put_scan("town", "live", 0, 0.0, kitti_body(10, 0), api::CloudFormat::kKittiBin);
+  httplib::Client raw("127.0.0.1", h.app().port());
+  const auto busy = [&] { return raw.Get("/metrics")->body.find("\nartslam_workers_busy 1") != std::string::npos; };
+  for (int i = 0; i < 200 && !busy(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  ASSERT_TRUE(busy());
+  const auto deleted = raw.Delete("/v1/maps/town/sessions/live", test::bearer(test::kWriteToken));
+  ASSERT_TRUE(deleted);
+  EXPECT_EQ(deleted->status, 204) << deleted->body;
+  EXPECT_EQ(raw.Get("/v1/maps/town/sessions/live", test::bearer(test::kWriteToken))->status, 404);
+  EXPECT_TRUE(h.store().list_sessions(h.store().find_map("town")->id).empty());
+}
