@@ -104,6 +104,10 @@ sanitizer_build() {
   cmake --build "$dir" -j "$JOBS"
 }
 
+# Two accuracy tests take 12 of the run's 17 minutes under ASan (ten times their Release time) and go through
+# paths the shorter sim and server tests take too: they run in the Release build only.
+ASAN_SKIP='^(SessionProcessorSim\.OfflineAndStoreGiveTheSameTrajectoryAndLoopsWhateverTheGpsOrder|FrontEndSim\.LoopDriveMeetsAccuracyBoundThreadedAndSequential)$'
+
 asan_tests() {
   local dir="${FUZZ_BUILD_DIR:-$ROOT/build-fuzz}"
   sanitizer_build "$dir" -DCMAKE_CXX_COMPILER=clang++ -DARTSLAM_FUZZ=ON -DARTSLAM_FUZZ_SECONDS="${FUZZ_SECONDS:-20}"
@@ -111,7 +115,7 @@ asan_tests() {
   ASAN_OPTIONS="detect_leaks=1:abort_on_error=0:detect_stack_use_after_return=0" \
   LSAN_OPTIONS="suppressions=$ROOT/tests/sanitizers/lsan.supp:print_suppressions=0" \
   UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1" \
-    ctest --test-dir "$dir" -j "$JOBS" --output-on-failure --timeout 1800 -LE "fuzz|browser"
+    ctest --test-dir "$dir" -j "$JOBS" --output-on-failure --timeout 1800 -LE "fuzz|browser" -E "$ASAN_SKIP"
   echo "== the fuzz harnesses, ${FUZZ_SECONDS:-20} s each"
   local log="$dir/fuzz.log" status=0
   ctest --test-dir "$dir" -j "$JOBS" -V -L fuzz > "$log" 2>&1 || status=$?
