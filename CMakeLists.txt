@@ -93,6 +93,9 @@ target_link_libraries(artslam_rosbag INTERFACE ${ROSBAG_STORAGE_LIBRARY} PkgConf
 foreach(dir pluginlib class_loader rcutils rcpputils ament_index_cpp)
   target_include_directories(artslam_rosbag SYSTEM INTERFACE /usr/include/${dir})
 endforeach()
+# ROS 2 bags (core/io/mcap.cpp, ros2_bag.cpp): MCAP chunks and rosbag2 messages compressed with zstd or lz4
+# frames, checked with zlib's CRC-32.
+pkg_check_modules(COMPRESSION REQUIRED IMPORTED_TARGET libzstd liblz4 zlib)
 
 # PCL as one interface target with SYSTEM includes, so its headers do not flood our warnings.
 add_library(artslam_pcl INTERFACE)

@@ -5,6 +5,6 @@ artslam_fuzz_coverage("${ARTSLAM_CORE_SOURCES}")
 target_include_directories(artslam_core PUBLIC ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(artslam_core
   PUBLIC Eigen3::Eigen Threads::Threads TBB::tbb nanoflann::nanoflann
-  PRIVATE artslam_warnings artslam_pcl artslam_rosbag yaml-cpp nlohmann_json::nlohmann_json Ceres::ceres ${GeographicLib_LIBRARIES}
+  PRIVATE artslam_warnings artslam_pcl artslam_rosbag PkgConfig::COMPRESSION yaml-cpp nlohmann_json::nlohmann_json Ceres::ceres ${GeographicLib_LIBRARIES}
           octomap octomath)
 target_include_directories(artslam_core SYSTEM PRIVATE ${GeographicLib_INCLUDE_DIRS})

@@ -13,6 +13,8 @@ PACKAGES=(
   # ROS 1 bags (issue 15): Debian's rosbag storage library and message headers; the Python writer for the tests.
   librosbag-storage-dev libsensor-msgs-dev libgeometry-msgs-dev libtf2-msgs-dev
   python3-rosbag python3-sensor-msgs python3-geometry-msgs python3-tf2-msgs
+  # ROS 2 bags: MCAP chunk and rosbag2 message compression, chunk CRCs.
+  libzstd-dev liblz4-dev zlib1g-dev
 )
 # The web viewer is built with Node.js and npm (server/web/package.json). A machine that has them already
 # (NodeSource's nodejs bundles npm and conflicts with Debian's npm package) keeps its own.

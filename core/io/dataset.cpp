@@ -4,6 +4,7 @@
 
 #include "core/io/io_error.hpp"
 #include "core/io/kitti_calib.hpp"
+#include "core/io/ros2_bag.hpp"
 #include "core/io/rosbag1.hpp"
 #include "core/io/text_parse.hpp"
 
@@ -17,6 +18,7 @@ std::string_view to_string(DatasetKind kind) {
     case DatasetKind::kKittiRaw: return "kitti_raw";
     case DatasetKind::kPcdFolder: return "pcd_folder";
     case DatasetKind::kRos1Bag: return "ros1_bag";
+    case DatasetKind::kRos2Bag: return "ros2_bag";
   }
   return "unknown";
 }
@@ -217,17 +219,21 @@ Dataset open_at(const fs::path& root, DatasetKind kind) {
     case DatasetKind::kKittiOdometry: return open_kitti_odometry(root);
     case DatasetKind::kKittiRaw: return open_kitti_raw(root);
     case DatasetKind::kPcdFolder: return open_pcd_folder(root);
-    case DatasetKind::kRos1Bag: break;
+    case DatasetKind::kRos1Bag:
+    case DatasetKind::kRos2Bag: break;
   }
   throw IoError(root, "unknown dataset kind");
 }
 
 }  // namespace
 
-Dataset open_dataset(const fs::path& path, const DatasetTopics& topics) {
+Dataset open_dataset(const fs::path& path, const DatasetTopics& topics, const BagOpeners& openers) {
   if (is_file(path) && path.extension() == ".bag") return open_ros1_bag(fs::absolute(path), topics);
-  if (!is_dir(path)) throw IoError(path, "not a folder nor a .bag file (name the folder of a drive, or a bag)");
+  if (is_file(path) && (path.extension() == ".mcap" || path.extension() == ".db3"))
+    return open_ros2_bag(fs::absolute(path), topics, openers);
+  if (!is_dir(path)) throw IoError(path, "not a folder nor a bag file (name the folder of a drive, a .bag, .mcap or .db3)");
   const fs::path root = fs::weakly_canonical(fs::absolute(path));
+  if (is_file(root / "metadata.yaml")) return open_ros2_bag(root, topics, openers);
   if (const auto kind = kind_of(root)) return open_at(root, *kind);
   std::vector<fs::path> found;
   find_below(root, 3, found);

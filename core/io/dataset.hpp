@@ -6,6 +6,7 @@
 #include <string_view>
 #include <vector>
 
+#include "core/io/bag_reader.hpp"
 #include "core/io/cloud_io.hpp"
 #include "core/io/oxts.hpp"
 #include "core/io/scan_source.hpp"
@@ -15,7 +16,7 @@
 
 namespace artslam {
 
-enum class DatasetKind { kKittiOdometry, kKittiRaw, kPcdFolder, kRos1Bag };
+enum class DatasetKind { kKittiOdometry, kKittiRaw, kPcdFolder, kRos1Bag, kRos2Bag };
 std::string_view to_string(DatasetKind kind);
 
 // Where a drive's ground truth comes from, if it has one.
@@ -72,9 +73,11 @@ struct DatasetTopics {
   std::string lidar, gps, imu;
 };
 
-// Recognises the dataset at `path`: a ROS 1 bag (a .bag file; `topics` names its streams), a KITTI odometry sequence (…/sequences/NN), a KITTI raw drive
-// (…/<date>_drive_NNNN_sync) or a folder of PCD files. A folder that is none of these but holds exactly
-// one of them a few levels down is taken as that one. Throws IoError with the reason otherwise.
-Dataset open_dataset(const std::filesystem::path& path, const DatasetTopics& topics = {});
+// Recognises the dataset at `path`: a ROS 1 bag (a .bag file), a ROS 2 bag (a rosbag2 folder with its
+// metadata.yaml, a .mcap or a .db3 file; `openers.sqlite` reads .db3), a KITTI odometry sequence
+// (…/sequences/NN), a KITTI raw drive (…/<date>_drive_NNNN_sync) or a folder of PCD files; `topics` names a
+// bag's streams. A folder that is none of these but holds exactly one of them a few levels down is taken as
+// that one. Throws IoError with the reason otherwise.
+Dataset open_dataset(const std::filesystem::path& path, const DatasetTopics& topics = {}, const BagOpeners& openers = {});
 
 }  // namespace artslam

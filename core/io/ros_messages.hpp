@@ -1,6 +1,7 @@
 #pragma once
 #include <Eigen/Geometry>
 #include <array>
+#include <optional>
 #include <cstdint>
 #include <span>
 #include <string>
@@ -73,5 +74,14 @@ struct StaticTransform {
 // T_to_from through the tree of static transforms (each usable either way), or nullopt when they are not linked.
 std::optional<Eigen::Isometry3d> static_transform(const std::vector<StaticTransform>& transforms, const std::string& to,
                                                   const std::string& from);
+
+// ROS 2 messages (CDR, core/io/cdr.hpp) as the structs above; throw CdrError naming the field. The cloud's
+// data points into `cdr`.
+PointCloud2Msg pointcloud2_from_cdr(std::span<const std::uint8_t> cdr);
+NavSatFixMsg navsatfix_from_cdr(std::span<const std::uint8_t> cdr);
+ImuMsg imu_from_cdr(std::span<const std::uint8_t> cdr);
+std::vector<StaticTransform> tf_message_from_cdr(std::span<const std::uint8_t> cdr);
+// Just the std_msgs/Header every one of them starts with: its stamp, seconds (the frame into `frame_id`).
+double header_stamp_from_cdr(std::span<const std::uint8_t> cdr, std::string* frame_id = nullptr);
 
 }  // namespace artslam

@@ -10,8 +10,8 @@
 #include <algorithm>
 #include <map>
 #include <mutex>
-#include <numeric>
 
+#include "core/io/bag_dataset.hpp"
 #include "core/io/io_error.hpp"
 #include "core/io/ros_messages.hpp"
 
@@ -42,10 +42,6 @@ using NavSatFix = sensor_msgs::NavSatFix_<RosAllocator<void>>;
 using Imu = sensor_msgs::Imu_<RosAllocator<void>>;
 using TFMessage = tf2_msgs::TFMessage_<RosAllocator<void>>;
 
-constexpr const char* kCloudType = "sensor_msgs/PointCloud2";
-constexpr const char* kFixType = "sensor_msgs/NavSatFix";
-constexpr const char* kImuType = "sensor_msgs/Imu";
-
 double seconds(const ros::Time& t) { return t.toSec(); }
 
 PointCloud2Msg view_of(const PointCloud2& m) {
@@ -60,28 +56,6 @@ PointCloud2Msg view_of(const PointCloud2& m) {
   v.row_step = m.row_step;
   v.data = std::span<const std::uint8_t>(m.data.data(), m.data.size());
   return v;
-}
-
-// The topic of `type` to read: the one named (it must exist with that type), else the only one.
-std::string choose(const fs::path& file, const std::map<std::string, std::string>& types, const std::string& type,
-                   const std::string& wanted, const char* flag, bool required) {
-  std::vector<std::string> candidates;
-  for (const auto& [topic, t] : types)
-    if (t == type) candidates.push_back(topic);
-  if (!wanted.empty()) {
-    const auto it = types.find(wanted);
-    if (it == types.end()) throw IoError(file, "no topic '" + wanted + "' in the bag (" + flag + ")");
-    if (it->second != type) throw IoError(file, "topic '" + wanted + "' holds " + it->second + ", not " + type);
-    return wanted;
-  }
-  if (candidates.size() == 1) return candidates.front();
-  if (candidates.empty()) {
-    if (required) throw IoError(file, std::string("no ") + type + " topic in the bag");
-    return {};
-  }
-  std::string list;
-  for (const auto& c : candidates) list += " " + c;
-  throw IoError(file, std::to_string(candidates.size()) + " " + type + " topics (" + list.substr(1) + "): name one with " + flag);
 }
 
 // The scans of one topic, read on demand (rosbag's reader is not thread safe: one read at a time).
@@ -145,13 +119,13 @@ Dataset open_ros1_bag(const fs::path& file, const DatasetTopics& wanted) {
       rosbag::View v(*bag, rosbag::TopicQuery(topic));
       d.streams.push_back({topic, type, v.size(), seconds(v.getBeginTime()), seconds(v.getEndTime()), ""});
     }
-    const std::string lidar = choose(file, types, kCloudType, wanted.lidar, "--lidar-topic", true);
-    const std::string gps = choose(file, types, kFixType, wanted.gps, "--gps-topic", false);
-    const std::string imu = choose(file, types, kImuType, wanted.imu, "--imu-topic", false);
+    const std::string lidar = choose_topic(file, types, kCloudType, wanted.lidar, "--lidar-topic", true);
+    const std::string gps = choose_topic(file, types, kFixType, wanted.gps, "--gps-topic", false);
+    const std::string imu = choose_topic(file, types, kImuType, wanted.imu, "--imu-topic", false);
     for (auto& s : d.streams)
       s.used_as = s.topic == lidar ? "scans" : s.topic == gps ? "gps" : s.topic == imu ? "imu" : s.topic == "/tf_static" ? "extrinsics" : "";
 
-    // Scans in header-stamp order (a bag is in receive order; a driver stamps each sweep itself).
+    // Every scan's stamp, read once here; the points when a scan is wanted.
     std::vector<rosbag::MessageInstance> messages;
     std::vector<double> stamps;
     std::string lidar_frame;
@@ -165,24 +139,14 @@ Dataset open_ros1_bag(const fs::path& file, const DatasetTopics& wanted) {
         if (lidar_frame.empty()) {
           const PointCloud2Msg first = view_of(*pc);
           lidar_frame = first.frame_id;
-          static const char* kTypes[] = {"?", "int8", "uint8", "int16", "uint16", "int32", "uint32", "float32", "float64"};
-          for (const auto& f : first.fields)
-            d.scan_fields += (d.scan_fields.empty() ? "" : " ") + f.name + ":" + kTypes[f.datatype <= 8 ? f.datatype : 0];
-          if (const auto t = point_time_field(first.fields); t != PointTimeField::kNone)
-            d.scan_fields += "; per-point time: " + std::string(to_string(t));
-          d.scan_fields += "; frame " + lidar_frame;
+          d.scan_fields = describe_fields(first);
         }
       }
     }
     if (messages.empty()) throw IoError(file, "topic " + lidar + " holds no scans");
-    std::vector<std::size_t> order(messages.size());
-    std::iota(order.begin(), order.end(), 0);
-    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return stamps[a] < stamps[b]; });
     std::vector<rosbag::MessageInstance> sorted;
-    for (const auto i : order) sorted.push_back(messages[i]), d.stamps.push_back(stamps[i]);
-    for (std::size_t i = 1; i < d.stamps.size(); ++i)
-      if (d.stamps[i] == d.stamps[i - 1])
-        d.warnings.push_back(file.string() + ": " + lidar + " message " + std::to_string(order[i]) + " repeats the stamp before it");
+    for (const auto i : order_by_stamp(d, stamps, [&](std::size_t k) { return file.string() + ": " + lidar + " message " + std::to_string(k); }))
+      sorted.push_back(messages[i]);
     d.scans = std::make_shared<BagScans>(bag, file, lidar, std::move(sorted));
 
     std::string imu_frame, gps_frame;
@@ -213,11 +177,6 @@ Dataset open_ros1_bag(const fs::path& file, const DatasetTopics& wanted) {
       d.imu.push_back(imu_sample_from(v));
       if (imu_frame.empty()) imu_frame = v.frame_id;
     });
-    const auto by_stamp = [](const auto& a, const auto& b) { return a.stamp < b.stamp; };
-    std::stable_sort(d.gps.begin(), d.gps.end(), by_stamp);
-    std::stable_sort(d.imu.begin(), d.imu.end(), by_stamp);
-
-    // The GPS/IMU unit's place on the LiDAR: /tf_static, from the IMU's frame (else the GPS's).
     std::vector<StaticTransform> transforms;
     if (types.count("/tf_static"))
       for_each_message<TFMessage>(*bag, "/tf_static", [&](const TFMessage::ConstPtr& m, std::size_t) {
@@ -230,17 +189,9 @@ Dataset open_ros1_bag(const fs::path& file, const DatasetTopics& wanted) {
                 Eigen::Quaterniond(t.transform.rotation.w, t.transform.rotation.x, t.transform.rotation.y,
                                    t.transform.rotation.z).normalized();
           transforms.push_back(s);
-          d.static_frames.push_back(s.parent + " -> " + s.child);
         }
       });
-    const std::string unit = !imu_frame.empty() ? imu_frame : gps_frame;
-    if (!unit.empty() && !d.gps.empty()) {
-      if (unit == lidar_frame) d.T_lidar_imu = Eigen::Isometry3d::Identity();
-      else if (const auto T = static_transform(transforms, lidar_frame, unit)) d.T_lidar_imu = *T;
-      else
-        d.warnings.push_back(file.string() + ": no /tf_static path from '" + unit + "' to the LiDAR frame '" + lidar_frame +
-                             "'; GPS/IMU lever arm unknown");
-    }
+    finish_bag_dataset(d, lidar_frame, imu_frame, gps_frame, transforms);
   } catch (const rosbag::BagException& e) {
     throw IoError(file, std::string("unreadable bag (") + e.what() + ")");
   }

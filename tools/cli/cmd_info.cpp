@@ -140,7 +140,7 @@ void add_info_command(CLI::App& app) {
   cmd->add_option("--export-truth", options->export_truth,
                   "Write the ground truth as LiDAR poses (KITTI format, frame 0 = identity) to this file");
   cmd->callback([options] {
-    const Dataset dataset = open_dataset(options->path, options->topics);
+    const Dataset dataset = open_drive(options->path, options->topics);
     if (!options->export_truth.empty()) write_kitti_trajectory(options->export_truth, dataset.load_ground_truth());
     const auto j = describe(dataset);
     if (options->json) {

@@ -93,7 +93,7 @@ std::string offsets_text(const nlohmann::json& o) {
 
 void run(const MatchOptions& o) {
   const SlamConfig config = load_config_layers(o.configs);
-  const Dataset dataset = open_dataset(o.dataset, o.topics);
+  const Dataset dataset = open_drive(o.dataset, o.topics);
   check_index(dataset, o.target);
   check_index(dataset, o.source);
   std::optional<Trajectory> truth;

@@ -143,7 +143,7 @@ void add_run_command(CLI::App& app) {
   cmd->callback([o] {
     SlamConfig config = load_config_layers(o->configs);
     if (o->sequential) config.run.threaded = false;
-    const Dataset dataset = open_dataset(o->dataset, o->topics);
+    const Dataset dataset = open_drive(o->dataset, o->topics);
     for (const auto& w : dataset.warnings) std::cerr << "warning: " << w << '\n';
     const fs::path out = o->output;
     if (!o->store.store.empty()) {

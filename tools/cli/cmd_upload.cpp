@@ -155,7 +155,7 @@ void send_scans(const UploadOptions& o, const Dataset& d, const std::string& map
 }
 
 int run_upload(const UploadOptions& o) {
-  const Dataset d = open_dataset(o.dataset, o.topics);
+  const Dataset d = open_drive(o.dataset, o.topics);
   for (const auto& w : d.warnings) std::cerr << "warning: " << w << '\n';
   const std::uint64_t frames = o.limit ? std::min<std::uint64_t>(*o.limit, d.size()) : d.size();
   if (frames == 0) throw std::runtime_error(o.dataset + ": the drive has no scans");
