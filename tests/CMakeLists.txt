@@ -27,6 +27,18 @@ target_compile_definitions(artslam_storage_tests PRIVATE ARTSLAM_CRASH_WRITER="$
 artslam_test_suite(artslam_api_tests api artslam_api)
 # The sim suite also drives the session recorder (storage) with simulated drives.
 artslam_test_suite(artslam_sim_tests sim artslam_sim artslam_storage)
+# ROS 2 bags are written by independent npm writers (tools/bags/package.json) from simulated drives.
+find_program(ARTSLAM_NODE node REQUIRED)
+find_program(ARTSLAM_NPM npm REQUIRED)
+set(bags ${PROJECT_SOURCE_DIR}/tools/bags)
+add_custom_command(OUTPUT ${bags}/node_modules/.package-lock.json
+                   COMMAND ${ARTSLAM_NPM} ci --no-audit --no-fund --loglevel=error
+                   WORKING_DIRECTORY ${bags}
+                   DEPENDS ${bags}/package.json ${bags}/package-lock.json
+                   COMMENT "npm ci (the ROS 2 bag writers' packages)")
+add_custom_target(artslam_bag_writers ALL DEPENDS ${bags}/node_modules/.package-lock.json)
+add_dependencies(artslam_sim_tests artslam_bag_writers)
+target_compile_definitions(artslam_sim_tests PRIVATE ARTSLAM_NODE="${ARTSLAM_NODE}")
 
 # The real server: in-process (tests/server/app_harness.hpp) and as processes (artslam-server, artslam).
 artslam_test_suite(artslam_server_tests server artslam_server)
