@@ -217,9 +217,20 @@ class McapBag : public BagReader {
     const auto where = "chunk at byte " + std::to_string(at) + ": ";
     if (size > kMaxChunk)
       throw IoError(file_, where + "claims " + std::to_string(size) + " bytes uncompressed, more than the 1 GiB this reader takes");
+    // What the compressed bytes can hold at most, checked before the allocation (a damaged size field).
+    if (compression.empty() && records.size() != size)
+      throw IoError(file_, where + "uncompressed, yet its size differs from its records'");
+    if (compression == "zstd") {
+      const auto declared = ZSTD_getFrameContentSize(records.data(), records.size());
+      if (declared == ZSTD_CONTENTSIZE_ERROR) throw IoError(file_, where + "its records are not a zstd frame");
+      if (declared != ZSTD_CONTENTSIZE_UNKNOWN && declared != size)
+        throw IoError(file_, where + "its zstd frame holds " + std::to_string(declared) + " bytes, not the " + std::to_string(size) + " it claims");
+    }
+    if (compression == "lz4" && size > 255 * records.size() + 65536)
+      throw IoError(file_, where + "claims " + std::to_string(size) + " bytes from " + std::to_string(records.size()) +
+                               " lz4 bytes, more than lz4 can expand to");
     out.resize(size);
     if (compression.empty()) {
-      if (records.size() != size) throw IoError(file_, where + "uncompressed, yet its size differs from its records'");
       std::copy(records.begin(), records.end(), out.begin());
     } else if (compression == "zstd") {
       const std::size_t n = ZSTD_decompress(out.data(), out.size(), records.data(), records.size());
