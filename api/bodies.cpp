@@ -27,8 +27,19 @@ CloudFormat scan_body_format(const std::string& content_type, const std::optiona
   if (format_param) return parse_cloud_format(*format_param);
   if (media_type_is(content_type, kKittiBinType)) return CloudFormat::kKittiBin;
   if (media_type_is(content_type, kPcdType)) return CloudFormat::kPcd;
-  throw unsupported_media_type("a scan body must be sent as " + std::string(kKittiBinType) + " or " + kPcdType +
-                               " (or name its format with ?format=bin|pcd); got '" + content_type + "'");
+  if (media_type_is(content_type, kCompactScanType)) return CloudFormat::kCompact;
+  throw unsupported_media_type("a scan body must be sent as " + std::string(kKittiBinType) + ", " + kPcdType + " or " +
+                               kCompactScanType + " (or name its format with ?format=bin|pcd|compact); got '" +
+                               content_type + "'");
+}
+
+const char* scan_media_type(CloudFormat format) {
+  switch (format) {
+    case CloudFormat::kKittiBin: return kKittiBinType;
+    case CloudFormat::kPcd: return kPcdType;
+    case CloudFormat::kCompact: return kCompactScanType;
+  }
+  return kKittiBinType;
 }
 
 ScanUpload decode_scan_body(std::string_view body, CloudFormat format, std::uint64_t seq, double stamp) {
@@ -39,7 +50,11 @@ ScanUpload decode_scan_body(std::string_view body, CloudFormat format, std::uint
   upload.stamp = stamp;
   upload.body_bytes = body.size();
   try {
-    upload.cloud = format == CloudFormat::kKittiBin ? parse_kitti_bin(body, name, &report) : parse_pcd(body, name, &report);
+    switch (format) {
+      case CloudFormat::kKittiBin: upload.cloud = parse_kitti_bin(body, name, &report); break;
+      case CloudFormat::kPcd: upload.cloud = parse_pcd(body, name, &report); break;
+      case CloudFormat::kCompact: upload.cloud = decode_compact_scan(body, name); break;
+    }
   } catch (const IoError& e) {
     throw bad_request(e.what());
   }

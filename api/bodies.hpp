@@ -4,6 +4,7 @@
 #include <string_view>
 #include <vector>
 
+#include "api/scan_codec.hpp"
 #include "api/types.hpp"
 #include "core/io/trajectory_io.hpp"
 #include "core/types/sensors.hpp"
@@ -19,8 +20,11 @@ inline constexpr const char* kKittiPosesType = "text/x-kitti-poses";
 inline constexpr const char* kSvgType = "image/svg+xml";
 
 // The cloud format of a scan upload: the `format` query parameter if given, else the Content-Type
-// (application/x-kitti-bin, application/x-pcd). unsupported_media_type (415) otherwise.
+// (application/x-kitti-bin, application/x-pcd, application/x-artslam-scan). unsupported_media_type (415) otherwise.
 CloudFormat scan_body_format(const std::string& content_type, const std::optional<std::string>& format_param);
+
+// The media type a client sends a scan of `format` as.
+const char* scan_media_type(CloudFormat format);
 
 // Decodes the body with core's readers (validated as the file readers are); bad_request naming the seq
 // and what is wrong. Non-finite points are dropped and counted.

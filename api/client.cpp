@@ -103,6 +103,9 @@ Health ApiClient::health() {
   h.version = j.value("version", "");
   h.uptime_s = j.value("uptime_s", 0.0);
   h.store = j.value("store", "");
+  if (const auto t = j.find("scan_types"); t != j.end() && t->is_array())
+    for (const auto& v : *t)
+      if (v.is_string()) h.scan_types.push_back(v.get<std::string>());
   return h;
 }
 
@@ -197,7 +200,7 @@ PutScanResult ApiClient::put_scan(const std::string& map, const std::string& ses
   char stamp_text[64];
   std::snprintf(stamp_text, sizeof stamp_text, "%.9f", stamp);
   const auto a = call("PUT", ref_path(map, session) + "/scans/" + std::to_string(seq) + "?stamp=" + stamp_text, body,
-                      format == CloudFormat::kPcd ? kPcdType : kKittiBinType);
+                      scan_media_type(format));
   const auto j = parse_answer(a.body, "scan");
   return {j.value("stored", false), j.value("seq", seq)};
 }

@@ -134,7 +134,9 @@ json schemas() {
                                   {"series", {{"type", "object"}, {"properties", {{"distance_m", numbers}, {"ate_m", numbers}}}}},
                                   {"xy", {{"type", "object"}, {"properties", {{"estimate", xy_list}, {"truth", xy_list}}}}}}}}},
       {"Health", {{"type", "object"},
-                  {"properties", {{"status", string}, {"version", string}, {"uptime_s", number}, {"store", string}}}}},
+                  {"properties", {{"status", string}, {"version", string}, {"uptime_s", number}, {"store", string},
+                                  {"scan_types", {{"type", "array"}, {"items", string},
+                                                  {"description", "scan body media types the server decodes"}}}}}}},
   };
 }
 
@@ -194,13 +196,16 @@ json build() {
   paths[s + "/scans/{seq}"]["put"] =
       op("Upload scan seq (idempotent: the same seq twice stores once)",
          {map, session, seq, query_param("stamp", "the scan's time, seconds", {{"type", "number"}}, true),
-          query_param("format", "body format when the Content-Type does not say", enum_of({"bin", "pcd"}, "bin"))},
+          query_param("format", "body format when the Content-Type does not say", enum_of({"bin", "pcd", "compact"}, "bin"))},
          {{"201", reply("stored", ref("PutScanResult"))}, {"200", reply("already stored", ref("PutScanResult"))},
           {"409", reply("the session takes no more scans", ref("Error"))}, {"415", reply("unknown body format", ref("Error"))}},
          true, true,
          {{"required", true},
           {"content", {{"application/x-kitti-bin", {{"schema", {{"type", "string"}, {"format", "binary"}}}}},
-                       {"application/x-pcd", {{"schema", {{"type", "string"}, {"format", "binary"}}}}}}}});
+                       {"application/x-pcd", {{"schema", {{"type", "string"}, {"format", "binary"}}}}},
+                       {"application/x-artslam-scan",
+                        {{"schema", {{"type", "string"}, {"format", "binary"},
+                                     {"description", "compact scan: 1 mm varint gaps in scan order, zstd (docs/api.md)"}}}}}}}});
   const json sensor_body = [](const char* batch) {
     return json{{"required", true},
                 {"content", {{"application/json", {{"schema", ref(batch)}}},

@@ -1,3 +1,4 @@
+#include "api/bodies.hpp"
 #include "api/json_codec.hpp"
 #include "api/openapi.hpp"
 #include "api/router.hpp"
@@ -10,6 +11,7 @@ void bind_system_routes(Router& router, MapService& service, HttpMetrics& metric
   router.add("GET", "/healthz", Access::kOpen, [&service, &options = router.options()](Exchange& ex) {
     Health h = service.health();
     if (h.version.empty()) h.version = options.version;
+    h.scan_types = {kKittiBinType, kPcdType, kCompactScanType};  // what decode_scan_body reads
     reply_json(ex.res, h.status == "ok" ? 200 : 503, to_json(h));
   });
   router.add("GET", "/metrics", Access::kOpen, [&service, &metrics](Exchange& ex) {

@@ -84,7 +84,7 @@ struct InventoryPage {
   static constexpr std::size_t kMaxLimit = 10000;
 };
 
-enum class CloudFormat { kKittiBin, kPcd };
+enum class CloudFormat { kKittiBin, kPcd, kCompact };  // kCompact: api/scan_codec.hpp
 
 struct ScanUpload {
   std::uint64_t seq = 0;
@@ -182,6 +182,9 @@ struct Health {
   std::string version;
   double uptime_s = 0;
   std::string store;  // "ok" or what is wrong with it
+  // The scan body media types the server decodes; a client sends the compact one when it is listed (an older
+  // server lists none: the client falls back to KITTI .bin).
+  std::vector<std::string> scan_types;
 };
 
 }  // namespace artslam::api

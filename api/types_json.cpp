@@ -294,7 +294,7 @@ nlohmann::json to_json(const RegionPoints& p) {
 }
 
 nlohmann::json to_json(const Health& h) {
-  return {{"status", h.status}, {"version", h.version}, {"uptime_s", h.uptime_s}, {"store", h.store}};
+  return {{"status", h.status}, {"version", h.version}, {"uptime_s", h.uptime_s}, {"store", h.store}, {"scan_types", h.scan_types}};
 }
 
 nlohmann::json to_json(const LoopView& l) {

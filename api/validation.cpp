@@ -161,7 +161,8 @@ std::string_view to_string(TrajectoryFormat format) {
 CloudFormat parse_cloud_format(const std::string& text) {
   if (text == "bin" || text == "kitti" || text == "kitti_bin") return CloudFormat::kKittiBin;
   if (text == "pcd") return CloudFormat::kPcd;
-  throw unsupported_media_type("scan format '" + text + "' is not bin (KITTI .bin) or pcd");
+  if (text == "compact") return CloudFormat::kCompact;
+  throw unsupported_media_type("scan format '" + text + "' is not bin (KITTI .bin), pcd or compact");
 }
 
 }  // namespace artslam::api

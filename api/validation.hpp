@@ -33,6 +33,6 @@ Wgs84Box parse_wgs84_box(const std::string& text, const char* param);
 
 TrajectoryFormat parse_trajectory_format(const std::string& text);  // kitti | tum | geojson
 std::string_view to_string(TrajectoryFormat format);
-CloudFormat parse_cloud_format(const std::string& text);  // bin | kitti | pcd
+CloudFormat parse_cloud_format(const std::string& text);  // bin | kitti | pcd | compact
 
 }  // namespace artslam::api

@@ -13,6 +13,7 @@
 #include "api/client.hpp"
 #include "api/errors.hpp"
 #include "api/json_codec.hpp"
+#include "api/scan_codec.hpp"
 #include "core/io/dataset.hpp"
 #include "core/io/io_error.hpp"
 #include "core/io/text_parse.hpp"
@@ -41,6 +42,8 @@ struct UploadOptions {
   DatasetTopics topics;
   int parallel = 2;
   std::optional<std::uint64_t> limit;
+  std::string scan_format = "auto";  // auto | compact | raw
+  double quantum = 0.001;            // m, for compact scans
 };
 
 std::string text_file(const std::string& path) {
@@ -82,9 +85,11 @@ std::string dataset_json(const Dataset& d, std::size_t frames) {
   return j.dump();
 }
 
-// Scan seq as the server takes it: a file the server reads (KITTI .bin, PCD) goes as it is; any other scan (a
-// bag's message, a PLY file) is read through the dataset and sent as KITTI .bin (x, y, z, intensity).
-std::pair<std::string, api::CloudFormat> scan_body(const Dataset& d, std::uint64_t seq) {
+// Scan seq as the server takes it: compact (api/scan_codec.hpp: ~22 % of a .bin, per-point time kept) when
+// `compact`; else a file the server reads (KITTI .bin, PCD) goes as it is, and any other scan (a bag's message,
+// a PLY file) is read through the dataset and sent as KITTI .bin (x, y, z, intensity).
+std::pair<std::string, api::CloudFormat> scan_body(const Dataset& d, std::uint64_t seq, const api::CompactScanOptions* compact) {
+  if (compact) return {api::encode_compact_scan(*d.load_scan(seq).cloud, *compact), api::CloudFormat::kCompact};
   if (const auto file = d.scans->file(seq)) {
     std::string ext = file->extension().string();
     std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
@@ -121,7 +126,7 @@ struct Sent {
 // Scans in seq order over `parallel` connections (each worker takes the next seq), so the server sees
 // them nearly in order and can map as they arrive. Stops at the first error that is not worth a retry.
 void send_scans(const UploadOptions& o, const Dataset& d, const std::string& map, const std::string& session,
-                const std::vector<std::uint64_t>& seqs, Sent& sent) {
+                const std::vector<std::uint64_t>& seqs, const api::CompactScanOptions* compact, Sent& sent) {
   std::atomic<std::size_t> next{0}, done{0};
   std::mutex mutex;
   std::string first_error;
@@ -135,7 +140,7 @@ void send_scans(const UploadOptions& o, const Dataset& d, const std::string& map
           if (!first_error.empty()) return;
         }
         const std::uint64_t seq = seqs[i];
-        const auto [body, format] = scan_body(d, seq);
+        const auto [body, format] = scan_body(d, seq, compact);
         const auto r = client.put_scan(map, session, seq, d.stamps[seq], body, format);
         (r.stored ? sent.stored : sent.repeated)++;
         sent.bytes += body.size();
@@ -160,6 +165,12 @@ int run_upload(const UploadOptions& o) {
   const std::uint64_t frames = o.limit ? std::min<std::uint64_t>(*o.limit, d.size()) : d.size();
   if (frames == 0) throw std::runtime_error(o.dataset + ": the drive has no scans");
   api::ApiClient client(client_options(o.server));
+  // Compact scans when the server reads them (an older one lists no scan types) or when asked.
+  const auto& types = o.scan_format == "auto" ? client.health().scan_types : std::vector<std::string>{};
+  const bool compact = o.scan_format == "compact" ||
+                       (o.scan_format == "auto" && std::find(types.begin(), types.end(), api::kCompactScanType) != types.end());
+  api::CompactScanOptions compact_options;
+  compact_options.quantum = o.quantum;
 
   const auto map = client.ensure_map(o.map);
   api::CreateSessionRequest request;
@@ -200,13 +211,13 @@ int run_upload(const UploadOptions& o) {
     const auto seqs = to_send(inventory, frames);
     if (seqs.size() < frames)
       std::cerr << "resuming: the server has " << frames - seqs.size() << " of " << frames << " scans\n";
-    send_scans(o, d, map.name, ref, seqs, sent);
+    send_scans(o, d, map.name, ref, seqs, compact ? &compact_options : nullptr, sent);
     session = client.finish(map.name, ref, api::FinishRequest{frames});
   }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const double mb = static_cast<double>(sent.bytes) / 1e6;
   std::cerr << std::fixed << std::setprecision(1) << "uploaded " << sent.stored << " scans (" << sent.repeated
-            << " already stored), " << mb << " MB in " << seconds << " s: "
+            << " already stored; " << (compact ? "compact" : "raw") << "), " << mb << " MB in " << seconds << " s: "
             << (seconds > 0 ? static_cast<double>(sent.stored + sent.repeated) / seconds : 0.0) << " scans/s, "
             << (seconds > 0 ? mb / seconds : 0.0) << " MB/s\n"
             << std::defaultfloat;
@@ -221,7 +232,7 @@ int run_upload(const UploadOptions& o) {
 void add_upload_command(CLI::App& app) {
   auto o = std::make_shared<UploadOptions>();
   auto* cmd = app.add_subcommand("upload", "Stream a recorded drive to artslam-server, resuming what it already has");
-  cmd->add_option("dataset", o->dataset, "Drive: a folder (KITTI raw or odometry, PCD files) or a ROS 1 .bag (see artslam info)")->required();
+  cmd->add_option("dataset", o->dataset, "Drive: a folder (KITTI raw or odometry, PCD files), a ROS 1 .bag or a ROS 2 bag (see artslam info)")->required();
   add_topic_options(*cmd, o->topics);
   add_server_options(*cmd, o->server);
   cmd->add_option("--map", o->map, "Map name (created if missing)")->required();
@@ -232,6 +243,11 @@ void add_upload_command(CLI::App& app) {
   cmd->add_option("--parallel", o->parallel, "Concurrent uploads")->check(CLI::Range(1, 16))->capture_default_str();
   cmd->add_option("--frames", o->limit, "Upload only the first N scans");
   cmd->add_flag("--keep-raw", o->keep_raw, "Keep the raw scans once done, so the session can be reprocessed");
+  cmd->add_option("--scan-format", o->scan_format,
+                  "auto (compact when the server reads it), compact (1 mm, zstd; ~22 % of a .bin) or raw (files as they are)")
+      ->check(CLI::IsMember({"auto", "compact", "raw"}))
+      ->capture_default_str();
+  cmd->add_option("--quantum", o->quantum, "Compact scans: coordinate grid, m")->check(CLI::Range(1e-6, 0.1))->capture_default_str();
   cmd->add_flag("--no-truth", o->no_truth, "Do not send the drive's ground truth (sent by default when it has one)");
   cmd->callback([o] {
     const int code = run_upload(*o);
