@@ -96,10 +96,10 @@ PointCloudPtr cloud_from_pointcloud2(const PointCloud2Msg& msg, const std::strin
                               std::to_string(msg.point_step) + ")");
   const std::uint64_t n = std::uint64_t{msg.width} * msg.height;
   const std::uint64_t row = std::max<std::uint64_t>(msg.row_step, std::uint64_t{msg.width} * msg.point_step);
-  if (n > 0 && (msg.point_step == 0 || std::uint64_t{msg.height} * row > msg.data.size()))
-    throw IoError(name, "data holds " + std::to_string(msg.data.size()) + " bytes, " + std::to_string(msg.height) +
-                            " rows of " + std::to_string(msg.width) + " points need " +
-                            std::to_string(std::uint64_t{msg.height} * row));
+  // Divided, not multiplied: height × row_step can wrap past 2^64 (found by fuzz_bags).
+  if (n > 0 && (msg.point_step == 0 || row > msg.data.size() || msg.height > msg.data.size() / row))
+    throw IoError(name, "data holds " + std::to_string(msg.data.size()) + " bytes, less than " + std::to_string(msg.height) +
+                            " rows of " + std::to_string(row) + " bytes (" + std::to_string(msg.width) + " points each)");
   const bool swap = msg.is_bigendian;  // hosts here are little-endian
   auto cloud = std::make_shared<PointCloud>();
   cloud->reserve(static_cast<std::size_t>(n), fi != nullptr);

@@ -1,6 +1,7 @@
 // ROS 2 recordings as artslam reads them: MCAP files (records, chunks, compression, summary), CDR messages
-// (PointCloud2, NavSatFix, Imu, TFMessage) and rosbag2 SQLite files: a malformed input is an IoError, never a
-// crash, a leak, a huge allocation or another exception.
+// (PointCloud2, NavSatFix, Imu, TFMessage) and rosbag2 SQLite files; and compact scan bodies as the server
+// decodes them: a malformed input is an IoError, never a crash, a leak, a huge allocation or another exception.
+#include "api/scan_codec.hpp"
 #include "core/io/cdr.hpp"
 #include "core/io/dataset.hpp"
 #include "core/io/io_error.hpp"
@@ -13,7 +14,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (size == 0) return 0;
   const std::span<const std::uint8_t> body(data + 1, size - 1);
   try {
-    switch (data[0] % 3) {
+    switch (data[0] % 4) {
+      case 3: api::decode_compact_scan(fuzz::text(body.data(), body.size()), "fuzz"); break;
       case 0:
       case 2: {
         const auto file = fuzz::as_file(body.data(), body.size(), data[0] % 3 == 0 ? ".mcap" : ".db3");

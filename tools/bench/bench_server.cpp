@@ -21,6 +21,7 @@
 #include <thread>
 
 #include "api/client.hpp"
+#include "api/scan_codec.hpp"
 #include "core/config/slam_config.hpp"
 #include "core/filter/prefilter.hpp"
 #include "core/io/dataset.hpp"
@@ -72,9 +73,15 @@ std::string bin_bytes(const PointCloud& c) {
 // KITTI-size scan bodies (.bin bytes) and pre-filtered keyframe clouds.
 struct Scans {
   std::vector<std::string> bodies;
+  std::vector<std::string> compact;  // the same scans as compact bodies (api/scan_codec.hpp)
   std::vector<PointCloudConstPtr> keyframe_clouds;
   std::string source;
 };
+
+Scans with_compact(Scans s) {
+  for (const auto& b : s.bodies) s.compact.push_back(api::encode_compact_scan(*parse_kitti_bin(b, "bench")));
+  return s;
+}
 
 const Scans& scans() {
   static const Scans s = [] {
@@ -87,7 +94,7 @@ const Scans& scans() {
         if (i % 8 == 0) out.keyframe_clouds.push_back(prefilter(*d.load_scan(i).cloud, config.prefilter));
       }
       out.source = "KITTI raw 0013";
-      return out;
+      return with_compact(std::move(out));
     }
     sim::SimConfig sc;
     sc.frames = 64;
@@ -100,8 +107,9 @@ const Scans& scans() {
       out.keyframe_clouds.push_back(prefilter(*raw, config.prefilter));
     }
     out.source = "simulated HDL-64";
-    return out;
+    return with_compact(std::move(out));
   }();
+
   return s;
 }
 
@@ -153,7 +161,9 @@ double percentile(std::vector<double> v, double p) {
 
 void BM_Ingest(benchmark::State& state) {
   const int connections = static_cast<int>(state.range(0));
+  const bool compact = state.range(1) == 1;
   const auto& s = scans();
+  const auto& bodies = compact ? s.compact : s.bodies;
   constexpr std::uint64_t kScans = 256;
   double seconds = 0, bytes = 0;
   for (auto _ : state) {
@@ -171,13 +181,13 @@ void BM_Ingest(benchmark::State& state) {
       threads.emplace_back([&] {
         auto client = server.client();
         for (std::uint64_t seq = next++; seq < kScans; seq = next++)
-          client.put_scan("bench", "drive", seq, 0.1 * static_cast<double>(seq), s.bodies[seq % s.bodies.size()],
-                          api::CloudFormat::kKittiBin);
+          client.put_scan("bench", "drive", seq, 0.1 * static_cast<double>(seq), bodies[seq % bodies.size()],
+                          compact ? api::CloudFormat::kCompact : api::CloudFormat::kKittiBin);
       });
     for (auto& t : threads) t.join();
     seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     bytes = 0;
-    for (std::uint64_t seq = 0; seq < kScans; ++seq) bytes += static_cast<double>(s.bodies[seq % s.bodies.size()].size());
+    for (std::uint64_t seq = 0; seq < kScans; ++seq) bytes += static_cast<double>(bodies[seq % bodies.size()].size());
     state.SetIterationTime(seconds);
   }
   state.counters["scans_per_s"] = static_cast<double>(kScans) / seconds;
@@ -185,7 +195,8 @@ void BM_Ingest(benchmark::State& state) {
   state.counters["MB_per_scan"] = bytes / 1e6 / static_cast<double>(kScans);
   state.SetLabel(s.source);
 }
-BENCHMARK(BM_Ingest)->Name("ingest/connections")->Arg(1)->Arg(2)->Arg(4)->Iterations(1)->UseManualTime()
+// Second argument: 0 KITTI .bin bodies, 1 compact bodies.
+BENCHMARK(BM_Ingest)->Name("ingest/connections/compact")->ArgsProduct({{1, 2, 4}, {0, 1}})->Iterations(1)->UseManualTime()
     ->Unit(benchmark::kMillisecond);
 
 // The 1k-keyframe map, written straight into the store, then served.
