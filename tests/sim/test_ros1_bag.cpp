@@ -3,6 +3,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <fstream>
 
@@ -93,4 +94,32 @@ TEST(Ros1Bag, BadBagsAndTopicsAreClearErrors) {
   const std::string cut = error_of([&] { open_dataset(dir / "cut.bag"); });
   EXPECT_THAT(cut, HasSubstr("cut.bag"));
   EXPECT_NE(cut, "no error");
+}
+
+// The LiDAR families' point layouts and time conventions in ROS 1 bags (Debian's writer): the same points and
+// intensities as the folder, per-point times as seconds from the stamp.
+TEST(Ros1Bag, EachLidarFamilysPointLayoutAndTimeConventionReads) {
+  TempDir dir;
+  sim::SimConfig sc;
+  sc.frames = 2;
+  sim::simulate_drive(sc, dir / "drive");
+  const auto a = open_dataset(dir / "drive").load_scan(1).cloud;
+  for (const std::string family : {"velodyne", "ouster", "hesai", "livox"}) {
+    SCOPED_TRACE(family);
+    write_bag(dir / "drive", dir / (family + ".bag"), "--fields " + family);
+    const Dataset bag = open_dataset(dir / (family + ".bag"));
+    EXPECT_THAT(bag.scan_fields, HasSubstr("per-point time"));
+    const auto b = bag.load_scan(1).cloud;
+    ASSERT_EQ(a->size(), b->size());
+    EXPECT_EQ(a->points, b->points);
+    EXPECT_EQ(a->intensity, b->intensity);
+    ASSERT_EQ(b->time.size(), b->size());
+    double worst = 0;
+    for (std::size_t i = 0; i < b->size(); ++i) {
+      const auto& p = a->points[i];
+      const double t = (std::atan2(static_cast<double>(p.y()), static_cast<double>(p.x())) + M_PI) / (2 * M_PI) * 0.1;
+      worst = std::max(worst, std::abs(b->time[i] - t));
+    }
+    EXPECT_LT(worst, family == "hesai" ? 1e-6 : 1e-7);
+  }
 }

@@ -8,6 +8,9 @@ ROS 1 bag with Debian's python3-rosbag, an independent writer for the reader's t
   /tf_static        tf2_msgs/TFMessage: velodyne -> imu_link from calib_imu_to_velo.txt
 
   tools/bags/kitti_to_ros1_bag.py DRIVE_FOLDER OUT.bag [--compression none|bz2|lz4] [--frames N]
+      [--fields kitti|velodyne|ouster|hesai|livox]
+--fields writes the point layout of a LiDAR family (as tools/bags/kitti_to_ros2.mjs does), with per-point times
+spread over a 0.1 s sweep by azimuth (the points are the drive's: these bags test the field conventions).
 Run with Debian's /usr/bin/python3 (rosbag is a Debian package, not on PyPI).
 """
 import argparse, calendar, glob, math, os, struct, sys, time
@@ -71,6 +74,38 @@ def nav_status(posmode):  # the OXTS position mode as core/io/oxts.cpp reads it;
     return NavSatStatus.STATUS_NO_FIX
 
 
+# The LiDAR families' point layouts: (point_step, fields, writer of the extra fields at a record's offset).
+F = lambda name, offset, datatype: PointField(name, offset, datatype, 1)
+XYZ = [F('x', 0, PointField.FLOAT32), F('y', 4, PointField.FLOAT32), F('z', 8, PointField.FLOAT32)]
+LAYOUTS = {
+    'velodyne': (22, XYZ + [F('intensity', 12, 7), F('ring', 16, 4), F('time', 18, 7)], 12,
+                 lambda t, ring, stamp: (16, struct.pack('<Hf', ring, t))),
+    'ouster': (48, XYZ + [F('intensity', 16, 7), F('t', 20, 6), F('reflectivity', 24, 4), F('ring', 26, 4),
+                          F('ambient', 28, 4), F('range', 32, 6)], 16,
+               lambda t, ring, stamp: (20, struct.pack('<IHH', round(t * 1e9), 0, ring))),
+    'hesai': (26, XYZ + [F('intensity', 12, 7), F('timestamp', 16, 8), F('ring', 24, 4)], 12,
+              lambda t, ring, stamp: (16, struct.pack('<dH', stamp + t, ring))),
+    'livox': (22, XYZ + [F('intensity', 12, 7), F('tag', 16, 2), F('line', 17, 2), F('offset_time', 18, 6)], 12,
+              lambda t, ring, stamp: (16, struct.pack('<BBI', 0, ring % 6, round(t * 1e9)))),
+}
+
+
+def family_data(raw, family, stamp_s):
+    step, _, intensity_at, extra = LAYOUTS[family]
+    n = len(raw) // 16
+    out = bytearray(n * step)
+    for i in range(n):
+        x, y, z, inten = struct.unpack_from('<ffff', raw, 16 * i)
+        o = i * step
+        out[o:o + 12] = raw[16 * i:16 * i + 12]
+        struct.pack_into('<f', out, o + intensity_at, inten)
+        t = (math.atan2(y, x) + math.pi) / (2 * math.pi) * 0.1
+        ring = max(0, min(63, round((math.degrees(math.atan2(z, math.hypot(x, y))) + 25) * 64 / 28)))
+        at, b = extra(t, ring, stamp_s)
+        out[o + at:o + at + len(b)] = b
+    return bytes(out)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument('drive')
@@ -78,6 +113,7 @@ def main():
     ap.add_argument('--compression', default='none', choices=['none', 'bz2', 'lz4'])
     ap.add_argument('--frames', type=int, default=0)
     ap.add_argument('--time-field', action='store_true')
+    ap.add_argument('--fields', default='kitti', choices=['kitti'] + sorted(LAYOUTS))
     a = ap.parse_args()
     drive = find_drive(a.drive)
     scans = sorted(glob.glob(os.path.join(drive, 'velodyne_points', 'data', '*.bin')))
@@ -88,6 +124,8 @@ def main():
     if a.time_field:
         fields.append(PointField('time', 16, PointField.FLOAT32, 1))
         step = 20
+    if a.fields != 'kitti':
+        step, fields = LAYOUTS[a.fields][0], LAYOUTS[a.fields][1]
     with rosbag.Bag(a.out, 'w', compression=a.compression) as bag:
         calib = None
         for d in (drive, os.path.dirname(drive)):
@@ -126,7 +164,9 @@ def main():
         for path, st in zip(scans, stamps):
             raw = open(path, 'rb').read()
             n = len(raw) // 16
-            if a.time_field:
+            if a.fields != 'kitti':
+                data = family_data(raw, a.fields, st.to_sec())
+            elif a.time_field:
                 data = b''.join(raw[16 * i:16 * i + 16] + struct.pack('<f', 0.0) for i in range(n))
             else:
                 data = raw[:16 * n]

@@ -217,7 +217,7 @@ int run_upload(const UploadOptions& o) {
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const double mb = static_cast<double>(sent.bytes) / 1e6;
   std::cerr << std::fixed << std::setprecision(1) << "uploaded " << sent.stored << " scans (" << sent.repeated
-            << " already stored; " << (compact ? "compact" : "raw") << "), " << mb << " MB in " << seconds << " s: "
+            << " already stored), " << (compact ? "compact" : "raw") << ", " << mb << " MB in " << seconds << " s: "
             << (seconds > 0 ? static_cast<double>(sent.stored + sent.repeated) / seconds : 0.0) << " scans/s, "
             << (seconds > 0 ? mb / seconds : 0.0) << " MB/s\n"
             << std::defaultfloat;
