@@ -18,7 +18,7 @@ namespace {
 struct InfoOptions {
   std::string path, export_truth;
   bool json = false;
-  DatasetTopics topics;
+  DriveOptions drive;
 };
 
 nlohmann::json streams_json(const Dataset& d) {
@@ -30,6 +30,17 @@ nlohmann::json streams_json(const Dataset& d) {
                    {"used_as", s.used_as}});
   }
   return out;
+}
+
+// Whether the drive places its GPS/IMU unit on the LiDAR (and where: what the lever arm will be).
+nlohmann::json calibration_json(const Dataset& d) {
+  nlohmann::json c = {{"lidar_imu", d.T_lidar_imu.has_value()}, {"cam_lidar", d.T_cam_lidar.has_value()}};
+  if (d.T_lidar_imu) {
+    const Eigen::Vector3d t = d.T_lidar_imu->translation();
+    const Eigen::Quaterniond q(d.T_lidar_imu->linear());
+    c["T_lidar_imu"] = {{"translation_m", {t.x(), t.y(), t.z()}}, {"rotation_xyzw", {q.x(), q.y(), q.z(), q.w()}}};
+  }
+  return c;
 }
 
 nlohmann::json describe(const Dataset& d) {
@@ -74,7 +85,7 @@ nlohmann::json describe(const Dataset& d) {
           {"gps", gps},
           {"imu", imu},
           {"ground_truth", truth},
-          {"calibration", {{"lidar_imu", d.T_lidar_imu.has_value()}, {"cam_lidar", d.T_cam_lidar.has_value()}}},
+          {"calibration", calibration_json(d)},
           {"warnings", d.warnings},
           {"streams", streams_json(d)},
           {"scan_fields", d.scan_fields},
@@ -125,6 +136,15 @@ void print_table(const nlohmann::json& j) {
   }
   if (!j["scan_fields"].get<std::string>().empty()) row("scan fields", j["scan_fields"].get<std::string>());
   for (const auto& f : j["static_frames"]) row("tf_static", f.get<std::string>());
+  if (const auto& c = j["calibration"]; c.contains("T_lidar_imu")) {
+    std::ostringstream t;
+    const auto& p = c["T_lidar_imu"]["translation_m"];
+    const auto& q = c["T_lidar_imu"]["rotation_xyzw"];
+    t << std::fixed << std::setprecision(3) << "T_lidar_imu translation " << p[0].get<double>() << " " << p[1].get<double>()
+      << " " << p[2].get<double>() << " m, rotation (xyzw) " << std::setprecision(4) << q[0].get<double>() << " "
+      << q[1].get<double>() << " " << q[2].get<double>() << " " << q[3].get<double>();
+    row("extrinsics", t.str());
+  }
   for (const auto& w : j["warnings"]) std::cout << "  warning: " << w.get<std::string>() << '\n';
 }
 
@@ -133,14 +153,14 @@ void print_table(const nlohmann::json& j) {
 void add_info_command(CLI::App& app) {
   auto options = std::make_shared<InfoOptions>();
   auto* cmd = app.add_subcommand("info", "Describe a dataset: kind, frames, duration, points, GPS/IMU, truth");
-  add_topic_options(*cmd, options->topics);
+  add_drive_options(*cmd, options->drive);
   cmd->add_option("path", options->path, "Drive: a folder (KITTI odometry sequence, KITTI raw drive, PCD files) or a ROS 1 .bag")
       ->required();
   cmd->add_flag("--json", options->json, "Print JSON instead of a table");
   cmd->add_option("--export-truth", options->export_truth,
                   "Write the ground truth as LiDAR poses (KITTI format, frame 0 = identity) to this file");
   cmd->callback([options] {
-    const Dataset dataset = open_drive(options->path, options->topics);
+    const Dataset dataset = open_drive(options->path, options->drive);
     if (!options->export_truth.empty()) write_kitti_trajectory(options->export_truth, dataset.load_ground_truth());
     const auto j = describe(dataset);
     if (options->json) {

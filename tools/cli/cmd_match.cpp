@@ -30,7 +30,7 @@ struct MatchOptions {
   std::string dataset, guess = "identity", json;
   std::vector<std::string> configs;
   std::size_t target = 0, source = 1;
-  DatasetTopics topics;
+  DriveOptions drive;
   double min_z = -std::numeric_limits<double>::infinity(), min_range = 0.0;
 };
 
@@ -93,7 +93,7 @@ std::string offsets_text(const nlohmann::json& o) {
 
 void run(const MatchOptions& o) {
   const SlamConfig config = load_config_layers(o.configs);
-  const Dataset dataset = open_drive(o.dataset, o.topics);
+  const Dataset dataset = open_drive(o.dataset, o.drive);
   check_index(dataset, o.target);
   check_index(dataset, o.source);
   std::optional<Trajectory> truth;
@@ -161,7 +161,7 @@ void add_match_command(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "match", "Register one scan of a dataset onto another (as the tracker prepares them) and compare with the truth");
   cmd->add_option("dataset", o->dataset, "Drive folder or bag (see artslam info)")->required();
-  add_topic_options(*cmd, o->topics);
+  add_drive_options(*cmd, o->drive);
   cmd->add_option("--target", o->target, "Index of the target scan")->capture_default_str();
   cmd->add_option("--source", o->source, "Index of the scan registered onto it")->capture_default_str();
   cmd->add_option("-c,--config", o->configs,

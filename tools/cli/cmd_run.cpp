@@ -32,7 +32,7 @@ struct RunOptions {
   std::string dataset, output, gt, gt_format = "auto", calib;
   std::vector<std::string> configs;
   bool sequential = false, no_eval = false;
-  DatasetTopics topics;
+  DriveOptions drive;
   StoreRunOptions store;
 };
 
@@ -129,7 +129,7 @@ void add_run_command(CLI::App& app) {
   auto o = std::make_shared<RunOptions>();
   auto* cmd = app.add_subcommand("run", "Run ART-SLAM offline on a dataset and write trajectories and a report");
   cmd->add_option("dataset", o->dataset, "Drive folder or bag (see artslam info)")->required();
-  add_topic_options(*cmd, o->topics);
+  add_drive_options(*cmd, o->drive);
   cmd->add_option("-c,--config", o->configs, "YAML config overlays on the defaults, applied in order");
   cmd->add_option("-o,--output", o->output, "Output folder")->required();
   cmd->add_flag("--sequential", o->sequential, "One thread, deterministic (bit-identical runs)");
@@ -143,7 +143,7 @@ void add_run_command(CLI::App& app) {
   cmd->callback([o] {
     SlamConfig config = load_config_layers(o->configs);
     if (o->sequential) config.run.threaded = false;
-    const Dataset dataset = open_drive(o->dataset, o->topics);
+    const Dataset dataset = open_drive(o->dataset, o->drive);
     for (const auto& w : dataset.warnings) std::cerr << "warning: " << w << '\n';
     const fs::path out = o->output;
     if (!o->store.store.empty()) {

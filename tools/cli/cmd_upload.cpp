@@ -39,7 +39,7 @@ struct UploadOptions {
   std::string dataset, map, session;
   std::vector<std::string> configs;
   bool wait = false, json = false, no_truth = false, keep_raw = false;
-  DatasetTopics topics;
+  DriveOptions drive;
   int parallel = 2;
   std::optional<std::uint64_t> limit;
   std::string scan_format = "auto";  // auto | compact | raw
@@ -160,7 +160,7 @@ void send_scans(const UploadOptions& o, const Dataset& d, const std::string& map
 }
 
 int run_upload(const UploadOptions& o) {
-  const Dataset d = open_drive(o.dataset, o.topics);
+  const Dataset d = open_drive(o.dataset, o.drive);
   for (const auto& w : d.warnings) std::cerr << "warning: " << w << '\n';
   const std::uint64_t frames = o.limit ? std::min<std::uint64_t>(*o.limit, d.size()) : d.size();
   if (frames == 0) throw std::runtime_error(o.dataset + ": the drive has no scans");
@@ -233,7 +233,7 @@ void add_upload_command(CLI::App& app) {
   auto o = std::make_shared<UploadOptions>();
   auto* cmd = app.add_subcommand("upload", "Stream a recorded drive to artslam-server, resuming what it already has");
   cmd->add_option("dataset", o->dataset, "Drive: a folder (KITTI raw or odometry, PCD files), a ROS 1 .bag or a ROS 2 bag (see artslam info)")->required();
-  add_topic_options(*cmd, o->topics);
+  add_drive_options(*cmd, o->drive);
   add_server_options(*cmd, o->server);
   cmd->add_option("--map", o->map, "Map name (created if missing)")->required();
   cmd->add_option("--session", o->session, "Session name (created if missing; default: the drive's folder name)");
