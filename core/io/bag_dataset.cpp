@@ -1,6 +1,7 @@
 #include "core/io/bag_dataset.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <numeric>
 
 #include "core/io/io_error.hpp"
@@ -54,8 +55,33 @@ std::vector<std::size_t> order_by_stamp(Dataset& d, const std::vector<double>& s
   return order;
 }
 
+namespace {
+
+// Drops what is not finite (a receiver without a fix writes NaN positions), saying how many and from where.
+template <class T, class Finite>
+void drop_non_finite(Dataset& d, std::vector<T>& items, const char* used_as, const char* what, Finite finite) {
+  const auto first = std::find_if(items.begin(), items.end(), [&](const T& x) { return !finite(x); });
+  if (first == items.end()) return;
+  const double stamp = first->stamp;
+  const auto n = items.size();
+  items.erase(std::remove_if(items.begin(), items.end(), [&](const T& x) { return !finite(x); }), items.end());
+  std::string topic;
+  for (const auto& s : d.streams)
+    if (s.used_as == used_as) topic = s.topic;
+  d.warnings.push_back(d.root.string() + ": " + topic + ": " + std::to_string(n - items.size()) + " " + what +
+                       " not finite, dropped (the first at stamp " + std::to_string(stamp) + ")");
+}
+
+}  // namespace
+
 void finish_bag_dataset(Dataset& d, const std::string& lidar_frame, const std::string& imu_frame,
                         const std::string& gps_frame, const std::vector<StaticTransform>& transforms) {
+  drop_non_finite(d, d.gps, "gps", "fixes with a position", [](const GpsFix& f) {
+    return std::isfinite(f.latitude) && std::isfinite(f.longitude) && std::isfinite(f.altitude) && std::isfinite(f.stamp);
+  });
+  drop_non_finite(d, d.imu, "imu", "samples with a rate or acceleration", [](const ImuSample& s) {
+    return s.angular_velocity.allFinite() && s.linear_acceleration.allFinite() && std::isfinite(s.stamp);
+  });
   const auto by_stamp = [](const auto& a, const auto& b) { return a.stamp < b.stamp; };
   std::stable_sort(d.gps.begin(), d.gps.end(), by_stamp);
   std::stable_sort(d.imu.begin(), d.imu.end(), by_stamp);

@@ -34,6 +34,7 @@ std::string describe_fields(const PointCloud2Msg& cloud);
 std::vector<std::size_t> order_by_stamp(Dataset& d, const std::vector<double>& stamps,
                                         const std::function<std::string(std::size_t)>& name);
 
+// GPS fixes and IMU samples that are not finite dropped with a warning (a receiver without a fix writes NaN),
 // GPS and IMU in stamp order, the static frames listed, and T_lidar_imu from the IMU's frame (else the GPS's)
 // through the static transforms.
 void finish_bag_dataset(Dataset& d, const std::string& lidar_frame, const std::string& imu_frame,

@@ -5,6 +5,7 @@
 
 #include <cstring>
 
+#include "core/io/bag_dataset.hpp"
 #include "core/io/cdr.hpp"
 #include "core/io/io_error.hpp"
 #include "core/io/ros_messages.hpp"
@@ -125,4 +126,36 @@ TEST(RosMessages, CdrMessagesDecodeFieldByFieldWithTheirAlignment) {
   std::vector<std::uint8_t> tf = {0x00, 0x01, 0x00, 0x00};
   put<std::uint32_t>(tf, 4, 1000000);
   EXPECT_THROW(tf_message_from_cdr(tf), CdrError);
+}
+
+// What every bag reader does once decoded: fixes without a position (NaN, as a receiver without a fix writes)
+// are dropped with a warning naming the topic, the rest sorted; the lever arm found through the static frames.
+TEST(RosMessages, ABagsNonFiniteFixesAreDroppedAndItsLeverArmFoundThroughTheStaticFrames) {
+  Dataset d;
+  d.root = "drive.bag";
+  d.streams.push_back({"/fix", "sensor_msgs/NavSatFix", 3, 0, 1, "gps"});
+  for (const double stamp : {2.0, 1.0, 3.0}) {
+    NavSatFixMsg m;
+    m.stamp = stamp;
+    m.status = 0;
+    m.latitude = stamp == 1.0 ? std::numeric_limits<double>::quiet_NaN() : 45.0;
+    m.position_covariance_type = 2;
+    d.gps.push_back(gps_fix_from(m));
+  }
+  StaticTransform base_lidar, base_imu;
+  base_lidar.parent = base_imu.parent = "base_link";
+  base_lidar.child = "velodyne";
+  base_lidar.T = Eigen::Translation3d(0, 0, 1.5) * Eigen::Isometry3d::Identity();
+  base_imu.child = "imu_link";
+  base_imu.T = Eigen::Translation3d(0.5, 0, 0.2) * Eigen::Isometry3d::Identity();
+  finish_bag_dataset(d, "velodyne", "imu_link", "", {base_lidar, base_imu});
+  ASSERT_EQ(d.gps.size(), 2u);
+  EXPECT_DOUBLE_EQ(d.gps[0].stamp, 2.0);
+  EXPECT_DOUBLE_EQ(d.gps[1].stamp, 3.0);
+  ASSERT_EQ(d.warnings.size(), 1u);
+  EXPECT_THAT(d.warnings[0], HasSubstr("drive.bag: /fix: 1 fixes with a position not finite, dropped"));
+  ASSERT_TRUE(d.T_lidar_imu);
+  // The IMU's origin seen from the LiDAR: 0.5 m ahead, 1.3 m below.
+  EXPECT_TRUE(d.T_lidar_imu->translation().isApprox(Eigen::Vector3d(0.5, 0, -1.3), 1e-12));
+  EXPECT_EQ(d.static_frames.size(), 2u);
 }
