@@ -105,7 +105,8 @@ PointCloudPtr cloud_from_pointcloud2(const PointCloud2Msg& msg, const std::strin
   cloud->reserve(static_cast<std::size_t>(n), fi != nullptr);
   if (ft) cloud->time.reserve(static_cast<std::size_t>(n));
   std::size_t dropped = 0;
-  for (std::uint32_t r = 0; r < msg.height; ++r)
+  // No points, however many empty rows it claims (4 billion rows of width 0 spun here: fuzz_bags).
+  for (std::uint32_t r = 0; n > 0 && r < msg.height; ++r)
     for (std::uint32_t c = 0; c < msg.width; ++c) {
       const std::uint8_t* rec = msg.data.data() + r * row + std::uint64_t{c} * msg.point_step;
       const double x = value(rec + fx->offset, fx->datatype, swap), y = value(rec + fy->offset, fy->datatype, swap),

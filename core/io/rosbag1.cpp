@@ -8,6 +8,10 @@
 #include <tf2_msgs/TFMessage.h>
 
 #include <algorithm>
+#include <fstream>
+#include <optional>
+#include <set>
+#include <string_view>
 #include <map>
 #include <mutex>
 
@@ -93,9 +97,83 @@ void for_each_message(rosbag::Bag& bag, const std::string& topic, F&& f) {
   for (const rosbag::MessageInstance& m : view) f(m.instantiate<Msg>(), k++);
 }
 
+// rosbag allocates what a record's length fields say before checking them against the file (fuzz_bags:
+// a connection header claiming 2.3 GB). The record structure is walked first, as the PCD header is checked
+// before PCL reads it: every record's header and data inside the file, headers of sane size and well formed,
+// chunks of a known compression and an uncompressed size rosbag can hold, the index and chunk pointers on
+// records. Seeks only. What lies inside compressed chunks is rosbag's to parse, and it trusts the offsets
+// there (docs/hardening.md): bags are read by the CLI on the user's own recordings, never by the server.
+void check_bag_records(const fs::path& file) {
+  constexpr std::uint64_t kMaxHeader = 16u << 20, kMaxChunk = 1u << 30;
+  std::ifstream in(file, std::ios::binary);
+  const std::uint64_t size = fs::file_size(file);
+  char magic[13] = {};
+  if (!in.read(magic, 13) || std::string_view(magic, 13) != "#ROSBAG V2.0\n")
+    throw IoError(file, "not a ROS 1 bag of format 2.0 (no '#ROSBAG V2.0' line at its start)");
+  const auto u32 = [&](std::uint64_t at) {
+    std::uint8_t b[4];
+    in.seekg(static_cast<std::streamoff>(at));
+    if (!in.read(reinterpret_cast<char*>(b), 4)) return std::uint64_t{0};
+    return std::uint64_t{b[0]} | std::uint64_t{b[1]} << 8 | std::uint64_t{b[2]} << 16 | std::uint64_t{b[3]} << 24;
+  };
+  std::set<std::uint64_t> starts;
+  std::vector<std::pair<std::uint64_t, std::uint64_t>> pointers;
+  for (std::uint64_t at = 13; at < size;) {
+    const auto where = [&] { return "the record at byte " + std::to_string(at); };
+    if (size - at < 8) throw IoError(file, where() + " is cut short (`rosbag reindex` repairs a recording cut short)");
+    const std::uint64_t header = u32(at);
+    if (header > kMaxHeader || header > size - at - 8)
+      throw IoError(file, where() + " has a header of " + std::to_string(header) + " bytes, past the end of the file");
+    std::string h(header, '\0');
+    in.seekg(static_cast<std::streamoff>(at + 4));
+    in.read(h.data(), static_cast<std::streamsize>(header));
+    const std::uint64_t data = u32(at + 4 + header);
+    if (data > size - at - 8 - header)
+      throw IoError(file, where() + " holds " + std::to_string(data) + " bytes, past the end of the file "
+                                     "(`rosbag reindex` repairs a recording cut short)");
+    // Header fields: a 4-byte length, then name=value.
+    std::string op, compression;
+    std::optional<std::uint64_t> unpacked, pointer;  // a chunk's size; the bag header's index_pos, a chunk info's chunk_pos
+    for (std::size_t p = 0; p + 4 <= h.size();) {
+      const std::size_t n = std::size_t{std::uint8_t(h[p])} | std::size_t{std::uint8_t(h[p + 1])} << 8 |
+                            std::size_t{std::uint8_t(h[p + 2])} << 16 | std::size_t{std::uint8_t(h[p + 3])} << 24;
+      if (n > h.size() - p - 4) throw IoError(file, where() + ": a header field runs past its header");
+      const std::string_view field(h.data() + p + 4, n);
+      const auto eq = field.find('=');
+      if (eq == std::string_view::npos) throw IoError(file, where() + ": a header field without '='");
+      const auto name = field.substr(0, eq), value = field.substr(eq + 1);
+      if (name == "op" && value.size() == 1) op = std::string(value);
+      if (name == "compression") compression = std::string(value);
+      if ((name == "index_pos" || name == "chunk_pos") && value.size() == 8) {
+        pointer = 0;
+        for (int k = 7; k >= 0; --k) *pointer = *pointer << 8 | std::uint8_t(value[static_cast<std::size_t>(k)]);
+      }
+      if (name == "size" && value.size() == 4)
+        unpacked = std::uint64_t{std::uint8_t(value[0])} | std::uint64_t{std::uint8_t(value[1])} << 8 |
+                   std::uint64_t{std::uint8_t(value[2])} << 16 | std::uint64_t{std::uint8_t(value[3])} << 24;
+      p += 4 + n;
+    }
+    if (op == "\x05") {  // a chunk
+      if (compression != "none" && compression != "bz2" && compression != "lz4")
+        throw IoError(file, where() + ": chunk compression '" + compression + "' is not none, bz2 or lz4");
+      if (!unpacked || *unpacked > kMaxChunk || (compression == "none" && *unpacked != data))
+        throw IoError(file, where() + ": a chunk whose uncompressed size is missing, beyond 1 GiB or not its data's");
+    }
+    if ((op == "\x03" || op == "\x06") && pointer && *pointer != 0) pointers.push_back({at, *pointer});
+    starts.insert(at);
+    at += 8 + header + data;
+  }
+  // rosbag jumps to these and parses what it finds there: each must be a record.
+  for (const auto& [from, to] : pointers)
+    if (!starts.count(to))
+      throw IoError(file, "the record at byte " + std::to_string(from) + " points to byte " + std::to_string(to) +
+                              ", where no record starts (`rosbag reindex` rebuilds the index)");
+}
+
 }  // namespace
 
 Dataset open_ros1_bag(const fs::path& file, const DatasetTopics& wanted) {
+  check_bag_records(file);
   auto bag = std::make_shared<rosbag::Bag>();
   try {
     bag->open(file.string(), rosbag::bagmode::Read);
@@ -192,7 +270,10 @@ Dataset open_ros1_bag(const fs::path& file, const DatasetTopics& wanted) {
         }
       });
     finish_bag_dataset(d, lidar_frame, imu_frame, gps_frame, transforms);
-  } catch (const rosbag::BagException& e) {
+  } catch (const IoError&) {
+    throw;
+  } catch (const std::exception& e) {
+    // rosbag's own errors, and ROS serialisation's (a message shorter than its type: StreamOverrunException).
     throw IoError(file, std::string("unreadable bag (") + e.what() + ")");
   }
   return d;

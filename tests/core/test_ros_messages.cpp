@@ -80,6 +80,11 @@ TEST(RosMessages, ABadLayoutIsAnErrorNamingTheCloud) {
   wrap.width = 1u << 31;
   wrap.point_step = 1u << 31;  // a row of 2^62 bytes: 4 rows are 2^64, 0 once wrapped
   EXPECT_THAT(error_of([&] { cloud_from_pointcloud2(wrap, "c"); }), HasSubstr("data holds 24 bytes"));
+  // 4 billion rows of no points: an empty cloud at once.
+  auto empty_rows = m;
+  empty_rows.width = 0;
+  empty_rows.height = 0xffffffffu;
+  EXPECT_EQ(cloud_from_pointcloud2(empty_rows, "c")->size(), 0u);
 }
 
 // A NavSatFix in little-endian CDR, laid out by hand: header, status (int8, uint16 aligned to 2), three

@@ -1,4 +1,5 @@
-// ROS 2 recordings as artslam reads them: MCAP files (records, chunks, compression, summary), CDR messages
+// Recordings as artslam reads them (not ROS 1 bags: Debian's rosbag trusts offsets inside chunks, see
+// docs/hardening.md): MCAP files (records, chunks, compression, summary), CDR messages
 // (PointCloud2, NavSatFix, Imu, TFMessage) and rosbag2 SQLite files; and compact scan bodies as the server
 // decodes them: a malformed input is an IoError, never a crash, a leak, a huge allocation or another exception.
 #include "api/scan_codec.hpp"
@@ -18,7 +19,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       case 3: api::decode_compact_scan(fuzz::text(body.data(), body.size()), "fuzz"); break;
       case 0:
       case 2: {
-        const auto file = fuzz::as_file(body.data(), body.size(), data[0] % 3 == 0 ? ".mcap" : ".db3");
+        const char* kind = data[0] % 4 == 0 ? ".mcap" : ".db3";
+        const auto file = fuzz::as_file(body.data(), body.size(), kind);
         const Dataset d = open_dataset(file, {}, storage::bag_openers());
         for (std::size_t i = 0; i < d.size(); ++i) d.load_scan(i);
         break;

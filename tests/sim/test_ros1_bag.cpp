@@ -5,7 +5,9 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
+#include <iterator>
 
 #include "core/io/dataset.hpp"
 #include "core/io/io_error.hpp"
@@ -94,6 +96,26 @@ TEST(Ros1Bag, BadBagsAndTopicsAreClearErrors) {
   const std::string cut = error_of([&] { open_dataset(dir / "cut.bag"); });
   EXPECT_THAT(cut, HasSubstr("cut.bag"));
   EXPECT_NE(cut, "no error");
+
+  // Length fields rosbag would trust (fuzz_bags: a connection header claiming 2 GB had it allocate that much),
+  // and an index pointer into the middle of a record: refused before rosbag reads them.
+  std::ifstream in(dir / "d.bag", std::ios::binary);
+  const std::string bytes{std::istreambuf_iterator<char>(in), {}};
+  const auto field = bytes.find("index_pos=");
+  ASSERT_NE(field, std::string::npos);
+  std::uint64_t index_pos = 0;
+  std::memcpy(&index_pos, bytes.data() + field + 10, 8);
+  ASSERT_LT(index_pos + 4, bytes.size());
+  std::string huge = bytes;
+  const std::uint32_t claim = 0x7ffffff0u;
+  std::memcpy(huge.data() + index_pos, &claim, 4);
+  std::ofstream(dir / "huge.bag", std::ios::binary) << huge;
+  EXPECT_THAT(error_of([&] { open_dataset(dir / "huge.bag"); }), HasSubstr("has a header of 2147483632 bytes"));
+  std::string astray = bytes;
+  const std::uint64_t off_by_one = index_pos + 1;
+  std::memcpy(astray.data() + field + 10, &off_by_one, 8);
+  std::ofstream(dir / "astray.bag", std::ios::binary) << astray;
+  EXPECT_THAT(error_of([&] { open_dataset(dir / "astray.bag"); }), HasSubstr("where no record starts"));
 }
 
 // The LiDAR families' point layouts and time conventions in ROS 1 bags (Debian's writer): the same points and
