@@ -11,8 +11,10 @@
 
 #include "core/io/dataset.hpp"
 #include "core/io/io_error.hpp"
+#include "core/io/text_parse.hpp"
 #include "core/pipeline/offline_run.hpp"
 #include "core/temp_dir.hpp"
+#include "sim/bag_checks.hpp"
 #include "tools/sim/simulate.hpp"
 
 using namespace artslam;
@@ -43,35 +45,13 @@ TEST(Ros1Bag, ADriveReadsTheSameFromItsBagAsFromItsFolderAndMapsTheSame) {
     write_bag(dir / "drive", bag_file, "--compression " + compression);
     const Dataset bag = open_dataset(bag_file);
     EXPECT_EQ(bag.kind, DatasetKind::kRos1Bag);
-    ASSERT_EQ(bag.size(), folder.size()) << compression;
-    for (std::size_t i = 0; i < bag.size(); ++i) EXPECT_NEAR(bag.stamps[i], folder.stamps[i], 1e-6) << i;
-    for (const std::size_t i : {std::size_t{0}, bag.size() / 2, bag.size() - 1}) {
-      const auto a = folder.load_scan(i).cloud, b = bag.load_scan(i).cloud;
-      ASSERT_EQ(a->size(), b->size()) << compression << " scan " << i;
-      EXPECT_EQ(a->points, b->points);
-      EXPECT_EQ(a->intensity, b->intensity);
-    }
-    ASSERT_EQ(bag.gps.size(), folder.gps.size());
-    for (std::size_t i = 0; i < bag.gps.size(); ++i) {
-      EXPECT_DOUBLE_EQ(bag.gps[i].latitude, folder.gps[i].latitude);
-      EXPECT_NEAR(bag.gps[i].stamp, folder.gps[i].stamp, 1e-6);
-      EXPECT_EQ(bag.gps[i].status, folder.gps[i].status);
-      EXPECT_TRUE(bag.gps[i].covariance.isApprox(folder.gps[i].covariance));
-    }
-    ASSERT_EQ(bag.imu.size(), folder.imu.size());
-    ASSERT_TRUE(bag.imu[0].orientation && folder.imu[0].orientation);
-    EXPECT_LT(bag.imu[0].orientation->angularDistance(*folder.imu[0].orientation), 1e-9);
-    ASSERT_TRUE(bag.T_lidar_imu && folder.T_lidar_imu) << "the extrinsics come from /tf_static";
-    EXPECT_TRUE(bag.T_lidar_imu->isApprox(*folder.T_lidar_imu, 1e-9));
+    test::expect_same_drive(folder, bag, compression);
   }
 
   // The whole pipeline, GPS and IMU fused: the same trajectory from both (bar: 1 mm).
   const OfflineRun a = run_offline(folder, SlamConfig{});
   const OfflineRun b = run_offline(open_dataset(dir / "drive_lz4.bag"), SlamConfig{});
-  ASSERT_EQ(a.frames.size(), b.frames.size());
-  double worst = 0;
-  for (std::size_t i = 0; i < a.frames.size(); ++i)
-    worst = std::max(worst, (a.frames[i].pose.translation() - b.frames[i].pose.translation()).norm());
+  const double worst = test::worst_position_difference(a, b);
   EXPECT_LT(worst, 1e-3);
   EXPECT_EQ(a.loops.size(), b.loops.size());
   EXPECT_EQ(a.keyframes.size(), b.keyframes.size());
@@ -99,8 +79,7 @@ TEST(Ros1Bag, BadBagsAndTopicsAreClearErrors) {
 
   // Length fields rosbag would trust (fuzz_bags: a connection header claiming 2 GB had it allocate that much),
   // and an index pointer into the middle of a record: refused before rosbag reads them.
-  std::ifstream in(dir / "d.bag", std::ios::binary);
-  const std::string bytes{std::istreambuf_iterator<char>(in), {}};
+  const std::string bytes = read_bytes(dir / "d.bag");
   const auto field = bytes.find("index_pos=");
   ASSERT_NE(field, std::string::npos);
   std::uint64_t index_pos = 0;
@@ -126,22 +105,10 @@ TEST(Ros1Bag, EachLidarFamilysPointLayoutAndTimeConventionReads) {
   sc.frames = 2;
   sim::simulate_drive(sc, dir / "drive");
   const auto a = open_dataset(dir / "drive").load_scan(1).cloud;
-  for (const std::string family : {"velodyne", "ouster", "hesai", "livox"}) {
-    SCOPED_TRACE(family);
+  for (const std::string family : test::kLidarFamilies) {
     write_bag(dir / "drive", dir / (family + ".bag"), "--fields " + family);
     const Dataset bag = open_dataset(dir / (family + ".bag"));
     EXPECT_THAT(bag.scan_fields, HasSubstr("per-point time"));
-    const auto b = bag.load_scan(1).cloud;
-    ASSERT_EQ(a->size(), b->size());
-    EXPECT_EQ(a->points, b->points);
-    EXPECT_EQ(a->intensity, b->intensity);
-    ASSERT_EQ(b->time.size(), b->size());
-    double worst = 0;
-    for (std::size_t i = 0; i < b->size(); ++i) {
-      const auto& p = a->points[i];
-      const double t = (std::atan2(static_cast<double>(p.y()), static_cast<double>(p.x())) + M_PI) / (2 * M_PI) * 0.1;
-      worst = std::max(worst, std::abs(b->time[i] - t));
-    }
-    EXPECT_LT(worst, family == "hesai" ? 1e-6 : 1e-7);
+    test::expect_family_scan(*a, *bag.load_scan(1).cloud, family);
   }
 }

@@ -13,10 +13,12 @@
 
 #include "core/io/dataset.hpp"
 #include "core/io/io_error.hpp"
+#include "core/io/text_parse.hpp"
 #include "core/pipeline/offline_run.hpp"
 #include "core/temp_dir.hpp"
 #include "storage/ros2_sqlite_bag.hpp"
 #include "storage/sqlite.hpp"
+#include "sim/bag_checks.hpp"
 #include "tools/sim/simulate.hpp"
 
 using namespace artslam;
@@ -37,49 +39,7 @@ Dataset open(const fs::path& path, const DatasetTopics& topics = {}) {
   return open_dataset(path, topics, storage::bag_openers());
 }
 
-std::string bytes_of(const fs::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), {}};
-}
-
 void put_bytes(const fs::path& file, const std::string& bytes) { std::ofstream(file, std::ios::binary) << bytes; }
-
-// The same drive, message for message: scans (a few whole), stamps, GPS, IMU, lever arm.
-void expect_same_drive(const Dataset& folder, const Dataset& bag, const std::string& form) {
-  SCOPED_TRACE(form);
-  EXPECT_EQ(bag.kind, DatasetKind::kRos2Bag);
-  ASSERT_EQ(bag.size(), folder.size());
-  for (std::size_t i = 0; i < bag.size(); ++i) EXPECT_NEAR(bag.stamps[i], folder.stamps[i], 1e-6) << i;
-  for (const std::size_t i : {std::size_t{0}, bag.size() / 2, bag.size() - 1}) {
-    const auto a = folder.load_scan(i).cloud, b = bag.load_scan(i).cloud;
-    ASSERT_EQ(a->size(), b->size()) << "scan " << i;
-    EXPECT_EQ(a->points, b->points);
-    EXPECT_EQ(a->intensity, b->intensity);
-  }
-  ASSERT_EQ(bag.gps.size(), folder.gps.size());
-  for (std::size_t i = 0; i < bag.gps.size(); ++i) {
-    EXPECT_DOUBLE_EQ(bag.gps[i].latitude, folder.gps[i].latitude);
-    EXPECT_DOUBLE_EQ(bag.gps[i].altitude, folder.gps[i].altitude);
-    EXPECT_NEAR(bag.gps[i].stamp, folder.gps[i].stamp, 1e-6);
-    EXPECT_EQ(bag.gps[i].status, folder.gps[i].status);
-    EXPECT_TRUE(bag.gps[i].covariance.isApprox(folder.gps[i].covariance));
-  }
-  ASSERT_EQ(bag.imu.size(), folder.imu.size());
-  ASSERT_TRUE(bag.imu[0].orientation && folder.imu[0].orientation);
-  EXPECT_LT(bag.imu[0].orientation->angularDistance(*folder.imu[0].orientation), 1e-9);
-  EXPECT_TRUE(bag.imu[3].angular_velocity.isApprox(folder.imu[3].angular_velocity));
-  ASSERT_TRUE(bag.T_lidar_imu && folder.T_lidar_imu) << "the extrinsics come from /tf_static";
-  EXPECT_TRUE(bag.T_lidar_imu->isApprox(*folder.T_lidar_imu, 1e-9));
-  ASSERT_EQ(bag.streams.size(), 4u);
-}
-
-double worst_difference(const OfflineRun& a, const OfflineRun& b) {
-  EXPECT_EQ(a.frames.size(), b.frames.size());
-  double worst = 0;
-  for (std::size_t i = 0; i < std::min(a.frames.size(), b.frames.size()); ++i)
-    worst = std::max(worst, (a.frames[i].pose.translation() - b.frames[i].pose.translation()).norm());
-  return worst;
-}
 
 }  // namespace
 
@@ -103,7 +63,9 @@ TEST(Ros2Bag, ADriveReadsTheSameFromEachBagFormAsFromItsFolderAndMapsTheSame) {
   for (const auto& [name, options] : forms) {
     write_ros2(dir / "drive", dir / name, options);
     const Dataset bag = open(dir / name);
-    expect_same_drive(folder, bag, name);
+    EXPECT_EQ(bag.kind, DatasetKind::kRos2Bag);
+    EXPECT_EQ(bag.streams.size(), 4u);
+    test::expect_same_drive(folder, bag, name);
     if (name == "unindexed.mcap") {
       EXPECT_THAT(bag.warnings, testing::Contains(HasSubstr("read by a linear scan")));
     } else {
@@ -111,13 +73,13 @@ TEST(Ros2Bag, ADriveReadsTheSameFromEachBagFormAsFromItsFolderAndMapsTheSame) {
     }
   }
   // A bare .db3 (its folder's file) reads the same.
-  expect_same_drive(folder, open(dir / "db3_folder" / "db3_folder_0.db3"), "bare db3");
+  test::expect_same_drive(folder, open(dir / "db3_folder" / "db3_folder_0.db3"), "bare db3");
 
   // The whole pipeline, GPS and IMU fused: the same trajectory (bar: 1 mm) from a folder, an MCAP, a db3.
   const OfflineRun a = run_offline(folder, SlamConfig{});
   const OfflineRun b = run_offline(open(dir / "zstd.mcap"), SlamConfig{});
   const OfflineRun c = run_offline(open(dir / "db3_folder"), SlamConfig{});
-  const double worst = std::max(worst_difference(a, b), worst_difference(a, c));
+  const double worst = std::max(test::worst_position_difference(a, b), test::worst_position_difference(a, c));
   EXPECT_LT(worst, 1e-3);
   EXPECT_EQ(a.loops.size(), b.loops.size());
   EXPECT_EQ(a.keyframes.size(), c.keyframes.size());
@@ -134,23 +96,11 @@ TEST(Ros2Bag, EachLidarFamilysPointLayoutAndTimeConventionReads) {
   sim::simulate_drive(sc, dir / "drive");
   const Dataset folder = open(dir / "drive");
   const auto a = folder.load_scan(1).cloud;
-  for (const std::string family : {"velodyne", "ouster", "hesai", "livox"}) {
-    SCOPED_TRACE(family);
+  for (const std::string family : test::kLidarFamilies) {
     write_ros2(dir / "drive", dir / (family + ".mcap"), "--fields " + family);
     const Dataset bag = open(dir / (family + ".mcap"));
     EXPECT_THAT(bag.scan_fields, HasSubstr("per-point time"));
-    const auto b = bag.load_scan(1).cloud;
-    ASSERT_EQ(a->size(), b->size());
-    EXPECT_EQ(a->points, b->points);
-    EXPECT_EQ(a->intensity, b->intensity);
-    ASSERT_EQ(b->time.size(), b->size());
-    double worst = 0;
-    for (std::size_t i = 0; i < b->size(); ++i) {
-      const auto& p = a->points[i];
-      const double t = (std::atan2(static_cast<double>(p.y()), static_cast<double>(p.x())) + M_PI) / (2 * M_PI) * 0.1;
-      worst = std::max(worst, std::abs(b->time[i] - t));
-    }
-    EXPECT_LT(worst, family == "hesai" ? 1e-6 : 1e-7);  // Hesai's absolute float64 seconds hold ~0.2 µs
+    test::expect_family_scan(*a, *bag.load_scan(1).cloud, family);
   }
 }
 
@@ -160,7 +110,7 @@ TEST(Ros2Bag, ARecordingCutShortReadsUpToItsLastWholeChunkAndDamageIsNamed) {
   sc.frames = 10;
   sim::simulate_drive(sc, dir / "drive");
   write_ros2(dir / "drive", dir / "d.mcap", "--compression zstd --chunk-size 1000000");
-  const std::string whole = bytes_of(dir / "d.mcap");
+  const std::string whole = read_bytes(dir / "d.mcap");
 
   // Cut at 60 %: no footer, no summary; the whole chunks before the cut are read.
   put_bytes(dir / "cut.mcap", whole.substr(0, whole.size() * 6 / 10));
@@ -178,7 +128,7 @@ TEST(Ros2Bag, ARecordingCutShortReadsUpToItsLastWholeChunkAndDamageIsNamed) {
   put_bytes(dir / "odd.mcap", odd);
   EXPECT_THAT(error_of([&] { open(dir / "odd.mcap"); }), HasSubstr("compression 'brot' is not read"));
   write_ros2(dir / "drive", dir / "plain.mcap", "--chunk-size 1000000");
-  std::string damaged = bytes_of(dir / "plain.mcap");
+  std::string damaged = read_bytes(dir / "plain.mcap");
   damaged[damaged.size() / 2] ^= 0x5a;
   put_bytes(dir / "damaged.mcap", damaged);
   EXPECT_THAT(error_of([&] {
@@ -198,7 +148,7 @@ TEST(Ros2Bag, ARecordingCutShortReadsUpToItsLastWholeChunkAndDamageIsNamed) {
   EXPECT_THAT(error_of([&] { open(dir / "db"); }), HasSubstr("db_0.db3, which is not there"));
   { storage::Database((dir / "other.db3").string()).exec_script("CREATE TABLE t(x);"); }
   EXPECT_THAT(error_of([&] { open(dir / "other.db3"); }), HasSubstr("without rosbag2's topics and messages tables"));
-  const std::string db = bytes_of(dir / "db" / "moved.db3");
+  const std::string db = read_bytes(dir / "db" / "moved.db3");
   put_bytes(dir / "cut.db3", db.substr(0, db.size() / 3));
   const std::string cut_db = error_of([&] {
     const Dataset d = open(dir / "cut.db3");
