@@ -44,7 +44,8 @@ target_compile_definitions(artslam_sim_tests PRIVATE ARTSLAM_NODE="${ARTSLAM_NOD
 artslam_test_suite(artslam_server_tests server artslam_server)
 add_dependencies(artslam_server_tests artslam-server artslam)
 target_compile_definitions(artslam_server_tests PRIVATE ARTSLAM_SERVER="$<TARGET_FILE:artslam-server>"
-                           ARTSLAM_CLI="$<TARGET_FILE:artslam>")
+                           ARTSLAM_CLI="$<TARGET_FILE:artslam>" ARTSLAM_NODE="${ARTSLAM_NODE}")
+add_dependencies(artslam_server_tests artslam_bag_writers)
 
 # The layering rule of DESIGN §2, checked on the sources: dependencies point down only.
 add_test(NAME layering COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR}

@@ -188,6 +188,58 @@ TEST_F(ServerProcess, UploadWaitThenStatusTrajectoryRegionAndExport) {
   EXPECT_THAT(server->err(), HasSubstr("stopped cleanly"));
 }
 
+// Issue 15: the suite's drive as a ROS 2 bag (MCAP, zstd chunks; written by npm's @mcap/core), uploaded with
+// `artslam upload BAG --wait` twice: as it is (`--scan-format raw`: the scans as .bin), which maps to the
+// trajectory `artslam run` gives on the drive's folder (bar: 1 mm), and compact (the default), whose 1 mm grid
+// moves each point by up to half a millimetre: a few millimetres of the trajectory at most, and well under
+// the .bin's bytes (the simulator's intensities are continuous floats, sent whole: about 45 %; a KITTI scan,
+// 8-bit intensities, is 23 %).
+TEST_F(ServerProcess, ABagUploadsAsItsFolderDoesRawOrCompact) {
+  const auto bag = dir / "drive.mcap";
+  auto writer = std::make_unique<ChildProcess>(ARTSLAM_NODE, std::vector<std::string>{
+      ARTSLAM_SOURCE_DIR "/tools/bags/kitti_to_ros2.mjs", drive(), bag.string(), "--compression", "zstd"},
+      dir / "writer.out", dir / "writer.err");
+  ASSERT_EQ(writer->wait(120s), 0) << writer->err();
+  std::string url;
+  auto server = start_server("server", url);
+  ASSERT_THAT(url, HasSubstr("http://127.0.0.1:")) << server->err();
+  auto offline = cli("offline", {"run", drive(), "-o", (dir / "offline").string(), "--no-eval"});
+  ASSERT_EQ(offline->wait(300s), 0) << offline->err();
+  const auto folder = read_kitti_trajectory(dir / "offline" / "poses_map_kitti.txt");
+  double bin_mb = 0;
+  for (const auto& f : std::filesystem::directory_iterator(std::filesystem::path(drive()) / "velodyne_points" / "data"))
+    bin_mb += static_cast<double>(std::filesystem::file_size(f.path())) / 1e6;
+
+  for (const std::string format : {"raw", "compact"}) {
+    SCOPED_TRACE(format);
+    const std::string session = "bag_" + format;
+    auto upload = cli("upload_" + format, {"upload", bag.string(), "--server", url, "--map", "town", "--session", session,
+                                           "--scan-format", format, "--wait"});
+    ASSERT_EQ(upload->wait(300s), 0) << upload->err() << upload->out();
+    const std::string err = upload->err();
+    const std::string said = "uploaded 60 scans (0 already stored), " + format + ", ";
+    ASSERT_THAT(err, HasSubstr(said));
+    EXPECT_THAT(upload->out(), HasSubstr("'" + session + "' of map 'town': done"));
+    const double sent_mb = std::stod(err.substr(err.find(said) + said.size()));
+
+    const auto traj_file = dir / (session + "_kitti.txt");
+    auto traj = cli("traj_" + format, {"download", "--server", url, "--map", "town", "--session", session, "--what",
+                                       "trajectory", "--format", "kitti", "-o", traj_file.string()});
+    ASSERT_EQ(traj->wait(60s), 0) << traj->err();
+    const auto trajectory = read_kitti_trajectory(traj_file);
+    ASSERT_EQ(folder.size(), trajectory.size());
+    double worst = 0;
+    for (std::size_t i = 0; i < trajectory.size(); ++i)
+      worst = std::max(worst, (folder.poses[i].translation() - trajectory.poses[i].translation()).norm());
+    std::printf("bag upload, %s: %.1f MB for %.1f MB of .bin (%.1f %%); worst per-scan position difference from the "
+                "folder run %.2e m\n", format.c_str(), sent_mb, bin_mb, 100 * sent_mb / bin_mb, worst);
+    EXPECT_LT(worst, format == "raw" ? 1e-3 : 5e-3);
+    if (format == "compact") {
+      EXPECT_LT(sent_mb * 2, bin_mb);
+    }
+  }
+}
+
 TEST_F(ServerProcess, SigtermStopsCleanlyAndARestartResumesTheUnfinishedSession) {
   std::string url;
   auto first = start_server("first", url);
