@@ -288,10 +288,11 @@ struct HttpServer::Impl {
         reply_error(call->res, internal_error("the request failed"));
       }
       MHD_resume_connection(connection);
-      {
-        std::lock_guard lock(self.mutex);
-        --self.in_flight;
-      }
+      // Notified under the lock: stop() may return, and the server be destroyed, as soon as in_flight is 0,
+      // so nothing here may touch `self` after the lock is let go (TSan saw the condition variable destroyed
+      // under a notify_all).
+      std::lock_guard lock(self.mutex);
+      --self.in_flight;
       self.idle.notify_all();
     });
     return MHD_YES;

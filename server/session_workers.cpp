@@ -77,7 +77,8 @@ WorkerStats SessionWorkers::stats() const {
   WorkerStats s = totals_;
   s.queued = ready_.size();
   s.running = running_;
-  for (const auto& [_, slot] : slots_) s.held += slot.runner != nullptr;
+  // A slot being stepped is its worker's, runner included (turn() sets it unlocked): counted as held.
+  for (const auto& [_, slot] : slots_) s.held += slot.running || slot.runner != nullptr;
   return s;
 }
 
@@ -88,6 +89,10 @@ std::vector<std::unique_ptr<SessionRunner>> SessionWorkers::release_locked() {
   std::vector<std::pair<std::chrono::steady_clock::time_point, Slot*>> idle;
   std::size_t held = 0;
   for (auto& [_, slot] : slots_) {
+    if (slot.running) {  // its worker's: its runner is not read here (TSan)
+      ++held;
+      continue;
+    }
     if (!slot.runner) continue;
     ++held;
     if (!slot.running && !slot.queued && slot.idle_since) idle.emplace_back(*slot.idle_since, &slot);

@@ -131,9 +131,10 @@ asan_tests() {
 tsan_tests() {
   local dir="${TSAN_BUILD_DIR:-$ROOT/build-tsan}"
   cmake -S "$ROOT" -B "$dir" -DCMAKE_BUILD_TYPE=Release -DARTSLAM_BUILD_BENCHMARKS=OFF -DARTSLAM_TSAN=ON >/dev/null
+  # The options before the build: listing a test program's tests (gtest discovery, at link time) runs it too.
+  export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$ROOT/tests/sanitizers/tsan.supp"
   cmake --build "$dir" -j "$JOBS" --target artslam_server_tests artslam_core_tests
   echo "== the server and dispatch tests under TSan ($dir)"
-  export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$ROOT/tests/sanitizers/tsan.supp"
   ctest --test-dir "$dir" -j "$JOBS" --output-on-failure --timeout 1800 -L server
   ctest --test-dir "$dir" -j "$JOBS" --output-on-failure --timeout 600 -R '^Dispatch\.'
 }
