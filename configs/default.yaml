@@ -16,6 +16,10 @@ prefilter:                        # range crop, downsampling and outlier removal
   parallel_parts: 8               # octants filtered in parallel, as 4 pairs (paper)
   threads: 0                      # 0 = hardware concurrency
   vertical_angle_correction_deg: 0.0  # deg; raw points turned up about their horizontal axis
+  deskew: auto                    # auto | on | off: each point moved to the scan's stamp by its own time
+                                  #   (auto: when the points carry times that are not all equal)
+  deskew_imu: true                # the sweep's rotation from the IMU's gyro when the drive has an IMU
+                                  #   (else constant velocity from the tracker's motion guess)
 
 pretracker:                       # coarse registration giving the tracker its initial guess
   enabled: true

@@ -51,6 +51,14 @@ inline std::span<const std::string_view> enum_names(RobustKernel) {
   return names;
 }
 
+// Whether scans are deskewed (core/filter/deskew.hpp): auto = when their points carry times that are not all
+// equal; on = whenever they carry times; off = never.
+enum class DeskewMode { kAuto, kOn, kOff };
+inline std::span<const std::string_view> enum_names(DeskewMode) {
+  static constexpr std::array<std::string_view, 3> names{"auto", "on", "off"};
+  return names;
+}
+
 // Where the tracker's initial guess for scan-to-keyframe matching comes from.
 enum class TrackerGuess { kPretracker, kConstantMotion, kExternalOdometry };
 inline std::span<const std::string_view> enum_names(TrackerGuess) {
@@ -75,6 +83,10 @@ struct PrefilterConfig {
   // KITTI's HDL-64E scans come with their beams ~0.2° too steep (a known calibration defect of the
   // dataset): each point is turned this much upwards about its horizontal axis before anything else.
   double vertical_angle_correction_deg = 0.0;
+  // Points taken over a sweep while the vehicle moves are moved to the scan's stamp before registration, with
+  // the tracker's motion guess (constant velocity) or, with an IMU, its gyro's rotation over the sweep.
+  DeskewMode deskew = DeskewMode::kAuto;
+  bool deskew_imu = true;  // use the IMU's gyro for the sweep's rotation when the drive has an IMU
 
   template <class V>
   void visit(V& v) {
@@ -94,6 +106,8 @@ struct PrefilterConfig {
     v("threads", threads, "worker threads; 0 = hardware concurrency", between(0, 1024));
     v("vertical_angle_correction_deg", vertical_angle_correction_deg,
       "deg; turns each raw point up about its horizontal axis (KITTI HDL-64E: 0.205)", between(-2.0, 2.0));
+    v("deskew", deskew, "move each point to the scan's stamp by its own time: auto (times not all equal), on, off");
+    v("deskew_imu", deskew_imu, "deskew with the IMU's gyro rotation over the sweep when the drive has an IMU");
   }
 };
 

@@ -1,8 +1,11 @@
 #include "core/pipeline/frontend.hpp"
 
+#include <algorithm>
+#include <chrono>
 #include <stdexcept>
 #include <string>
 
+#include "core/filter/deskew.hpp"
 #include "core/filter/prefilter.hpp"
 #include "core/filter/vertical_correction.hpp"
 #include "core/floor/floor_detector.hpp"
@@ -15,11 +18,12 @@ namespace {
 constexpr std::size_t kInputQueue = 8;
 }  // namespace
 
-FrontEnd::FrontEnd(const SlamConfig& config, Executor& executor)
+FrontEnd::FrontEnd(const SlamConfig& config, Executor& executor, const Eigen::Isometry3d& T_lidar_imu)
     : config_(config),
       executor_(executor),
       tracker_(config.tracker, config.registration),
       pretracker_(config.pretracker, config.prefilter, config.registration),
+      R_lidar_imu_(T_lidar_imu.linear()),
       floor_stage_(executor_, "floor", 1,
                    [this](const std::shared_ptr<const Keyframe>& kf) {
                      // One worker: keyframes leave in the order they came, each with its floor.
@@ -31,8 +35,12 @@ FrontEnd::FrontEnd(const SlamConfig& config, Executor& executor)
                    }),
       tracker_stage_(executor_, "tracker", 1,
                      [this](const std::shared_ptr<const Joined>& in) {
-                       auto out =
-                           tracker_.track(*in->filtered.scan, in->motion, trusted_guess(), in->filtered.prepared);
+                       const Filtered& f = in->filtered;
+                       // A first scan deskewed without a motion stays skewed: the pre-tracker's first motion comes
+                       // with the second scan, which becomes the first keyframe instead.
+                       const bool may_start = !(f.deskew && in->first && !in->motion && config_.pretracker.enabled);
+                       auto out = f.deskew ? tracker_.track(*deskewed(*in), in->motion, trusted_guess(), nullptr, may_start)
+                                           : tracker_.track(*f.scan, in->motion, trusted_guess(), f.prepared);
                        frames.notify(std::make_shared<const FramePose>(std::move(out.frame)));
                        if (out.keyframe) {
                          if (config_.floor.enabled) floor_stage_.push(out.keyframe);
@@ -40,18 +48,7 @@ FrontEnd::FrontEnd(const SlamConfig& config, Executor& executor)
                        }
                      }),
       prefilter_stage_(executor_, "prefilter", 2,
-                       [this](const std::shared_ptr<const Scan>& raw) {
-                         auto filtered = std::make_shared<Scan>();
-                         filtered->seq = raw->seq;
-                         filtered->stamp = raw->stamp;
-                         filtered->cloud = raw->cloud ? prefilter(*raw->cloud, config_.prefilter)
-                                                      : std::make_shared<const PointCloud>();
-                         // Covariances and KD-tree are the tracker's heaviest step: build them here, on the
-                         // parallel workers, whenever the tracker will match every scan.
-                         PreparedCloudConstPtr prepared;
-                         if (match_every_scan()) prepared = prepare_cloud(filtered->cloud, config_.registration);
-                         on_filtered({filtered, std::move(prepared)});
-                       },
+                       [this](const std::shared_ptr<const Scan>& raw) { on_filtered(filter(*raw)); },
                        kInputQueue),
       pretracker_stage_(executor_, "pretracker", 1,
                         [this](const std::shared_ptr<const Scan>& raw) {
@@ -65,6 +62,68 @@ FrontEnd::~FrontEnd() {
   } catch (...) {
     // Errors were reported by finish(); a destructor must not throw.
   }
+}
+
+FrontEnd::Filtered FrontEnd::filter(const Scan& raw) const {
+  auto filtered = std::make_shared<Scan>();
+  filtered->seq = raw.seq;
+  filtered->stamp = raw.stamp;
+  filtered->cloud = raw.cloud ? prefilter(*raw.cloud, config_.prefilter) : std::make_shared<const PointCloud>();
+  Filtered out{filtered, nullptr, wants_deskew(*filtered->cloud, config_.prefilter.deskew)};
+  // Covariances and KD-tree are the tracker's heaviest step: build them here, on the parallel workers, whenever
+  // the tracker will match every scan; a scan to deskew is prepared once its points have moved, in the tracker.
+  if (!out.deskew && match_every_scan()) out.prepared = prepare_cloud(filtered->cloud, config_.registration);
+  return out;
+}
+
+// Paper §II-C's pre-filtered cloud, moved to its stamp along the motion the tracker will assume (constant
+// velocity: the motion since the previous scan goes on through this sweep), or turned by the gyro.
+ScanConstPtr FrontEnd::deskewed(const Joined& in) {
+  const auto begin = std::chrono::steady_clock::now();
+  const Scan& scan = *in.filtered.scan;
+  const auto [t0, t1] = time_span(*scan.cloud);
+  const SweepMotion motion = sweep_motion(tracker_.motion_guess(in.motion), in.dt, in.imu, scan.stamp, t0, t1, R_lidar_imu_);
+  auto out = std::make_shared<Scan>(scan);
+  out->cloud = std::make_shared<const PointCloud>(deskew(*scan.cloud, motion));
+  deskew_ms_.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - begin).count());
+  return out;
+}
+
+void FrontEnd::add_imu(const std::vector<ImuSample>& samples) {
+  if (config_.prefilter.deskew == DeskewMode::kOff || !config_.prefilter.deskew_imu) return;
+  std::lock_guard lock(join_mutex_);
+  for (const ImuSample& s : samples) {
+    if (s.stamp < imu_until_) continue;  // out of stamp order: dropped, as the pipeline drops it
+    imu_.push_back(s);
+    imu_until_ = s.stamp;
+  }
+}
+
+namespace {
+// The last sample at or before t (or the first sample, when none is).
+std::deque<ImuSample>::iterator last_until(std::deque<ImuSample>& imu, double t) {
+  auto it = std::upper_bound(imu.begin(), imu.end(), t, [](double x, const ImuSample& s) { return x < s.stamp; });
+  return it == imu.begin() ? it : it - 1;
+}
+}  // namespace
+
+std::vector<ImuSample> FrontEnd::imu_around(const Scan& scan) {
+  const auto [t0, t1] = time_span(*scan.cloud);
+  // The last sample at or before the sweep's first point, those within it, the first at or after its last.
+  const auto first = last_until(imu_, scan.stamp + t0);
+  auto last = std::lower_bound(first, imu_.end(), scan.stamp + t1,
+                               [](const ImuSample& s, double x) { return s.stamp < x; });
+  if (last != imu_.end()) ++last;
+  std::vector<ImuSample> out(first, last);
+  imu_.erase(imu_.begin(), first);  // later sweeps start later
+  return out;
+}
+
+void FrontEnd::drop_imu_before(double t) { imu_.erase(imu_.begin(), last_until(imu_, t)); }
+
+std::vector<double> FrontEnd::deskew_ms() const {
+  std::lock_guard lock(join_mutex_);
+  return deskew_ms_;
 }
 
 void FrontEnd::push(ScanConstPtr scan) {
@@ -101,6 +160,7 @@ void FrontEnd::restore(const State& state, const Scan* previous_raw) {
   pretracker_.restore(state.pretracker, previous.get());
   next_push_ = state.next_seq;
   if (next_push_) next_release_ = *next_push_;
+  if (previous) last_released_stamp_ = previous->stamp;
 }
 
 bool FrontEnd::trusted_guess() const {
@@ -135,6 +195,12 @@ void FrontEnd::release_in_order() {
       joined->motion = m->second;
       motions_.erase(m);
     }
+    const Scan& scan = *joined->filtered.scan;
+    joined->first = !last_released_stamp_;
+    joined->dt = last_released_stamp_ ? scan.stamp - *last_released_stamp_ : 0.0;
+    if (joined->filtered.deskew) joined->imu = imu_around(scan);
+    else if (last_released_stamp_) drop_imu_before(*last_released_stamp_);
+    last_released_stamp_ = scan.stamp;
     filtered_.erase(f);
     tracker_stage_.push(std::move(joined));
     ++next_release_;

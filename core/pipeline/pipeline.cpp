@@ -21,7 +21,7 @@ Pipeline::Pipeline(const SlamConfig& config, const DriveSetup& setup, PipelineSi
       imu_closed_(!config.graph.use_imu),
       backend_(config, setup.T_lidar_imu, setup.map_origin),
       executor_(mode_of(config)),
-      frontend_(config, executor_),
+      frontend_(config, executor_, setup.T_lidar_imu),
       backend_stage_(executor_, "backend", 1, [this](const std::shared_ptr<const BackEndItem>& item) { run_backend(*item); }) {
   frames_sub_ = frontend_.frames.subscribe([this](const FramePoseConstPtr& f) {
     std::lock_guard lock(sink_mutex_);
@@ -58,6 +58,7 @@ void Pipeline::add_gps(const std::vector<GpsFix>& fixes) {
 }
 
 void Pipeline::add_imu(const std::vector<ImuSample>& samples) {
+  frontend_.add_imu(samples);  // its gyro, for deskewing
   std::lock_guard lock(gate_mutex_);
   if (imu_closed_) return;
   for (const ImuSample& s : samples) {
@@ -171,6 +172,7 @@ void Pipeline::restore(const FrontEnd::State& state, const Scan* previous_raw, c
 
 std::vector<StageStats> Pipeline::stats() const {
   std::vector<StageStats> out = executor_.stats();
+  if (auto ms = frontend_.deskew_ms(); !ms.empty()) out.push_back(StageStats{"deskew", ms.size(), 0, 0, std::move(ms)});
   out.push_back(StageStats{"loop", backend_.loop_ms().size(), 0, 0, backend_.loop_ms()});
   out.push_back(StageStats{"graph", backend_.graph_ms().size(), 0, 0, backend_.graph_ms()});
   return out;

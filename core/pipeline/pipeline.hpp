@@ -56,7 +56,9 @@ struct DriveSetup {
 // GPS and IMU streams are known past it (its stamp plus graph.gps_max_time_gap, resp. kImuMaxTimeGap), or have
 // been closed, together with exactly the fixes and samples stamped up to there: the back end's decisions
 // depend on the stamps alone, never on when the data arrived, so a drive read from files and the same drive
-// uploaded to a server (GPS first, last, or interleaved) give the same graph.
+// uploaded to a server (GPS first, last, or interleaved) give the same graph. The front end also takes the IMU,
+// to deskew scans whose points carry times with its gyro: that uses the samples known when a scan reaches the
+// tracker (core/pipeline/frontend.hpp), so there the IMU must come before the scans (as the offline run gives it).
 class Pipeline {
  public:
   Pipeline(const SlamConfig& config, const DriveSetup& setup, PipelineSink& sink);
@@ -88,7 +90,8 @@ class Pipeline {
 
   // Read when idle (after run_until_idle or finish).
   const BackEnd& backend() const { return backend_; }
-  std::vector<StageStats> stats() const;  // front-end stages, "backend", then "loop" and "graph"
+  // Front-end stages, "backend", then "deskew" (when scans were; inside the tracker's time), "loop" and "graph".
+  std::vector<StageStats> stats() const;
   const GpsScreenStats& gps_screen() const { return screen_.stats(); }
   const std::vector<std::string>& gps_warnings() const { return screen_.warnings(); }
   std::size_t late_sensor_samples() const { return late_; }  // dropped: older than what the back end had

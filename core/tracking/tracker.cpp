@@ -67,20 +67,26 @@ Tracker::Output Tracker::degrade(FramePose frame, const Eigen::Isometry3d& predi
   return {frame, nullptr};
 }
 
+// Motion guess: the pre-tracker's (or external odometry's) when given and plausible, else constant motion. An
+// implausible guess is ignored: a degraded scan falls back to the guess, and must not jump.
+bool Tracker::plausible(const std::optional<Eigen::Isometry3d>& motion) const {
+  return motion && is_finite(*motion) && motion->translation().norm() <= config_.max_jump_trans &&
+         rotation_angle(motion->linear()) <= config_.max_jump_angle;
+}
+
+Eigen::Isometry3d Tracker::motion_guess(const std::optional<Eigen::Isometry3d>& motion) const {
+  return plausible(motion) ? *motion : last_motion_;
+}
+
 Tracker::Output Tracker::track(const Scan& filtered, const std::optional<Eigen::Isometry3d>& motion, bool trusted,
-                               PreparedCloudConstPtr prepared) {
+                               PreparedCloudConstPtr prepared, bool may_start) {
   FramePose frame;
   frame.seq = filtered.seq;
   frame.stamp = filtered.stamp;
   const bool usable = filtered.cloud && filtered.cloud->size() >= kMinPoints;
 
-  // Motion guess: the pre-tracker's (or external odometry's) when given and plausible, else constant
-  // motion. An implausible guess is ignored: a degraded scan falls back to the guess, and must not jump.
-  Eigen::Isometry3d step = last_motion_;
-  const bool plausible = motion && is_finite(*motion) && motion->translation().norm() <= config_.max_jump_trans &&
-                         rotation_angle(motion->linear()) <= config_.max_jump_angle;
-  if (plausible) step = *motion;
-  else trusted = false;
+  const Eigen::Isometry3d step = motion_guess(motion);
+  if (!plausible(motion)) trusted = false;
   const Eigen::Isometry3d predicted = started_ ? last_pose_ * step : Eigen::Isometry3d::Identity();
 
   Output out;
@@ -90,8 +96,8 @@ Tracker::Output Tracker::track(const Scan& filtered, const std::optional<Eigen::
     // No keyframe yet (first scan, or every scan so far unusable): this one becomes the first if it can.
     frame.pose = predicted;
     out.frame = frame;
-    if (usable) new_target = prepared ? prepared : prepare_cloud(filtered.cloud, registration_config_);
-    else out = degrade(frame, predicted, "too few points for a first keyframe");
+    if (!usable) out = degrade(frame, predicted, "too few points for a first keyframe");
+    else if (may_start) new_target = prepared ? prepared : prepare_cloud(filtered.cloud, registration_config_);
   } else if (!usable) {
     frame.keyframe_id = keyframe_->id;
     out = degrade(frame, predicted,

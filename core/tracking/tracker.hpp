@@ -26,9 +26,14 @@ class Tracker {
 
   // `motion` is the guessed motion from the previous scan to this one (T_prev_curr), if any source
   // gave one; `trusted` marks a guess good enough to skip matching (pre-tracker, external odometry).
-  // `prepared` is the scan made ready for registration, if a parallel stage already did it.
+  // `prepared` is the scan made ready for registration, if a parallel stage already did it. `may_start` false:
+  // the scan must not become the first keyframe (its cloud could not be deskewed); the next usable one will.
   Output track(const Scan& filtered, const std::optional<Eigen::Isometry3d>& motion, bool trusted,
-               PreparedCloudConstPtr prepared = nullptr);
+               PreparedCloudConstPtr prepared = nullptr, bool may_start = true);
+
+  // The motion from the previous scan to the next one that track() will assume: `motion` when given and
+  // plausible, else constant motion (the last one tracked). Deskewing moves the points along it.
+  Eigen::Isometry3d motion_guess(const std::optional<Eigen::Isometry3d>& motion) const;
 
   // What the tracker carries from one scan to the next, so a run can stop and resume (storage's session
   // recorder saves it): the keyframe's cloud is the match target, prepared again on restore.
@@ -44,6 +49,7 @@ class Tracker {
   void restore(const State& state);
 
  private:
+  bool plausible(const std::optional<Eigen::Isometry3d>& motion) const;
   Output degrade(FramePose frame, const Eigen::Isometry3d& predicted, const std::string& why);
   KeyframeConstPtr make_keyframe(const Scan& scan, const Eigen::Isometry3d& pose, PreparedCloudConstPtr prepared,
                                 std::optional<Matrix6d> odom_information);
