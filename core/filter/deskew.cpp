@@ -47,6 +47,41 @@ Eigen::Vector3d rate_at(const std::vector<ImuSample>& samples, double t) {
   return (1.0 - w) * a.angular_velocity + w * b.angular_velocity;
 }
 
+// Whether the samples reach to within `reach` before `from` and after `to`.
+bool gyro_covers(const std::vector<ImuSample>& imu, double from, double to, double reach) {
+  bool before = false, after = false;
+  for (const ImuSample& s : imu) {
+    before = before || (s.stamp <= from && s.stamp >= from - reach);
+    after = after || (s.stamp >= to && s.stamp <= to + reach);
+  }
+  return before && after;
+}
+
+// The gyro's pieces over [from, to]: each sample time inside starts a new one; each piece's rate (LiDAR frame)
+// is the mean of the linear rate over it.
+struct GyroPiece {
+  double from, to;
+  Eigen::Vector3d rate;
+};
+
+std::vector<GyroPiece> gyro_pieces(const std::vector<ImuSample>& imu, double from, double to,
+                                   const Eigen::Matrix3d& R_lidar_imu, std::vector<double> extra_knots = {}) {
+  for (const ImuSample& s : imu)
+    if (s.stamp > from && s.stamp < to) extra_knots.push_back(s.stamp);
+  std::sort(extra_knots.begin(), extra_knots.end());
+  extra_knots.erase(std::unique(extra_knots.begin(), extra_knots.end()), extra_knots.end());
+  std::vector<GyroPiece> pieces;
+  double start = from;
+  for (std::size_t k = 0; k <= extra_knots.size(); ++k) {
+    const double end = k == extra_knots.size() ? to : extra_knots[k];
+    const Eigen::Vector3d rate =
+        imu.empty() ? Eigen::Vector3d::Zero() : Eigen::Vector3d(0.5 * (rate_at(imu, start) + rate_at(imu, end)));
+    pieces.push_back({start, end, R_lidar_imu * rate});
+    start = end;
+  }
+  return pieces;
+}
+
 }  // namespace
 
 bool wants_deskew(const PointCloud& cloud, DeskewMode mode) {
@@ -62,35 +97,58 @@ std::pair<double, double> time_span(const PointCloud& cloud) {
   return {*lo, *hi};
 }
 
-SweepMotion constant_velocity_sweep(const Eigen::Isometry3d& motion, double dt) {
+SweepTwist constant_twist(const Eigen::Isometry3d& motion, double dt) {
   // exp(dt ξ) = T_prev_curr: the pose at the previous stamp seen from this one is exp(-dt ξ).
-  return SweepMotion{{}, {dt > 0 ? Vector6d(se3_log(motion) / dt) : Vector6d::Zero()}};
+  return SweepTwist{dt > 0 ? Vector6d(se3_log(motion) / dt) : Vector6d::Zero(), Vector6d::Zero()};
 }
 
-SweepMotion imu_sweep(const std::vector<ImuSample>& samples, double stamp, double t0, double t1,
-                      const Eigen::Matrix3d& R_lidar_imu, const Eigen::Vector3d& velocity) {
+SweepMotion constant_velocity_sweep(const Eigen::Isometry3d& motion, double dt) {
+  return SweepMotion{{}, {constant_twist(motion, dt).at_stamp}};
+}
+
+SweepMotion sweep_motion(const SweepTwist& twist, const std::vector<ImuSample>& imu, double stamp, double t0,
+                         double t1, const Eigen::Matrix3d& R_lidar_imu) {
+  const bool gyro = gyro_covers(imu, stamp + t0, stamp + t1, t1 - t0);
+  const bool changing = !twist.change.isZero();
+  if (!gyro && !changing) return SweepMotion{{}, {twist.at_stamp}};
+  // A twist changing linearly, taken constant over 1/16 of the sweep: at 10 m/s² over a 0.1 s sweep the position
+  // is off by a·h²/8 < 0.2 mm.
+  constexpr int kPieces = 16;
+  std::vector<double> knots;
+  if (changing)
+    for (int k = 1; k < kPieces; ++k) knots.push_back(stamp + t0 + (t1 - t0) * k / kPieces);
   SweepMotion m;
-  for (const ImuSample& s : samples)
-    if (s.stamp - stamp > t0 && s.stamp - stamp < t1) m.knots.push_back(s.stamp - stamp);
-  // Piece k spans [from, to] within the sweep; its rotation rate is the mean of the (linear) rate there.
-  for (std::size_t k = 0; k <= m.knots.size(); ++k) {
-    const double from = k == 0 ? t0 : m.knots[k - 1], to = k == m.knots.size() ? t1 : m.knots[k];
-    const Eigen::Vector3d rate = 0.5 * (rate_at(samples, stamp + from) + rate_at(samples, stamp + to));
-    Vector6d xi;
-    xi << R_lidar_imu * rate, velocity;
+  for (const GyroPiece& p : gyro_pieces(gyro ? imu : std::vector<ImuSample>{}, stamp + t0, stamp + t1, R_lidar_imu, knots)) {
+    if (p.from > stamp + t0) m.knots.push_back(p.from - stamp);
+    Vector6d xi = twist.at_stamp + (0.5 * (p.from + p.to) - stamp) * twist.change;
+    if (gyro) xi.head<3>() = p.rate;
     m.twists.push_back(xi);
   }
   return m;
 }
 
-SweepMotion sweep_motion(const Eigen::Isometry3d& motion, double dt, const std::vector<ImuSample>& imu, double stamp,
-                         double t0, double t1, const Eigen::Matrix3d& R_lidar_imu) {
-  SweepMotion constant = constant_velocity_sweep(motion, dt);
-  const double reach = t1 - t0;
-  const bool covered = !imu.empty() && imu.front().stamp <= stamp + t0 && imu.front().stamp >= stamp + t0 - reach &&
-                       imu.back().stamp >= stamp + t1 && imu.back().stamp <= stamp + t1 + reach;
-  if (!covered) return constant;
-  return imu_sweep(imu, stamp, t0, t1, R_lidar_imu, constant.twists.front().tail<3>());
+Vector6d interval_twist(const Eigen::Isometry3d& a, double from, const Eigen::Isometry3d& b, double to,
+                        const std::vector<ImuSample>& imu, const Eigen::Matrix3d& R_lidar_imu) {
+  const Eigen::Isometry3d relative = a.inverse() * b;
+  Vector6d xi = se3_log(relative) / (to - from);
+  if (!gyro_covers(imu, from, to, to - from)) return xi;
+  // The translation is ∫R(t) v dt, R(t) the gyro's rotation since `from`; over a piece of constant rate ω and
+  // length h, ∫exp(ωs) ds = V(ωh)·h, which se3_exp gives as the translation of [ωh, h·e_i].
+  Eigen::Matrix3d R = Eigen::Matrix3d::Identity(), integral = Eigen::Matrix3d::Zero();
+  for (const GyroPiece& p : gyro_pieces(imu, from, to, R_lidar_imu)) {
+    const double h = p.to - p.from;
+    Eigen::Matrix3d V;
+    for (int i = 0; i < 3; ++i) {
+      Vector6d unit = Vector6d::Zero();
+      unit.head<3>() = p.rate * h;
+      unit(3 + i) = h;
+      V.col(i) = se3_exp(unit).translation();
+    }
+    integral += R * V;
+    R = R * so3_exp(p.rate * h);
+  }
+  xi.tail<3>() = integral.colPivHouseholderQr().solve(relative.translation());
+  return xi;
 }
 
 Eigen::Isometry3d pose_at(const SweepMotion& motion, double tau) {

@@ -31,22 +31,33 @@ bool wants_deskew(const PointCloud& cloud, DeskewMode mode);
 // The earliest and latest point time; (0, 0) without times.
 std::pair<double, double> time_span(const PointCloud& cloud);
 
-// Constant velocity (what the tracker's guess assumes): the motion T_prev_curr between the previous scan's stamp
-// and this one, dt seconds apart, continued through the sweep as one twist log(T_prev_curr) / dt.
+// The velocity through a sweep: the twist at the stamp and its change per second (in the moving sensor frame, where
+// a steady turn keeps it constant). Constant velocity has no change; the tracker measures one between sweeps.
+struct SweepTwist {
+  Vector6d at_stamp = Vector6d::Zero();
+  Vector6d change = Vector6d::Zero();  // per second
+};
+
+// Constant velocity: the motion T_prev_curr between the previous scan's stamp and this one, dt seconds apart, as
+// the twist log(T_prev_curr) / dt.
+SweepTwist constant_twist(const Eigen::Isometry3d& motion, double dt);
+
+// The motion over a sweep (points timed t0 .. t1 from `stamp`): the twist, in pieces short enough that a changing
+// one is followed to well under a millimetre; its rotation from the gyro instead when `imu` (stamp order) covers
+// the sweep (a sample at most one sweep length before its first point and one at most that after its last): the
+// rate, turned into the LiDAR frame by R_lidar_imu, is linear between samples and averaged over each piece.
+SweepMotion sweep_motion(const SweepTwist& twist, const std::vector<ImuSample>& imu, double stamp, double t0,
+                         double t1, const Eigen::Matrix3d& R_lidar_imu);
+
+// The twist [ω, v] that carries pose `a` (at time `from`) to pose `b` (at `to`) with a constant velocity v in the
+// moving sensor frame: a constant twist, or while the sensor turns as the gyro says, when `imu` covers the
+// interval (then v solves ∫R(t) dt · v = a⁻¹b's translation, so a turn ending mid-interval adds no sideways
+// velocity). ω is the mean rate. `to` > `from`.
+Vector6d interval_twist(const Eigen::Isometry3d& a, double from, const Eigen::Isometry3d& b, double to,
+                        const std::vector<ImuSample>& imu, const Eigen::Matrix3d& R_lidar_imu);
+
+// Constant velocity alone: one piece, exp(τ log(T_prev_curr) / dt).
 SweepMotion constant_velocity_sweep(const Eigen::Isometry3d& motion, double dt);
-
-// The IMU's rotation over the sweep [stamp + t0, stamp + t1]: the gyro's rate (IMU frame, turned into the LiDAR
-// frame by R_lidar_imu), linear between samples and held beyond the first and last, averaged over each interval
-// between samples; the velocity (LiDAR frame, m/s) comes from constant velocity. `samples` in stamp order, not
-// empty.
-SweepMotion imu_sweep(const std::vector<ImuSample>& samples, double stamp, double t0, double t1,
-                      const Eigen::Matrix3d& R_lidar_imu, const Eigen::Vector3d& velocity);
-
-// The motion over a scan's sweep (points timed t0 .. t1 from `stamp`): constant velocity from `motion`, the
-// motion T_prev_curr over dt seconds; with the gyro's rotation instead when `imu` covers the sweep (a sample at
-// most one sweep length before its first point and one at most that after its last).
-SweepMotion sweep_motion(const Eigen::Isometry3d& motion, double dt, const std::vector<ImuSample>& imu, double stamp,
-                         double t0, double t1, const Eigen::Matrix3d& R_lidar_imu);
 
 // T(τ): the sensor pose at τ in the frame at the stamp.
 Eigen::Isometry3d pose_at(const SweepMotion& motion, double tau);

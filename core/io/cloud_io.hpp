@@ -18,6 +18,12 @@ struct CloudReadReport {
 // KITTI Velodyne .bin: little-endian float32 x, y, z, reflectance; 16 bytes a point, no header.
 PointCloudPtr read_kitti_bin(const std::filesystem::path& file, CloudReadReport* report = nullptr);
 void write_kitti_bin(const std::filesystem::path& file, const PointCloud& cloud);
+// Per-point times in KITTI layout (the simulator's rolling sweep, issue 15): .bin has no room for them, so a
+// sidecar beside it (velodyne_points/point_times/NNNNNNNNNN.bin for velodyne_points/data/NNNNNNNNNN.bin) holds
+// one little-endian float32 a record, in record order: seconds from the scan's stamp (timestamps.txt).
+void write_point_times(const std::filesystem::path& file, const PointCloud& cloud);  // 0 where the cloud has none
+PointCloudPtr read_kitti_bin(const std::filesystem::path& file, const std::filesystem::path& times,
+                             CloudReadReport* report = nullptr);
 // The same bytes in memory (an upload's body).
 std::string kitti_bin_bytes(const PointCloud& cloud);
 

@@ -139,8 +139,20 @@ Dataset open_kitti_raw(const fs::path& root) {
   Dataset d;
   d.kind = DatasetKind::kKittiRaw;
   d.root = root;
-  d.scans = scan_files(files_with_extension(root / "velodyne_points" / "data", ".bin"));
-  if (d.size() == 0) throw IoError(root / "velodyne_points" / "data", "no .bin scans in the drive");
+  auto scans = files_with_extension(root / "velodyne_points" / "data", ".bin");
+  if (scans.empty()) throw IoError(root / "velodyne_points" / "data", "no .bin scans in the drive");
+  // Per-point times (the simulator's rolling sweep): one sidecar a scan, named as the scan.
+  std::vector<fs::path> point_times;
+  const fs::path times_dir = root / "velodyne_points" / "point_times";
+  if (is_dir(times_dir)) {
+    for (const auto& scan : scans) {
+      point_times.push_back(times_dir / scan.filename());
+      if (!is_file(point_times.back())) throw IoError(point_times.back(), "missing: every scan needs its point times");
+    }
+  }
+  if (!point_times.empty())
+    d.scan_fields = "x y z intensity (float32); per-point time: velodyne_points/point_times (float32 s from the stamp)";
+  d.scans = scan_files(std::move(scans), std::move(point_times));
   const fs::path times = root / "velodyne_points" / "timestamps.txt";
   if (!is_file(times)) throw IoError(times, "missing: a KITTI raw drive needs its scan timestamps");
   d.stamps = read_datetime_file(times);

@@ -28,7 +28,8 @@ class ScanSource {
 };
 using ScanSourcePtr = std::shared_ptr<const ScanSource>;
 
-// One scan a file (.bin, .pcd or .ply), in the order given.
-ScanSourcePtr scan_files(std::vector<std::filesystem::path> files);
+// One scan a file (.bin, .pcd or .ply), in the order given; with `point_times`, each .bin's sidecar of per-point
+// times (cloud_io.hpp), one a file.
+ScanSourcePtr scan_files(std::vector<std::filesystem::path> files, std::vector<std::filesystem::path> point_times = {});
 
 }  // namespace artslam

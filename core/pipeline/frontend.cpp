@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <stdexcept>
 #include <string>
 
@@ -9,6 +10,7 @@
 #include "core/filter/prefilter.hpp"
 #include "core/filter/vertical_correction.hpp"
 #include "core/floor/floor_detector.hpp"
+#include "core/util/geometry.hpp"
 
 namespace artslam {
 
@@ -36,10 +38,7 @@ FrontEnd::FrontEnd(const SlamConfig& config, Executor& executor, const Eigen::Is
       tracker_stage_(executor_, "tracker", 1,
                      [this](const std::shared_ptr<const Joined>& in) {
                        const Filtered& f = in->filtered;
-                       // A first scan deskewed without a motion stays skewed: the pre-tracker's first motion comes
-                       // with the second scan, which becomes the first keyframe instead.
-                       const bool may_start = !(f.deskew && in->first && !in->motion && config_.pretracker.enabled);
-                       auto out = f.deskew ? tracker_.track(*deskewed(*in), in->motion, trusted_guess(), nullptr, may_start)
+                       auto out = f.deskew ? track_deskewed(*in)
                                            : tracker_.track(*f.scan, in->motion, trusted_guess(), f.prepared);
                        frames.notify(std::make_shared<const FramePose>(std::move(out.frame)));
                        if (out.keyframe) {
@@ -76,17 +75,99 @@ FrontEnd::Filtered FrontEnd::filter(const Scan& raw) const {
   return out;
 }
 
-// Paper §II-C's pre-filtered cloud, moved to its stamp along the motion the tracker will assume (constant
-// velocity: the motion since the previous scan goes on through this sweep), or turned by the gyro.
-ScanConstPtr FrontEnd::deskewed(const Joined& in) {
+// Deskew, then track (paper §II-D). Registering a deskewed scan gives its pose at the stamp, off by the velocity
+// error of the deskew times the mean point time; the pose at the sweep's middle (that pose moved along the same
+// motion to the mean time) is not, to first order. So velocities are measured between the middles of consecutive
+// sweeps, and their change between consecutive measurements (constant acceleration). The points move to the
+// stamp first along the velocity the last middles predict (else the tracker's guess, from skewed scans or the
+// past), the match of that gives this sweep's middle, the velocity measured up to it moves them once more, and the
+// tracker takes them. The gyro, when it covers the sweep, gives the rotation throughout.
+Tracker::Output FrontEnd::track_deskewed(const Joined& in) {
   const auto begin = std::chrono::steady_clock::now();
-  const Scan& scan = *in.filtered.scan;
-  const auto [t0, t1] = time_span(*scan.cloud);
-  const SweepMotion motion = sweep_motion(tracker_.motion_guess(in.motion), in.dt, in.imu, scan.stamp, t0, t1, R_lidar_imu_);
-  auto out = std::make_shared<Scan>(scan);
-  out->cloud = std::make_shared<const PointCloud>(deskew(*scan.cloud, motion));
+  const Scan& raw = *in.filtered.scan;
+  const auto [t0, t1] = time_span(*raw.cloud);
+  const double middle = 0.5 * (t0 + t1);
+  auto moved = [&](const SweepMotion& sweep) {
+    auto out = std::make_shared<Scan>(raw);
+    out->cloud = std::make_shared<const PointCloud>(deskew(*raw.cloud, sweep));
+    return out;
+  };
+  // Middles of the scans just before this one only: a gap breaks the chain.
+  while (!middles_.empty() && middles_.back().seq + 1 != raw.seq) middles_.clear();
+  const std::size_t known = middles_.size();
+  std::optional<Eigen::Isometry3d> motion = in.motion;
+  // The first keyframe: its motion from the deferred first scan, both deskewed along the guess, matched.
+  bool placed = false;  // the first keyframe, placed by that match
+  if (deferred_ && deferred_->scan->seq + 1 == raw.seq)
+    if (const auto m = first_motion(*deferred_->scan, raw, in)) motion = m, placed = true;
+  deferred_.reset();
+  const SweepTwist first = known >= 2 ? twist_through(known >= 3 ? &middles_[known - 3] : nullptr, middles_[known - 2],
+                                                      middles_[known - 1], raw.stamp, in.imu)
+                                      : constant_twist(tracker_.motion_guess(motion), in.dt);
+  SweepMotion sweep = sweep_motion(first, in.imu, raw.stamp, t0, t1, R_lidar_imu_);
+  ScanConstPtr scan = moved(sweep);
+  if (known >= 1 && raw.stamp + middle > middles_.back().time) {
+    if (const auto pose = tracker_.matched_pose(*scan, motion)) {
+      const Middle now{raw.seq, *pose * pose_at(sweep, middle), raw.stamp + middle};
+      const SweepTwist measured =
+          twist_through(known >= 2 ? &middles_[known - 2] : nullptr, middles_.back(), now, raw.stamp, in.imu);
+      sweep = sweep_motion(measured, in.imu, raw.stamp, t0, t1, R_lidar_imu_);
+      scan = moved(sweep);
+    }
+  }
   deskew_ms_.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - begin).count());
+  // A first scan deskewed without a motion stays skewed: the pre-tracker's first motion comes with the second
+  // scan, which becomes the first keyframe instead, placed by matching the two.
+  const bool may_start = !(in.first && !in.motion && config_.pretracker.enabled);
+  if (!may_start) deferred_ = in.filtered;
+  Tracker::Output out = tracker_.track(*scan, motion, trusted_guess(), nullptr, may_start);
+  if (out.frame.degraded || !(out.frame.matched || placed)) {
+    middles_.clear();
+  } else {
+    middles_.push_back({raw.seq, out.frame.pose * pose_at(sweep, middle), raw.stamp + middle});
+    if (middles_.size() > 3) middles_.pop_front();
+  }
   return out;
+}
+
+// The motion from the first scan to the second, both deskewed along the tracker's guess for the second (constant
+// velocity), by registering the second onto the first; nullopt when the match fails or jumps away from the guess.
+std::optional<Eigen::Isometry3d> FrontEnd::first_motion(const Scan& first, const Scan& second, const Joined& in) const {
+  const Eigen::Isometry3d guess = tracker_.motion_guess(in.motion);
+  const auto matcher = make_registration(config_.registration);
+  // Twice: the first match's motion deskews the pair better than the guess did (once a run, so cheap).
+  std::optional<Eigen::Isometry3d> motion;
+  for (int pass = 0; pass < 2; ++pass) {
+    const SweepTwist twist = constant_twist(motion.value_or(guess), in.dt);
+    auto prepared = [&](const Scan& scan) {
+      const auto [t0, t1] = time_span(*scan.cloud);
+      const SweepMotion sweep = sweep_motion(twist, in.imu, scan.stamp, t0, t1, R_lidar_imu_);
+      return prepare_cloud(std::make_shared<const PointCloud>(deskew(*scan.cloud, sweep)), config_.registration);
+    };
+    const RegistrationResult r = matcher->align(*prepared(first), *prepared(second), motion.value_or(guess));
+    if (!r.converged || !is_finite(r.transform) || !(r.fitness <= config_.tracker.max_fitness)) return motion;
+    const Eigen::Isometry3d jump = guess.inverse() * r.transform;
+    if (jump.translation().norm() > config_.tracker.max_jump_trans ||
+        rotation_angle(jump.linear()) > config_.tracker.max_jump_angle)
+      return motion;
+    motion = r.transform;
+  }
+  return motion;
+}
+
+// The twist measured from middle b to c (the mean over that interval), changing at the rate it changed since the
+// interval a to b, when there is one; at the stamp.
+SweepTwist FrontEnd::twist_through(const Middle* a, const Middle& b, const Middle& c, double stamp,
+                                   const std::vector<ImuSample>& imu) const {
+  const auto between = [&](const Middle& from, const Middle& to) {
+    return interval_twist(from.pose, from.time, to.pose, to.time, imu, R_lidar_imu_);
+  };
+  const Vector6d xi = between(b, c);
+  const double centre = 0.5 * (b.time + c.time);
+  SweepTwist twist;
+  if (a && b.time > a->time) twist.change = (xi - between(*a, b)) / (centre - 0.5 * (a->time + b.time));
+  twist.at_stamp = xi + (stamp - centre) * twist.change;
+  return twist;
 }
 
 void FrontEnd::add_imu(const std::vector<ImuSample>& samples) {
@@ -109,8 +190,9 @@ std::deque<ImuSample>::iterator last_until(std::deque<ImuSample>& imu, double t)
 
 std::vector<ImuSample> FrontEnd::imu_around(const Scan& scan) {
   const auto [t0, t1] = time_span(*scan.cloud);
-  // The last sample at or before the sweep's first point, those within it, the first at or after its last.
-  const auto first = last_until(imu_, scan.stamp + t0);
+  // From the last sample at or before three sweep lengths ahead of the first point (velocities are measured
+  // between the last three sweeps' middles) to the first at or after its last.
+  const auto first = last_until(imu_, scan.stamp + t0 - 3 * (t1 - t0));
   auto last = std::lower_bound(first, imu_.end(), scan.stamp + t1,
                                [](const ImuSample& s, double x) { return s.stamp < x; });
   if (last != imu_.end()) ++last;

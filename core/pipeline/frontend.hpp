@@ -12,6 +12,7 @@
 #include "core/dispatch/executor.hpp"
 #include "core/dispatch/notifier.hpp"
 #include "core/dispatch/stage.hpp"
+#include "core/filter/deskew.hpp"
 #include "core/tracking/frame_pose.hpp"
 #include "core/tracking/pretracker.hpp"
 #include "core/tracking/tracker.hpp"
@@ -83,7 +84,7 @@ class FrontEnd {
   void release_in_order();  // needs join_mutex_
   std::vector<ImuSample> imu_around(const Scan& scan);  // needs join_mutex_; drops the samples no later scan needs
   void drop_imu_before(double t);  // needs join_mutex_; keeps the last sample at or before t
-  ScanConstPtr deskewed(const Joined& in);  // the tracker stage's
+  Tracker::Output track_deskewed(const Joined& in);  // the tracker stage's
   bool trusted_guess() const;     // the pre-tracker's guess may let the tracker skip scans
   bool match_every_scan() const;  // the tracker will register every scan
   ScanConstPtr corrected(ScanConstPtr scan) const;  // the vertical-angle correction, when configured
@@ -103,7 +104,19 @@ class FrontEnd {
   double imu_until_ = -std::numeric_limits<double>::infinity();
   Eigen::Matrix3d R_lidar_imu_;
 
-  std::vector<double> deskew_ms_;  // the tracker stage's
+  // The tracker stage's: the pose (odometry frame) and time of the last three matched sweeps' middles (consecutive
+  // scans), and the time each deskew took.
+  struct Middle {
+    std::uint64_t seq;
+    Eigen::Isometry3d pose;
+    double time;
+  };
+  std::deque<Middle> middles_;
+  std::optional<Filtered> deferred_;  // a first scan kept from being the first keyframe (skewed), for the second
+  std::optional<Eigen::Isometry3d> first_motion(const Scan& first, const Scan& second, const Joined& in) const;
+  SweepTwist twist_through(const Middle* a, const Middle& b, const Middle& c, double stamp,
+                           const std::vector<ImuSample>& imu) const;
+  std::vector<double> deskew_ms_;
 
   Stage<Keyframe> floor_stage_;
   Stage<Joined> tracker_stage_;

@@ -78,6 +78,20 @@ Eigen::Isometry3d Tracker::motion_guess(const std::optional<Eigen::Isometry3d>& 
   return plausible(motion) ? *motion : last_motion_;
 }
 
+std::optional<Eigen::Isometry3d> Tracker::matched_pose(const Scan& filtered,
+                                                      const std::optional<Eigen::Isometry3d>& motion) const {
+  if (!keyframe_ || !filtered.cloud || filtered.cloud->size() < kMinPoints) return std::nullopt;
+  const Eigen::Isometry3d predicted = last_pose_ * motion_guess(motion);
+  const auto source = prepare_cloud(filtered.cloud, registration_config_);
+  const RegistrationResult r = registration_->align(*keyframe_target_, *source, keyframe_->odom.inverse() * predicted);
+  if (!r.converged || !is_finite(r.transform) || !(r.fitness <= config_.max_fitness)) return std::nullopt;
+  const Eigen::Isometry3d pose = keyframe_->odom * r.transform;
+  const Eigen::Isometry3d jump = predicted.inverse() * pose;
+  if (jump.translation().norm() > config_.max_jump_trans || rotation_angle(jump.linear()) > config_.max_jump_angle)
+    return std::nullopt;
+  return pose;
+}
+
 Tracker::Output Tracker::track(const Scan& filtered, const std::optional<Eigen::Isometry3d>& motion, bool trusted,
                                PreparedCloudConstPtr prepared, bool may_start) {
   FramePose frame;

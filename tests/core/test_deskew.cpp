@@ -53,6 +53,12 @@ double max_error(const PointCloud& a, const PointCloud& b) {
   return worst;
 }
 
+Vector6d xi_velocity(const Eigen::Vector3d& v) {
+  Vector6d xi = Vector6d::Zero();
+  xi.tail<3>() = v;
+  return xi;
+}
+
 Vector6d twist(double wx, double wy, double wz, double vx, double vy, double vz) {
   Vector6d xi;
   xi << wx, wy, wz, vx, vy, vz;
@@ -134,7 +140,7 @@ TEST(Deskew, ImuRotationAtAConstantRateIsExact) {
   // A 10 Hz INS (one sample per scan, as KITTI's OXTS) and a 200 Hz IMU.
   for (const double period : {0.1, 0.005}) {
     const auto imu = gyro(stamp, -0.1, 0.1, period, R_lidar_imu, [&](double) { return omega; });
-    const SweepMotion m = imu_sweep(imu, stamp, t0, t1, R_lidar_imu, velocity);
+    const SweepMotion m = sweep_motion(SweepTwist{xi_velocity(velocity), Vector6d::Zero()}, imu, stamp, t0, t1, R_lidar_imu);
     EXPECT_LT(max_error(deskew(skewed, m), s.unswept), 2e-5) << "IMU every " << period << " s";
   }
 }
@@ -162,7 +168,8 @@ TEST(Deskew, ImuRotationFollowsAChangingTurnRate) {
   const Sweep s = sweep(5000, t0, t1, 11);
   const PointCloud skewed = measured(s, truth);
   const auto imu = gyro(stamp, -0.05, 0.15, 0.005, Eigen::Matrix3d::Identity(), rate);
-  const SweepMotion m = imu_sweep(imu, stamp, t0, t1, Eigen::Matrix3d::Identity(), velocity);
+  const SweepMotion m =
+      sweep_motion(SweepTwist{xi_velocity(velocity), Vector6d::Zero()}, imu, stamp, t0, t1, Eigen::Matrix3d::Identity());
   const double with_imu = max_error(deskew(skewed, m), s.unswept);
   // Constant velocity: the true motion over the previous 0.1 s, continued through this sweep.
   const Eigen::Isometry3d previous = truth(-0.1);
@@ -178,13 +185,63 @@ TEST(Deskew, SweepMotionUsesTheImuOnlyWhenItCoversTheSweep) {
   const Eigen::Matrix3d I = Eigen::Matrix3d::Identity();
   // Covered: the gyro (no rotation) wins over constant velocity's 0.5 rad/s; the velocity stays.
   const auto covered = gyro(10.0, -0.1, 0.2, 0.1, I, still);
-  const SweepMotion m = sweep_motion(motion, 0.1, covered, 10.0, 0.0, 0.1, I);
+  const SweepMotion m = sweep_motion(constant_twist(motion, 0.1), covered, 10.0, 0.0, 0.1, I);
   EXPECT_NEAR(pose_at(m, 0.1).translation().x(), 1.0, 1e-9);
   EXPECT_NEAR(rotation_angle(pose_at(m, 0.1).linear()), 0.0, 1e-12);
   // Not covered (samples end before the sweep does, or begin after it starts): constant velocity.
   for (const auto& partial : {gyro(10.0, -0.1, 0.05, 0.05, I, still), gyro(10.0, 0.05, 0.2, 0.05, I, still),
                               std::vector<ImuSample>{}}) {
-    const SweepMotion c = sweep_motion(motion, 0.1, partial, 10.0, 0.0, 0.1, I);
+    const SweepMotion c = sweep_motion(constant_twist(motion, 0.1), partial, 10.0, 0.0, 0.1, I);
     EXPECT_TRUE(pose_at(c, 0.1).isApprox(motion, 1e-9));
   }
+}
+
+// Braking hard (-8 m/s² from 20 m/s) through the sweep: a twist that changes at the rate the tracker measured is
+// followed to a fraction of a millimetre; constant velocity (the mean) is centimetres off at the ends.
+TEST(Deskew, ChangingVelocityIsFollowed) {
+  const double v0 = 20.0, a = -8.0, t0 = 0.0, t1 = 0.1;
+  const auto truth = [&](double t) {
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.translation().x() = v0 * t + 0.5 * a * t * t;
+    return T;
+  };
+  const Sweep s = sweep(20000, t0, t1, 5);
+  const PointCloud skewed = measured(s, truth);
+  SweepTwist braking;
+  braking.at_stamp(3) = v0;
+  braking.change(3) = a;
+  const double with_change = max_error(deskew(skewed, sweep_motion(braking, {}, 0.0, t0, t1, Eigen::Matrix3d::Identity())), s.unswept);
+  const double constant = max_error(deskew(skewed, constant_velocity_sweep(truth(0.1), 0.1)), s.unswept);
+  EXPECT_LT(with_change, 2e-4);
+  EXPECT_GT(constant, 0.01);
+}
+
+// A turn that ends halfway between two poses (1 rad/s, then straight, always 12 m/s forward): with the gyro the
+// velocity between them is forward only; a constant twist between them slides sideways.
+TEST(Deskew, IntervalTwistFollowsTheGyroThroughTheEndOfATurn) {
+  const double speed = 12.0, rate = 1.0, end_of_turn = 0.05;
+  const auto yaw_rate = [&](double t) { return t < end_of_turn ? rate : 0.0; };
+  const auto truth = [&](double t) {  // fine integration of the unicycle
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    const int steps = 20000;
+    double yaw = 0;
+    for (int k = 0; k < steps; ++k) {
+      const double h = t / steps, mid = (k + 0.5) * h;
+      const double y = yaw + 0.5 * h * yaw_rate(mid);
+      T.translation() += Eigen::Vector3d(std::cos(y), std::sin(y), 0.0) * speed * h;
+      yaw += h * yaw_rate(mid);
+    }
+    T.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    return T;
+  };
+  const Eigen::Matrix3d I = Eigen::Matrix3d::Identity();
+  // 1 kHz gyro samples around the interval.
+  const auto imu = gyro(0.0, -0.05, 0.15, 0.001, I, [&](double t) { return Eigen::Vector3d(0, 0, yaw_rate(t)); });
+  const Eigen::Isometry3d a = Eigen::Isometry3d::Identity(), b = truth(0.1);
+  const Vector6d with_gyro = interval_twist(a, 0.0, b, 0.1, imu, I);
+  const Vector6d constant = interval_twist(a, 0.0, b, 0.1, {}, I);
+  EXPECT_NEAR(with_gyro(3), speed, 0.02);
+  EXPECT_NEAR(with_gyro(4), 0.0, 0.02);
+  EXPECT_GT(std::abs(constant(4)), 0.1);
+  EXPECT_NEAR(with_gyro(2), 0.5 * rate, 0.01);  // the mean rate
 }

@@ -1,6 +1,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -12,6 +13,7 @@
 #include "core/temp_dir.hpp"
 #include "core/io/cloud_io.hpp"
 #include "core/io/trajectory_io.hpp"
+#include "core/filter/deskew.hpp"
 #include "tools/sim/lidar_model.hpp"
 #include "tools/sim/simulate.hpp"
 
@@ -322,4 +324,48 @@ TEST(Sim, MotionDistortionBendsTheSweep) {
     if (dist < 1.0) sum += dist, ++n;
   }
   EXPECT_GT(sum / static_cast<double>(n), 0.05);
+}
+
+// The rolling sweep (issue 15): every point is where the sensor saw it, in its frame at the point's own time, and
+// the drive folder carries those times (read back by the KITTI raw reader); the stamp is where the config says.
+TEST(Sim, RollingSweepPointsAreInTheSensorFrameAtTheirOwnTimes) {
+  for (const SweepStamp stamp : {SweepStamp::kStart, SweepStamp::kMiddle, SweepStamp::kEnd}) {
+    TempDir dir;
+    auto config = small(Scenario::kNoLoop, 6);
+    config.range_noise = 0;
+    config.dropout = 0;
+    config.speed_mps = 15;
+    config.rolling_sweep = true;
+    config.sweep_stamp = stamp;
+    simulate_drive(config, dir.path());
+    const DrivePlan plan = plan_drive(config);
+    const Dataset d = open_dataset(dir.path());
+    const Scan scan = d.load_scan(3);
+    ASSERT_EQ(scan.cloud->time.size(), scan.cloud->size());
+    const auto [first, last] = std::minmax_element(scan.cloud->time.begin(), scan.cloud->time.end());
+    const double f = stamp_fraction(stamp), sweep = 1.0 / config.rate_hz;
+    EXPECT_NEAR(*first, -f * sweep, 1e-6);
+    EXPECT_NEAR(*last, (1 - f) * sweep, sweep / 1000);
+    std::size_t checked = 0;
+    for (std::size_t i = 0; i < scan.cloud->size(); i += 97) {
+      const Eigen::Isometry3d at = plan.path->lidar_pose(plan.times[3] + scan.cloud->time[i], true);
+      const Eigen::Vector3d local = scan.cloud->points[i].cast<double>();
+      const auto hit = plan.town.world->cast(at.translation(), at.linear() * local.normalized(), 200.0);
+      ASSERT_TRUE(hit.has_value());
+      EXPECT_NEAR(hit->range, local.norm(), 1e-3) << "point " << i;
+      ++checked;
+    }
+    EXPECT_GT(checked, 500u);
+    // Moved along the true motion (constant here: a straight street at constant speed), the points are where a
+    // still sensor at the stamp sees them (core/filter/deskew.hpp).
+    const Eigen::Isometry3d motion = plan.poses[2].inverse() * plan.poses[3];
+    const PointCloud moved = deskew(*scan.cloud, constant_velocity_sweep(motion, 1.0 / config.rate_hz));
+    double worst = 0;
+    for (std::size_t i = 0; i < scan.cloud->size(); ++i) {
+      const Eigen::Isometry3d at = plan.path->lidar_pose(plan.times[3] + scan.cloud->time[i], true);
+      const Eigen::Vector3d exact = plan.poses[3].inverse() * at * scan.cloud->points[i].cast<double>();
+      worst = std::max(worst, (exact - moved.points[i].cast<double>()).norm());
+    }
+    EXPECT_LT(worst, 2e-3) << to_string(stamp);
+  }
 }

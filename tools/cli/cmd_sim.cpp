@@ -9,7 +9,7 @@ namespace artslam::cli {
 
 namespace {
 struct SimOptions {
-  std::string scenario = "loop", lidar = "hdl64", output, origin;
+  std::string scenario = "loop", lidar = "hdl64", sweep_stamp = "start", output, origin;
   sim::SimConfig config;
 };
 
@@ -37,6 +37,12 @@ void add_sim_command(CLI::App& app) {
   cmd->add_option("--seed", o->config.seed, "Random seed (same seed, same drive)")->capture_default_str();
   cmd->add_option("--lidar", o->lidar, "hdl64 | vlp16 | os128")->capture_default_str();
   cmd->add_flag("--motion-distortion", o->config.motion_distortion, "Take each column at its own time in the sweep");
+  cmd->add_flag("--rolling-sweep", o->config.rolling_sweep,
+                "Motion distortion with each point's time written (velodyne_points/point_times), for deskewing");
+  cmd->add_option("--sweep-stamp", o->sweep_stamp, "With --rolling-sweep: the stamp is the sweep's start | middle | end")
+      ->capture_default_str();
+  cmd->add_option("--imu-rate", o->config.imu_rate_hz, "OXTS (GPS/INS) packets per second (0: one per scan)")
+      ->capture_default_str()->check(CLI::Range(0.0, 1000.0));
   cmd->add_option("--origin", o->origin, "Geodetic origin 'lat,lon,alt' (default 45.478,9.227,130)");
   cmd->add_option("--gps-white-sigma", o->config.gps_white_sigma, "GPS white noise, m 1-sigma horizontal")
       ->capture_default_str()->check(CLI::Range(0.0, 100.0));
@@ -55,6 +61,7 @@ void add_sim_command(CLI::App& app) {
   cmd->callback([o] {
     o->config.scenario = sim::parse_scenario(o->scenario);
     o->config.lidar = sim::parse_lidar_model(o->lidar);
+    o->config.sweep_stamp = sim::parse_sweep_stamp(o->sweep_stamp);
     if (!o->origin.empty()) o->config.origin = parse_origin(o->origin);
     ProgressBar bar("sim", o->config.frames);
     const auto summary = sim::simulate_drive(o->config, o->output, [&](std::size_t d, std::size_t) { bar.update(d); });

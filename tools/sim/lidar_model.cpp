@@ -35,7 +35,8 @@ LidarSpec lidar_spec(LidarModel model, double max_range) {
 
 PointCloudPtr scan(const World& world, const LidarSpec& spec, const SimConfig& config,
                    const std::function<Eigen::Isometry3d(int column)>& column_pose,
-                   const Eigen::Isometry3d& frame_pose, std::uint64_t frame_seed) {
+                   const Eigen::Isometry3d& frame_pose, std::uint64_t frame_seed,
+                   const std::function<double(int column)>& column_time) {
   std::mt19937_64 rng(frame_seed);
   std::normal_distribution<double> noise(0.0, config.range_noise);
   std::uniform_real_distribution<double> uni(0.0, 1.0);
@@ -51,6 +52,7 @@ PointCloudPtr scan(const World& world, const LidarSpec& spec, const SimConfig& c
     // The head spins clockwise seen from above, facing backwards at the start of the sweep.
     const double az = M_PI - 2.0 * M_PI * j / spec.azimuth_steps;
     const Eigen::Isometry3d pose = column_pose(j);
+    const float time = column_time ? static_cast<float>(column_time(j)) : 0.f;
     const Eigen::Vector3d origin = pose.translation();
     for (std::size_t k = 0; k < spec.elevations_rad.size(); ++k) {
       const Eigen::Vector3d local(cos_e[k] * std::cos(az), cos_e[k] * std::sin(az), sin_e[k]);
@@ -67,9 +69,12 @@ PointCloudPtr scan(const World& world, const LidarSpec& spec, const SimConfig& c
       if (cos_inc < 0.05) p_drop += 0.5;
       if (uni(rng) < p_drop) continue;
       refl = std::clamp(refl + intensity_noise(rng), 0.0, 1.0);
-      const Eigen::Vector3d world_point = origin + r * dir;
-      cloud->points.push_back((frame_inv * world_point).cast<float>());
+      // A rolling sweep reports each point as the sensor measures it, in its frame at that moment (r along the
+      // beam); otherwise every point is expressed in the frame at the stamp.
+      const Eigen::Vector3d point = config.rolling_sweep ? Eigen::Vector3d(r * local) : frame_inv * (origin + r * dir);
+      cloud->points.push_back(point.cast<float>());
       cloud->intensity.push_back(static_cast<float>(refl));
+      if (column_time) cloud->time.push_back(time);
     }
   }
   return cloud;

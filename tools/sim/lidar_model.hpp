@@ -22,9 +22,12 @@ struct LidarSpec {
 LidarSpec lidar_spec(LidarModel model, double max_range);
 
 // One sweep from the sensor poses given per azimuth column (all equal without motion distortion),
-// returned in the frame of `frame_pose`. Seeded per frame, so frames can be made in any order.
+// returned in the frame of `frame_pose`, or with config.rolling_sweep each point in the sensor frame at its
+// column's time, as a real sensor reports it. Seeded per frame, so frames can be made in any order. With
+// `column_time`, each point carries its column's time (PointCloud::time, s from the frame's stamp).
 PointCloudPtr scan(const World& world, const LidarSpec& spec, const SimConfig& config,
                    const std::function<Eigen::Isometry3d(int column)>& column_pose,
-                   const Eigen::Isometry3d& frame_pose, std::uint64_t frame_seed);
+                   const Eigen::Isometry3d& frame_pose, std::uint64_t frame_seed,
+                   const std::function<double(int column)>& column_time = {});
 
 }  // namespace artslam::sim

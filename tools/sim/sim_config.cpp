@@ -19,6 +19,31 @@ LidarModel parse_lidar_model(const std::string& name) {
   throw std::invalid_argument("unknown LiDAR model '" + name + "' (choose hdl64, vlp16 or os128)");
 }
 
+SweepStamp parse_sweep_stamp(const std::string& name) {
+  if (name == "start") return SweepStamp::kStart;
+  if (name == "middle") return SweepStamp::kMiddle;
+  if (name == "end") return SweepStamp::kEnd;
+  throw std::invalid_argument("unknown sweep stamp '" + name + "' (choose start, middle or end)");
+}
+
+std::string to_string(SweepStamp s) {
+  switch (s) {
+    case SweepStamp::kStart: return "start";
+    case SweepStamp::kMiddle: return "middle";
+    case SweepStamp::kEnd: return "end";
+  }
+  return "?";
+}
+
+double stamp_fraction(SweepStamp s) {
+  switch (s) {
+    case SweepStamp::kStart: return 0.0;
+    case SweepStamp::kMiddle: return 0.5;
+    case SweepStamp::kEnd: return 1.0;
+  }
+  return 0.5;
+}
+
 std::string to_string(Scenario s) {
   switch (s) {
     case Scenario::kLoop: return "loop";

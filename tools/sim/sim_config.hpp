@@ -12,11 +12,17 @@ namespace artslam::sim {
 // drive over the ramp, and a drive through open land where geometry is weak.
 enum class Scenario { kLoop, kNoLoop, kHills, kSparse };
 enum class LidarModel { kVlp16, kHdl64, kOs128 };
+// Which time of its sweep a scan's stamp names: the start (Ouster), the forward-facing middle (KITTI), the end
+// (the ROS 1 Velodyne driver stamps a scan with its last packet).
+enum class SweepStamp { kStart, kMiddle, kEnd };
 
 Scenario parse_scenario(const std::string& name);  // throws std::invalid_argument listing the choices
 LidarModel parse_lidar_model(const std::string& name);
+SweepStamp parse_sweep_stamp(const std::string& name);
 std::string to_string(Scenario s);
 std::string to_string(LidarModel m);
+std::string to_string(SweepStamp s);
+double stamp_fraction(SweepStamp s);  // 0, 0.5, 1: where in the sweep the stamp lies
 
 struct SimConfig {
   Scenario scenario = Scenario::kLoop;
@@ -32,6 +38,11 @@ struct SimConfig {
   double range_noise = 0.02;    // m, 1σ
   double dropout = 0.02;        // probability a return is lost, before range/reflectance effects
   bool motion_distortion = false;  // points of a sweep taken along the motion (KITTI scans are compensated)
+  // Rolling sweep (issue 15): as motion_distortion, stamped at `sweep_stamp` of the sweep, and each point's time
+  // (s from its scan's stamp) written beside the scan (velodyne_points/point_times/*.bin), so deskewing is
+  // measured against exact truth.
+  bool rolling_sweep = false;
+  SweepStamp sweep_stamp = SweepStamp::kStart;
   double sensor_height = 1.73;  // m above the ground, along the vehicle's up axis
 
   GeoPoint origin{45.478, 9.227, 130.0};  // ENU origin (the route start, on the ground)
@@ -41,6 +52,9 @@ struct SimConfig {
   double gps_vertical_factor = 1.5;  // vertical error sigmas (white and bias) over the horizontal ones
   // The accuracy the receiver reports (pos_accuracy), m; 0 = its true one. Smaller: an overconfident GPS.
   double gps_stated_sigma = 0.0;
+  // OXTS packets (GPS + INS) per second; 0 = one per scan, at its stamp (KITTI raw "sync"). A rolling sweep's
+  // deskew wants the gyro within the sweep: real INS/IMUs report at 100 Hz and more.
+  double imu_rate_hz = 0.0;
   bool gps_outage = true;          // one stretch of degraded fixes
   double outage_sigma = 2.5;       // m, 1σ during the outage
   // X_lidar = T_lidar_imu · X_imu; the GPS/IMU unit sits behind and below the LiDAR, as on KITTI.

@@ -37,8 +37,8 @@ std::string datetime(double seconds) {
   return buf;
 }
 
-std::ofstream create(const fs::path& file) {
-  std::ofstream out(file, std::ios::trunc);
+std::ofstream create(const fs::path& file, std::ios::openmode mode = std::ios::trunc) {
+  std::ofstream out(file, mode);
   if (!out) throw IoError(file, "cannot create file");
   return out;
 }
@@ -110,9 +110,28 @@ SimSummary simulate_drive(const SimConfig& config, const fs::path& dir,
   const LidarSpec spec = lidar_spec(config.lidar, config.max_range);
   std::vector<Eigen::Vector2d> path_xy;
   for (const auto& p : poses) path_xy.push_back(p.translation().head<2>());
-  const GpsTrack gps = simulate_gps(poses, times, config, enu);
+  // The OXTS packets: one per scan at its stamp, or at imu_rate_hz over the drive and one sweep beyond either end
+  // (a rolling sweep's gyro must cover the first and last sweeps).
+  std::vector<double> packet_times = times;
+  std::vector<Eigen::Isometry3d> packet_poses = poses;
+  if (config.imu_rate_hz > 0) {
+    packet_times.clear(), packet_poses.clear();
+    const double margin = 1.0 / config.rate_hz, end = times.back() + margin;
+    for (long j = std::lround(std::floor(-margin * config.imu_rate_hz));; ++j) {
+      const double t = static_cast<double>(j) / config.imu_rate_hz;
+      if (t > end + 1e-9) break;
+      packet_times.push_back(t);
+      packet_poses.push_back(path.lidar_pose(t, true));
+    }
+  }
+  const GpsTrack gps = simulate_gps(packet_poses, packet_times, config, enu);
 
   for (const char* sub : {"velodyne_points/data", "oxts/data", "groundtruth"}) fs::create_directories(dir / sub);
+  if (config.rolling_sweep) fs::create_directories(dir / "velodyne_points/point_times");
+  // Where in its sweep a scan's stamp lies (the sweep spans [stamp - f·T, stamp + (1 - f)·T]); the truth is the
+  // pose at the stamp.
+  const double sweep = 1.0 / config.rate_hz;
+  const double stamp_at = config.rolling_sweep ? stamp_fraction(config.sweep_stamp) : 0.5;
   {
     auto stamps = create(dir / "velodyne_points/timestamps.txt");
     auto start = create(dir / "velodyne_points/timestamps_start.txt");
@@ -121,10 +140,17 @@ SimSummary simulate_drive(const SimConfig& config, const fs::path& dir,
     const double half_sweep = 0.5 / config.rate_hz;
     for (std::size_t i = 0; i < n; ++i) {
       stamps << datetime(times[i] + 1.0) << '\n';  // +1 s keeps start-of-sweep stamps non-negative
-      start << datetime(times[i] + 1.0 - half_sweep) << '\n';
-      end << datetime(times[i] + 1.0 + half_sweep) << '\n';
-      oxts_stamps << datetime(times[i] + 1.0) << '\n';
-      write_oxts(dir / "oxts/data" / (name10(i) + ".txt"), gps.records[i]);
+      if (config.rolling_sweep) {
+        start << datetime(times[i] + 1.0 - stamp_at * sweep) << '\n';
+        end << datetime(times[i] + 1.0 + (1.0 - stamp_at) * sweep) << '\n';
+      } else {
+        start << datetime(times[i] + 1.0 - half_sweep) << '\n';
+        end << datetime(times[i] + 1.0 + half_sweep) << '\n';
+      }
+    }
+    for (std::size_t j = 0; j < packet_times.size(); ++j) {
+      oxts_stamps << datetime(packet_times[j] + 1.0) << '\n';
+      write_oxts(dir / "oxts/data" / (name10(j) + ".txt"), gps.records[j]);
     }
     create(dir / "oxts/dataformat.txt") << kDataFormat;
   }
@@ -143,9 +169,10 @@ SimSummary simulate_drive(const SimConfig& config, const fs::path& dir,
                                          << config.origin.longitude << ' ' << config.origin.altitude << '\n';
   {
     auto err = create(dir / "groundtruth/gps_error.txt");
-    err << "# frame east_m north_m up_m degraded  (reported minus true position of the GPS/IMU unit)\n"
+    err << (config.imu_rate_hz > 0 ? "# packet" : "# frame")
+        << " east_m north_m up_m degraded  (reported minus true position of the GPS/IMU unit)\n"
         << std::fixed << std::setprecision(4);
-    for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t i = 0; i < packet_times.size(); ++i)
       err << i << ' ' << gps.error_enu[i].x() << ' ' << gps.error_enu[i].y() << ' ' << gps.error_enu[i].z() << ' '
           << (gps.degraded[i] ? 1 : 0) << '\n';
   }
@@ -154,6 +181,10 @@ SimSummary simulate_drive(const SimConfig& config, const fs::path& dir,
       << config.seed << "\nlidar " << to_string(config.lidar) << "\nlength_m " << length << "\ncruise_speed_mps "
       << path.cruise_speed() << "\nmotion_distortion " << config.motion_distortion << "\nsensor_height "
       << config.sensor_height << '\n';
+  if (config.rolling_sweep)
+    create(dir / "groundtruth/sim_config.txt", std::ios::app) << "rolling_sweep 1\nsweep_stamp "
+                                                               << to_string(config.sweep_stamp) << '\n';
+  if (config.imu_rate_hz > 0) create(dir / "groundtruth/sim_config.txt", std::ios::app) << "imu_rate_hz " << config.imu_rate_hz << '\n';
   write_town_svg(dir / "groundtruth/town.svg", town, path_xy);
 
   // The scans, frames in parallel; each frame has its own seed so the order does not matter.
@@ -162,14 +193,18 @@ SimSummary simulate_drive(const SimConfig& config, const fs::path& dir,
   const std::size_t threads = config.threads ? config.threads : tbb::this_task_arena::max_concurrency();
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
   tbb::parallel_for(std::size_t{0}, n, [&](std::size_t i) {
-    const double sweep = 1.0 / config.rate_hz;
-    const auto column_pose = [&](int column) {
-      if (!config.motion_distortion) return poses[i];
-      const double offset = (static_cast<double>(column) / spec.azimuth_steps - 0.5) * sweep;
-      return path.lidar_pose(times[i] + offset);
+    // Column j is taken at (j / steps - stamp_at) · T from the stamp.
+    const auto column_time = [&](int column) {
+      return (static_cast<double>(column) / spec.azimuth_steps - stamp_at) * sweep;
     };
-    const auto cloud = scan(*town.world, spec, config, column_pose, poses[i], config.seed * 1000003ULL + i);
+    const auto column_pose = [&](int column) {
+      if (!config.motion_distortion && !config.rolling_sweep) return poses[i];
+      return path.lidar_pose(times[i] + column_time(column), config.rolling_sweep);
+    };
+    const auto cloud = scan(*town.world, spec, config, column_pose, poses[i], config.seed * 1000003ULL + i,
+                            config.rolling_sweep ? std::function<double(int)>(column_time) : nullptr);
     write_kitti_bin(dir / "velodyne_points/data" / (name10(i) + ".bin"), *cloud);
+    if (config.rolling_sweep) write_point_times(dir / "velodyne_points/point_times" / (name10(i) + ".bin"), *cloud);
     points += cloud->size();
     const std::size_t k = ++done;
     if (progress) {

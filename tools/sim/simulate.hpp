@@ -34,6 +34,7 @@ struct SimSummary {
 
 // Simulates a drive and writes it as a KITTI raw drive folder:
 //   DIR/velodyne_points/{data/*.bin, timestamps.txt, timestamps_start.txt, timestamps_end.txt}
+//     and with the rolling sweep point_times/*.bin (core/io/cloud_io.hpp: write_point_times)
 //   DIR/oxts/{data/*.txt, timestamps.txt, dataformat.txt}
 //   DIR/calib_imu_to_velo.txt, DIR/calib_velo_to_cam.txt
 //   DIR/groundtruth/{poses_lidar_kitti.txt, poses_lidar_enu_kitti.txt, origin.txt, gps_error.txt, town.svg,

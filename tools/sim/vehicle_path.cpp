@@ -79,7 +79,11 @@ VehiclePath::VehiclePath(const std::vector<Eigen::Vector2d>& c, double length, d
   for (auto& t : time_of_s_) t *= scale;
 }
 
-double VehiclePath::distance_at(double t) const {
+double VehiclePath::distance_at(double t, bool extended) const {
+  const std::size_t n = time_of_s_.size();
+  if (extended && t < 0 && n >= 2) return t * ds_ / (time_of_s_[1] - time_of_s_[0]);
+  if (extended && t > time_of_s_.back() && n >= 3)
+    return length_ + (t - time_of_s_.back()) * ds_ / (time_of_s_[n - 2] - time_of_s_[n - 3]);
   if (t <= 0) return 0;
   if (t >= time_of_s_.back()) return length_;
   const auto it = std::upper_bound(time_of_s_.begin(), time_of_s_.end(), t);
@@ -95,7 +99,10 @@ void VehiclePath::point_at(double s, Eigen::Vector2d& p, double& heading) const 
       piece = &q;
       break;
     }
-  const double u = std::clamp(s - piece->s0, 0.0, piece->len);
+  // Before the first street and past the last one the route goes straight on (extended poses only).
+  const bool first = piece == &pieces_.front(), last = piece == &pieces_.back();
+  const double u = piece->arc ? std::clamp(s - piece->s0, 0.0, piece->len)
+                              : std::clamp(s - piece->s0, first ? -1e9 : 0.0, last ? 1e9 : piece->len);
   if (!piece->arc) {
     const Eigen::Vector2d d = (piece->b - piece->a).normalized();
     p = piece->a + u * d;
@@ -108,10 +115,10 @@ void VehiclePath::point_at(double s, Eigen::Vector2d& p, double& heading) const 
   }
 }
 
-Eigen::Isometry3d VehiclePath::lidar_pose(double t) const {
+Eigen::Isometry3d VehiclePath::lidar_pose(double t, bool extended) const {
   Eigen::Vector2d xy;
   double heading;
-  point_at(distance_at(t), xy, heading);
+  point_at(distance_at(t, extended), xy, heading);
   // Body axes: up = ground normal, forward = heading projected onto the ground plane.
   const Eigen::Vector3d up = terrain_.normal(xy.x(), xy.y());
   const Eigen::Vector3d h(std::cos(heading), std::sin(heading), 0);

@@ -15,9 +15,11 @@ class VehiclePath {
   VehiclePath(const std::vector<Eigen::Vector2d>& corners, double length, double duration, const Terrain& terrain,
               double sensor_height, double corner_radius = 10.0);
 
-  // Pose of the LiDAR (x forward, y left, z up) in ENU at time t seconds after the start.
-  Eigen::Isometry3d lidar_pose(double t) const;
-  double distance_at(double t) const;  // metres driven
+  // Pose of the LiDAR (x forward, y left, z up) in ENU at time t seconds after the start. The vehicle stands
+  // before the start and after the end, unless `extended`: it then drives on at its first (last) speed along the
+  // route's first (last) street, as a sweep stamped at its start or end needs beyond the drive.
+  Eigen::Isometry3d lidar_pose(double t, bool extended = false) const;
+  double distance_at(double t, bool extended = false) const;  // metres driven
   double cruise_speed() const { return cruise_; }
   double length() const { return length_; }
 
