@@ -16,6 +16,7 @@
 #include "core/tracking/keyframe_rules.hpp"
 #include "core/tracking/pretracker.hpp"
 #include "core/tracking/tracker.hpp"
+#include "core/registration/lie.hpp"
 #include "core/util/geometry.hpp"
 
 using namespace artslam;
@@ -212,6 +213,68 @@ TEST(FrontEnd, ThreadedAndSequentialAgreeAndSequentialIsBitIdentical) {
     EXPECT_LT((a[i].pose.translation() - c[i].pose.translation()).norm(), 1e-3) << i;
   }
   EXPECT_LT((a.back().pose.translation() - truth.translation()).norm(), 0.3);
+}
+
+// Scans whose points carry times, taken from a sensor moving at 12 m/s and turning (a sweep stamped at its start):
+// the front end deskews them; sequential runs stay bit-identical and threaded ones agree, and the track is
+// better than with deskew off.
+TEST(FrontEnd, DeskewsTimedScansBitIdenticallyAndBetterThanWithout) {
+  std::mt19937 rng(9);
+  const auto world = world_scene(rng);
+  Vector6d xi;
+  xi << 0.0, 0.0, 0.08, 12.0, 0.0, 0.0;  // rad/s, m/s
+  const double period = 0.1;
+  std::vector<ScanConstPtr> scans;
+  std::vector<Eigen::Isometry3d> truth;
+  for (std::uint64_t i = 0; i < 20; ++i) {
+    truth.push_back(se3_exp(static_cast<double>(i) * period * xi));
+    // Each point at the time the head faced it (backwards at the stamp, clockwise), seen from where the sensor
+    // was then.
+    const PointCloudConstPtr still = observe(world, truth.back(), rng);
+    auto swept = std::make_shared<PointCloud>();
+    for (std::size_t k = 0; k < still->size(); ++k) {
+      const Eigen::Vector3d q = still->points[k].cast<double>();
+      const double azimuth = std::atan2(q.y(), q.x());  // (-π, π]; π at the start of the sweep
+      const double tau = period * (M_PI - azimuth) / (2 * M_PI);
+      swept->points.push_back((se3_exp(tau * xi).inverse() * q).cast<float>());
+      swept->intensity.push_back(still->intensity[k]);
+      swept->time.push_back(static_cast<float>(tau));
+    }
+    scans.push_back(std::make_shared<const Scan>(make_scan(i, swept)));
+  }
+  auto run = [&](ExecutionMode mode, DeskewMode deskew) {
+    SlamConfig config;
+    config.floor.enabled = false;
+    config.prefilter.deskew = deskew;
+    Executor executor(mode);
+    FrontEnd fe(config, executor);
+    std::vector<FramePose> frames;
+    std::mutex m;
+    auto sub = fe.frames.subscribe([&](const FramePoseConstPtr& f) {
+      std::lock_guard lock(m);
+      frames.push_back(*f);
+    });
+    for (const auto& s : scans) {
+      fe.push(s);
+      if (mode == ExecutionMode::kSequential) executor.run_until_idle();
+    }
+    executor.drain();
+    return frames;
+  };
+  const auto a = run(ExecutionMode::kSequential, DeskewMode::kAuto), b = run(ExecutionMode::kSequential, DeskewMode::kAuto);
+  const auto c = run(ExecutionMode::kThreaded, DeskewMode::kAuto);
+  const auto skewed = run(ExecutionMode::kSequential, DeskewMode::kOff);
+  ASSERT_EQ(a.size(), scans.size());
+  ASSERT_EQ(c.size(), scans.size());
+  double deskewed_error = 0, skewed_error = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_TRUE(a[i].pose.matrix() == b[i].pose.matrix()) << i;
+    EXPECT_LT((a[i].pose.translation() - c[i].pose.translation()).norm(), 1e-3) << i;
+    deskewed_error = std::max(deskewed_error, (a[i].pose.translation() - truth[i].translation()).norm());
+    skewed_error = std::max(skewed_error, (skewed[i].pose.translation() - truth[i].translation()).norm());
+  }
+  EXPECT_LT(deskewed_error, 0.01);  // measured 3 mm; skewed 5 cm
+  EXPECT_GT(skewed_error, 4 * deskewed_error);
 }
 
 TEST(FrontEnd, RefusesAGapInTheScans) {

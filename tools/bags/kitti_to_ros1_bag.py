@@ -2,7 +2,9 @@
 """Writes a KITTI raw drive folder (velodyne_points, oxts, calib_imu_to_velo.txt; the simulator's output too) as a
 ROS 1 bag with Debian's python3-rosbag, an independent writer for the reader's tests and benchmarks:
   /velodyne_points  sensor_msgs/PointCloud2 (x y z intensity float32, frame "velodyne"; --time-field adds a
-                    per-point `time` float32, Velodyne's convention, 0 for every point of these compensated scans)
+                    per-point `time` float32, Velodyne's convention (seconds from the message stamp): the drive's
+                    velodyne_points/point_times/*.bin when it has them (the simulator's --rolling-sweep), else 0
+                    for every point (compensated scans, as KITTI's))
   /gps/fix          sensor_msgs/NavSatFix (status from the OXTS position mode, covariance from its accuracy)
   /imu/data         sensor_msgs/Imu (orientation from roll/pitch/yaw, angular rate, acceleration; frame "imu_link")
   /tf_static        tf2_msgs/TFMessage: velodyne -> imu_link from calib_imu_to_velo.txt
@@ -81,7 +83,9 @@ def main():
     a = ap.parse_args()
     drive = find_drive(a.drive)
     scans = sorted(glob.glob(os.path.join(drive, 'velodyne_points', 'data', '*.bin')))
+    scans_all = list(scans)
     stamps = read_stamps(os.path.join(drive, 'velodyne_points', 'timestamps.txt'))
+    times_dir = os.path.join(drive, 'velodyne_points', 'point_times')
     if a.frames: scans, stamps = scans[:a.frames], stamps[:a.frames]
     fields = [PointField(n, 4 * k, PointField.FLOAT32, 1) for k, n in enumerate(['x', 'y', 'z', 'intensity'])]
     step = 16
@@ -105,7 +109,9 @@ def main():
         if os.path.isdir(oxts_dir):
             packets = sorted(glob.glob(os.path.join(oxts_dir, '*.txt')))
             oxts_stamps = read_stamps(os.path.join(drive, 'oxts', 'timestamps.txt'))
-            if a.frames: packets, oxts_stamps = packets[:a.frames], oxts_stamps[:a.frames]
+            if a.frames:  # the packets up to the last scan kept (an INS may report faster than the scans)
+                keep = [i for i, st in enumerate(oxts_stamps) if st <= stamps[-1]] if len(packets) != len(scans_all) else range(a.frames)
+                packets, oxts_stamps = [packets[i] for i in keep], [oxts_stamps[i] for i in keep]
             for path, st in zip(packets, oxts_stamps):
                 v = [float(x) for x in open(path).read().split()]
                 fix = NavSatFix()
@@ -127,7 +133,10 @@ def main():
             raw = open(path, 'rb').read()
             n = len(raw) // 16
             if a.time_field:
-                data = b''.join(raw[16 * i:16 * i + 16] + struct.pack('<f', 0.0) for i in range(n))
+                times_file = os.path.join(times_dir, os.path.basename(path))
+                times = open(times_file, 'rb').read() if os.path.isdir(times_dir) else bytes(4 * n)
+                if len(times) != 4 * n: sys.exit(f'{times_file}: {len(times) // 4} point times for {n} points')
+                data = b''.join(raw[16 * i:16 * i + 16] + times[4 * i:4 * i + 4] for i in range(n))
             else:
                 data = raw[:16 * n]
             msg = PointCloud2()
