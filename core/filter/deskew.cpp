@@ -157,10 +157,11 @@ Eigen::Isometry3d pose_at(const SweepMotion& motion, double tau) {
   return starts.pose[k] * se3_exp((tau - starts.time[k]) * motion.twists[k]);
 }
 
-PointCloud deskew(const PointCloud& cloud, const SweepMotion& motion) {
+PointCloud deskew(const PointCloud& cloud, const SweepMotion& motion, std::vector<Eigen::Matrix3d>* rotations) {
   PointCloud out;
   out.points.resize(cloud.size());
   out.intensity = cloud.intensity;
+  if (rotations) rotations->assign(cloud.size(), Eigen::Matrix3d::Identity());
   if (!cloud.has_time() || motion.twists.empty()) {
     out.points = cloud.points;
     return out;
@@ -172,6 +173,7 @@ PointCloud deskew(const PointCloud& cloud, const SweepMotion& motion) {
       const std::size_t k = piece_of(motion, tau);
       const Eigen::Isometry3d T = starts.pose[k] * se3_exp((tau - starts.time[k]) * motion.twists[k]);
       out.points[i] = (T * cloud.points[i].cast<double>()).cast<float>();
+      if (rotations) (*rotations)[i] = T.linear();
     }
   });
   return out;

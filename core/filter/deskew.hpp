@@ -63,7 +63,8 @@ SweepMotion constant_velocity_sweep(const Eigen::Isometry3d& motion, double dt);
 Eigen::Isometry3d pose_at(const SweepMotion& motion, double tau);
 
 // Every point moved to the frame at the stamp. The result carries no times: its points are all as if taken at
-// the stamp. Bit-identical at any thread count (each point on its own).
-PointCloud deskew(const PointCloud& cloud, const SweepMotion& motion);
+// the stamp. Bit-identical at any thread count (each point on its own). `rotations`, when given, receives each
+// point's rotation R(τᵢ) (what turns its neighbourhood's shape: registration/prepared_cloud.hpp prepare_moved).
+PointCloud deskew(const PointCloud& cloud, const SweepMotion& motion, std::vector<Eigen::Matrix3d>* rotations = nullptr);
 
 }  // namespace artslam

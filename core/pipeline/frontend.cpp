@@ -70,8 +70,8 @@ FrontEnd::Filtered FrontEnd::filter(const Scan& raw) const {
   filtered->cloud = raw.cloud ? prefilter(*raw.cloud, config_.prefilter) : std::make_shared<const PointCloud>();
   Filtered out{filtered, nullptr, wants_deskew(*filtered->cloud, config_.prefilter.deskew)};
   // Covariances and KD-tree are the tracker's heaviest step: build them here, on the parallel workers, whenever
-  // the tracker will match every scan; a scan to deskew is prepared once its points have moved, in the tracker.
-  if (!out.deskew && match_every_scan()) out.prepared = prepare_cloud(filtered->cloud, config_.registration);
+  // the tracker will match every scan (a deskewed scan keeps the covariances, turned: prepare_moved).
+  if (match_every_scan()) out.prepared = prepare_cloud(filtered->cloud, config_.registration);
   return out;
 }
 
@@ -87,9 +87,13 @@ Tracker::Output FrontEnd::track_deskewed(const Joined& in) {
   const Scan& raw = *in.filtered.scan;
   const auto [t0, t1] = time_span(*raw.cloud);
   const double middle = 0.5 * (t0 + t1);
+  const PreparedCloudConstPtr& skewed = in.filtered.prepared;
+  PreparedCloudConstPtr prepared;
   auto moved = [&](const SweepMotion& sweep) {
+    std::vector<Eigen::Matrix3d> rotations;
     auto out = std::make_shared<Scan>(raw);
-    out->cloud = std::make_shared<const PointCloud>(deskew(*raw.cloud, sweep));
+    out->cloud = std::make_shared<const PointCloud>(deskew(*raw.cloud, sweep, skewed ? &rotations : nullptr));
+    prepared = skewed ? prepare_moved(*skewed, out->cloud, rotations, config_.registration) : nullptr;
     return out;
   };
   // Middles of the scans just before this one only: a gap breaks the chain.
@@ -107,7 +111,7 @@ Tracker::Output FrontEnd::track_deskewed(const Joined& in) {
   SweepMotion sweep = sweep_motion(first, in.imu, raw.stamp, t0, t1, R_lidar_imu_);
   ScanConstPtr scan = moved(sweep);
   if (known >= 1 && raw.stamp + middle > middles_.back().time) {
-    if (const auto pose = tracker_.matched_pose(*scan, motion)) {
+    if (const auto pose = tracker_.matched_pose(prepared ? *prepared : *prepare_cloud(scan->cloud, config_.registration), motion)) {
       const Middle now{raw.seq, *pose * pose_at(sweep, middle), raw.stamp + middle};
       const SweepTwist measured =
           twist_through(known >= 2 ? &middles_[known - 2] : nullptr, middles_.back(), now, raw.stamp, in.imu);
@@ -120,7 +124,7 @@ Tracker::Output FrontEnd::track_deskewed(const Joined& in) {
   // scan, which becomes the first keyframe instead, placed by matching the two.
   const bool may_start = !(in.first && !in.motion && config_.pretracker.enabled);
   if (!may_start) deferred_ = in.filtered;
-  Tracker::Output out = tracker_.track(*scan, motion, trusted_guess(), nullptr, may_start);
+  Tracker::Output out = tracker_.track(*scan, motion, trusted_guess(), prepared, may_start);
   if (out.frame.degraded || !(out.frame.matched || placed)) {
     middles_.clear();
   } else {

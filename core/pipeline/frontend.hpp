@@ -67,7 +67,7 @@ class FrontEnd {
  private:
   struct Filtered {
     ScanConstPtr scan;
-    PreparedCloudConstPtr prepared;  // when the tracker will match every scan (and the scan is not deskewed)
+    PreparedCloudConstPtr prepared;  // when the tracker will match every scan
     bool deskew = false;             // its points carry times to deskew by
   };
   struct Joined {

@@ -2,6 +2,8 @@
 
 #include <tbb/parallel_for.h>
 
+#include <stdexcept>
+
 #include "core/registration/covariance.hpp"
 #include "core/registration/parallel.hpp"
 
@@ -51,20 +53,52 @@ const GaussianVoxelMap& PreparedCloud::voxels(bool ndt, double resolution) const
   return *voxel_maps_.back().map;
 }
 
+namespace {
+// Builds now what config.method needs of `prepared` (whatever was given already is kept).
+void build_for_method(const PreparedCloud& prepared, const RegistrationConfig& config);
+}  // namespace
+
 PreparedCloudConstPtr prepare_cloud(PointCloudConstPtr cloud, const RegistrationConfig& config) {
   auto prepared = std::make_shared<const PreparedCloud>(std::move(cloud), config);
-  prepared->kdtree();
+  build_for_method(*prepared, config);
+  return prepared;
+}
+
+PreparedCloudConstPtr prepare_moved(const PreparedCloud& before, PointCloudConstPtr moved,
+                                    const std::vector<Eigen::Matrix3d>& rotations, const RegistrationConfig& config) {
+  const bool uses_covariances = config.method == RegistrationMethod::kGicp ||
+                                config.method == RegistrationMethod::kVgicp || config.method == RegistrationMethod::kIcp;
+  if (!uses_covariances) return prepare_cloud(std::move(moved), config);
+  auto prepared = std::make_shared<PreparedCloud>(std::move(moved), config);
+  if (prepared->size() != before.size() || rotations.size() != before.size())
+    throw std::invalid_argument("prepare_moved: the moved cloud must hold the same points as before");
+  const auto& covs = before.covariances();
+  std::call_once(prepared->covariances_once_, [&] {
+    prepared->covariances_.resize(covs.size());
+    run_with_threads(config.threads, [&] {
+      tbb::parallel_for(std::size_t{0}, covs.size(), [&](std::size_t i) {
+        prepared->covariances_[i] = rotations[i] * covs[i] * rotations[i].transpose();
+      });
+    });
+  });
+  build_for_method(*prepared, config);
+  return prepared;
+}
+
+namespace {
+void build_for_method(const PreparedCloud& prepared, const RegistrationConfig& config) {
+  prepared.kdtree();
   switch (config.method) {
-    case RegistrationMethod::kGicp: prepared->covariances(); break;
-    case RegistrationMethod::kVgicp: prepared->vgicp_voxels(config.vgicp_resolution); break;
-    case RegistrationMethod::kIcp: prepared->normals(); break;
-    case RegistrationMethod::kNdt: prepared->ndt_voxels(config.ndt_resolution); break;
+    case RegistrationMethod::kGicp: prepared.covariances(); break;
+    case RegistrationMethod::kVgicp: prepared.vgicp_voxels(config.vgicp_resolution); break;
+    case RegistrationMethod::kIcp: prepared.normals(); break;
+    case RegistrationMethod::kNdt: prepared.ndt_voxels(config.ndt_resolution); break;
     // PCL's registrations build their own trees and covariances on every align().
     case RegistrationMethod::kPclGicp:
     case RegistrationMethod::kPclIcp:
     case RegistrationMethod::kPclNdt: break;
   }
-  return prepared;
 }
+}  // namespace
 
 }  // namespace artslam

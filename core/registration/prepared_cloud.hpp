@@ -15,6 +15,9 @@ namespace artslam {
 // many times, and each scan is a source once and the next scan's target after. Everything derived
 // (KD-tree, per-point covariances, normals, voxel Gaussians) is computed on first use, once, from
 // any number of threads, and kept with the cloud. Immutable from the outside, hence shareable.
+class PreparedCloud;
+using PreparedCloudConstPtr = std::shared_ptr<const PreparedCloud>;
+
 class PreparedCloud {
  public:
   // A null cloud is treated as empty. `config` gives num_neighbors (covariances) and threads.
@@ -37,6 +40,8 @@ class PreparedCloud {
   const GaussianVoxelMap& ndt_voxels(double resolution) const;
 
  private:
+  friend PreparedCloudConstPtr prepare_moved(const PreparedCloud&, PointCloudConstPtr,
+                                             const std::vector<Eigen::Matrix3d>&, const RegistrationConfig&);
   struct VoxelMapEntry {
     bool ndt;
     double resolution;
@@ -56,11 +61,16 @@ class PreparedCloud {
   mutable std::vector<VoxelMapEntry> voxel_maps_;
 };
 
-using PreparedCloudConstPtr = std::shared_ptr<const PreparedCloud>;
-
 // Wraps `cloud` and computes now what config.method needs in either role (target or source), so
 // that the cost is paid here rather than inside the first align(). Our methods' fitness needs the
 // KD-tree of the target, so every method builds one.
 PreparedCloudConstPtr prepare_cloud(PointCloudConstPtr cloud, const RegistrationConfig& config);
+
+// `before`'s cloud after each point i moved rigidly with rotation rotations[i] (a deskew: neighbours move together,
+// so a neighbourhood keeps its shape): its covariances turned by rotations[i] instead of estimated again (the
+// costly part, done once on the parallel pre-filter workers), the KD-tree built for the moved points. Same
+// points in the same order as `before`.
+PreparedCloudConstPtr prepare_moved(const PreparedCloud& before, PointCloudConstPtr moved,
+                                    const std::vector<Eigen::Matrix3d>& rotations, const RegistrationConfig& config);
 
 }  // namespace artslam

@@ -78,12 +78,11 @@ Eigen::Isometry3d Tracker::motion_guess(const std::optional<Eigen::Isometry3d>& 
   return plausible(motion) ? *motion : last_motion_;
 }
 
-std::optional<Eigen::Isometry3d> Tracker::matched_pose(const Scan& filtered,
+std::optional<Eigen::Isometry3d> Tracker::matched_pose(const PreparedCloud& scan,
                                                       const std::optional<Eigen::Isometry3d>& motion) const {
-  if (!keyframe_ || !filtered.cloud || filtered.cloud->size() < kMinPoints) return std::nullopt;
+  if (!keyframe_ || scan.size() < kMinPoints) return std::nullopt;
   const Eigen::Isometry3d predicted = last_pose_ * motion_guess(motion);
-  const auto source = prepare_cloud(filtered.cloud, registration_config_);
-  const RegistrationResult r = registration_->align(*keyframe_target_, *source, keyframe_->odom.inverse() * predicted);
+  const RegistrationResult r = registration_->align(*keyframe_target_, scan, keyframe_->odom.inverse() * predicted);
   if (!r.converged || !is_finite(r.transform) || !(r.fitness <= config_.max_fitness)) return std::nullopt;
   const Eigen::Isometry3d pose = keyframe_->odom * r.transform;
   const Eigen::Isometry3d jump = predicted.inverse() * pose;

@@ -37,7 +37,7 @@ class Tracker {
   // The pose (odometry frame) that registering this scan against the current keyframe finds, from track()'s
   // guess, changing nothing (deskewing refines its motion with it); nullopt without a keyframe, or when track()
   // would not trust the match.
-  std::optional<Eigen::Isometry3d> matched_pose(const Scan& filtered, const std::optional<Eigen::Isometry3d>& motion) const;
+  std::optional<Eigen::Isometry3d> matched_pose(const PreparedCloud& scan, const std::optional<Eigen::Isometry3d>& motion) const;
 
   // What the tracker carries from one scan to the next, so a run can stop and resume (storage's session
   // recorder saves it): the keyframe's cloud is the match target, prepared again on restore.

@@ -392,3 +392,24 @@ TEST(Registration, OneRegistrationServesManyThreadsOnSharedLazyClouds) {
     }
   }
 }
+
+// A deskew moves each neighbourhood as one block: the covariances turned with it are those estimated again on the
+// moved cloud (here all points turned and shifted alike, so exactly), and the moved cloud aligns as well.
+TEST(PreparedCloud, MovedCloudKeepsItsTurnedCovariances) {
+  const RegistrationConfig config = config_for(RegistrationMethod::kGicp);
+  const PointCloudConstPtr cloud = voxel_downsample(hdl32_source(), 0.3);
+  const auto before = prepare_cloud(cloud, config);
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = Eigen::AngleAxisd(0.3, Eigen::Vector3d(0.1, 0.2, 1.0).normalized()).toRotationMatrix();
+  T.translation() << 1.0, -0.5, 0.1;
+  auto moved = std::make_shared<PointCloud>(*cloud);
+  for (auto& p : moved->points) p = (T * p.cast<double>()).cast<float>();
+  const std::vector<Eigen::Matrix3d> rotations(cloud->size(), T.linear());
+  const auto turned = prepare_moved(*before, moved, rotations, config);
+  const auto fresh = prepare_cloud(moved, config);
+  ASSERT_EQ(turned->size(), fresh->size());
+  for (std::size_t i = 0; i < fresh->size(); i += 7)
+    EXPECT_LT((turned->covariances()[i] - fresh->covariances()[i]).norm(), 1e-4 * (1 + fresh->covariances()[i].norm())) << i;  // float points
+  EXPECT_EQ(turned->kdtree().size(), moved->size());
+  EXPECT_THROW(prepare_moved(*before, moved, {}, config), std::invalid_argument);
+}
