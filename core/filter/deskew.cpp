@@ -47,16 +47,6 @@ Eigen::Vector3d rate_at(const std::vector<ImuSample>& samples, double t) {
   return (1.0 - w) * a.angular_velocity + w * b.angular_velocity;
 }
 
-// Whether the samples reach to within `reach` before `from` and after `to`.
-bool gyro_covers(const std::vector<ImuSample>& imu, double from, double to, double reach) {
-  bool before = false, after = false;
-  for (const ImuSample& s : imu) {
-    before = before || (s.stamp <= from && s.stamp >= from - reach);
-    after = after || (s.stamp >= to && s.stamp <= to + reach);
-  }
-  return before && after;
-}
-
 // The gyro's pieces over [from, to]: each sample time inside starts a new one; each piece's rate (LiDAR frame)
 // is the mean of the linear rate over it.
 struct GyroPiece {
@@ -84,6 +74,16 @@ std::vector<GyroPiece> gyro_pieces(const std::vector<ImuSample>& imu, double fro
 
 }  // namespace
 
+bool imu_covers(const std::vector<ImuSample>& imu, double from, double to) {
+  const double reach = to - from;
+  bool before = false, after = false;
+  for (const ImuSample& s : imu) {
+    before = before || (s.stamp <= from && s.stamp >= from - reach);
+    after = after || (s.stamp >= to && s.stamp <= to + reach);
+  }
+  return before && after;
+}
+
 bool wants_deskew(const PointCloud& cloud, DeskewMode mode) {
   if (mode == DeskewMode::kOff || !cloud.has_time()) return false;
   if (mode == DeskewMode::kOn) return true;
@@ -108,7 +108,7 @@ SweepMotion constant_velocity_sweep(const Eigen::Isometry3d& motion, double dt) 
 
 SweepMotion sweep_motion(const SweepTwist& twist, const std::vector<ImuSample>& imu, double stamp, double t0,
                          double t1, const Eigen::Matrix3d& R_lidar_imu) {
-  const bool gyro = gyro_covers(imu, stamp + t0, stamp + t1, t1 - t0);
+  const bool gyro = imu_covers(imu, stamp + t0, stamp + t1);
   const bool changing = !twist.change.isZero();
   if (!gyro && !changing) return SweepMotion{{}, {twist.at_stamp}};
   // A twist changing linearly, taken constant over 1/16 of the sweep: at 10 m/s² over a 0.1 s sweep the position
@@ -131,7 +131,7 @@ Vector6d interval_twist(const Eigen::Isometry3d& a, double from, const Eigen::Is
                         const std::vector<ImuSample>& imu, const Eigen::Matrix3d& R_lidar_imu) {
   const Eigen::Isometry3d relative = a.inverse() * b;
   Vector6d xi = se3_log(relative) / (to - from);
-  if (!gyro_covers(imu, from, to, to - from)) return xi;
+  if (!imu_covers(imu, from, to)) return xi;
   // The translation is ∫R(t) v dt, R(t) the gyro's rotation since `from`; over a piece of constant rate ω and
   // length h, ∫exp(ωs) ds = V(ωh)·h, which se3_exp gives as the translation of [ωh, h·e_i].
   Eigen::Matrix3d R = Eigen::Matrix3d::Identity(), integral = Eigen::Matrix3d::Zero();

@@ -49,6 +49,10 @@ SweepTwist constant_twist(const Eigen::Isometry3d& motion, double dt);
 SweepMotion sweep_motion(const SweepTwist& twist, const std::vector<ImuSample>& imu, double stamp, double t0,
                          double t1, const Eigen::Matrix3d& R_lidar_imu);
 
+// Whether `imu` (stamp order) has a sample at most (to - from) before `from` and one at most that after `to`: the
+// gyro is known over [from, to].
+bool imu_covers(const std::vector<ImuSample>& imu, double from, double to);
+
 // The twist [ω, v] that carries pose `a` (at time `from`) to pose `b` (at `to`) with a constant velocity v in the
 // moving sensor frame: a constant twist, or while the sensor turns as the gyro says, when `imu` covers the
 // interval (then v solves ∫R(t) dt · v = a⁻¹b's translation, so a turn ending mid-interval adds no sideways

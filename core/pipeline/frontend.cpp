@@ -159,8 +159,8 @@ std::optional<Eigen::Isometry3d> FrontEnd::first_motion(const Scan& first, const
   return motion;
 }
 
-// The twist measured from middle b to c (the mean over that interval), changing at the rate it changed since the
-// interval a to b, when there is one; at the stamp.
+// The twist measured from middle b to c (the mean over that interval); with the gyro, its velocity changing at the
+// rate it changed since the interval a to b, when there is one (constant acceleration); at the stamp.
 SweepTwist FrontEnd::twist_through(const Middle* a, const Middle& b, const Middle& c, double stamp,
                                    const std::vector<ImuSample>& imu) const {
   const auto between = [&](const Middle& from, const Middle& to) {
@@ -169,7 +169,11 @@ SweepTwist FrontEnd::twist_through(const Middle* a, const Middle& b, const Middl
   const Vector6d xi = between(b, c);
   const double centre = 0.5 * (b.time + c.time);
   SweepTwist twist;
-  if (a && b.time > a->time) twist.change = (xi - between(*a, b)) / (centre - 0.5 * (a->time + b.time));
+  // The speed's change only with the gyro's rotation: without it the twist measured between middles jumps where a
+  // turn begins or ends, and going on at that rate overshoots (measured: 2x the frame error of constant velocity).
+  if (a && b.time > a->time && imu_covers(imu, a->time, c.time)) {
+    twist.change.tail<3>() = (xi - between(*a, b)).tail<3>() / (centre - 0.5 * (a->time + b.time));
+  }
   twist.at_stamp = xi + (stamp - centre) * twist.change;
   return twist;
 }
