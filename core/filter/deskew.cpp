@@ -151,6 +151,90 @@ Vector6d interval_twist(const Eigen::Isometry3d& a, double from, const Eigen::Is
   return xi;
 }
 
+namespace {
+
+// The IMU sample at time t: rate and specific force linear between samples, orientation interpolated (slerp).
+struct Inertial {
+  Eigen::Vector3d rate, force;
+  Eigen::Quaterniond orientation;
+};
+
+Inertial inertial_at(const std::vector<ImuSample>& imu, double t) {
+  const auto after = std::upper_bound(imu.begin(), imu.end(), t, [](double x, const ImuSample& s) { return x < s.stamp; });
+  const ImuSample& a = after == imu.begin() ? *after : *(after - 1);
+  const ImuSample& b = after == imu.end() ? imu.back() : *after;
+  const double w = b.stamp > a.stamp ? std::clamp((t - a.stamp) / (b.stamp - a.stamp), 0.0, 1.0) : 0.0;
+  return {(1 - w) * a.angular_velocity + w * b.angular_velocity, (1 - w) * a.linear_acceleration + w * b.linear_acceleration,
+          a.orientation->slerp(w, *b.orientation)};
+}
+
+}  // namespace
+
+std::optional<SweepMotion> inertial_sweep(const Eigen::Isometry3d& a, double from, const Eigen::Isometry3d& b,
+                                          double to, const std::vector<ImuSample>& imu, double stamp, double t0,
+                                          double t1, const Eigen::Isometry3d& T_lidar_imu) {
+  const double start = std::min(from, stamp + t0), stop = std::max(to, stamp + t1);
+  if (!(to > from) || !imu_covers(imu, start, stop)) return std::nullopt;
+  for (const ImuSample& s : imu)
+    if (!s.orientation) return std::nullopt;
+  const Eigen::Matrix3d R_li = T_lidar_imu.linear();
+  const Eigen::Vector3d lever = T_lidar_imu.translation();  // the IMU's origin in the LiDAR frame
+  const Eigen::Vector3d gravity(0.0, 0.0, -9.81);            // ENU, as the orientation's frame
+  // The LiDAR-frame rate and the IMU origin's acceleration (LiDAR axes) at t.
+  const auto motion_at = [&](double t) {
+    const Inertial s = inertial_at(imu, t);
+    return std::pair{Eigen::Vector3d(R_li * s.rate), Eigen::Vector3d(R_li * (s.force + s.orientation.inverse() * gravity))};
+  };
+  // Nodes: the samples, the interval's and the sweep's ends, and steps of at most 1/32 of the sweep between.
+  std::vector<double> nodes{start, from, to, stamp + t0, stop};
+  for (const ImuSample& s : imu)
+    if (s.stamp > start && s.stamp < stop) nodes.push_back(s.stamp);
+  std::sort(nodes.begin(), nodes.end());
+  nodes.erase(std::unique(nodes.begin(), nodes.end()), nodes.end());
+  const double step = std::max(t1 - t0, 1e-3) / 32;
+  std::vector<double> grid{nodes.front()};
+  for (std::size_t k = 1; k < nodes.size(); ++k) {
+    const int n = std::max(1, static_cast<int>(std::ceil((nodes[k] - nodes[k - 1]) / step)));
+    for (int j = 1; j <= n; ++j) grid.push_back(nodes[k - 1] + (nodes[k] - nodes[k - 1]) * j / n);
+  }
+  // The IMU origin's velocity u (LiDAR axes, moving frame) is R(t)ᵀu0 + w(t), with w' = a - ω × w from w = 0
+  // (midpoint steps), R the gyro's rotation since the first node.
+  std::vector<Eigen::Matrix3d> R(grid.size(), Eigen::Matrix3d::Identity());
+  std::vector<Eigen::Vector3d> w(grid.size(), Eigen::Vector3d::Zero()), rate(grid.size());
+  rate[0] = motion_at(grid[0]).first;
+  for (std::size_t k = 0; k + 1 < grid.size(); ++k) {
+    const double h = grid[k + 1] - grid[k];
+    const auto [w0, a0] = motion_at(grid[k]);
+    const auto [wm, am] = motion_at(grid[k] + 0.5 * h);
+    const Eigen::Vector3d half = w[k] + 0.5 * h * (a0 - w0.cross(w[k]));
+    w[k + 1] = w[k] + h * (am - wm.cross(half));
+    R[k + 1] = R[k] * so3_exp(wm * h);
+    rate[k + 1] = motion_at(grid[k + 1]).first;
+  }
+  // The LiDAR's translation from `from` to `to` in the frame at `from`, R(from)ᵀ ∫R (Rᵀu0 + w - ω × lever) dt
+  // = R(from)ᵀ ((to - from) u0 + ∫R (w - ω × lever)): fixes u0.
+  const std::size_t at_from = static_cast<std::size_t>(std::find(grid.begin(), grid.end(), from) - grid.begin());
+  Eigen::Vector3d known = Eigen::Vector3d::Zero();
+  for (std::size_t k = at_from; k + 1 < grid.size() && grid[k + 1] <= to; ++k) {
+    const auto f = [&](std::size_t i) { return Eigen::Vector3d(R[i] * (w[i] - rate[i].cross(lever))); };
+    known += 0.5 * (grid[k + 1] - grid[k]) * (f(k) + f(k + 1));
+  }
+  const Eigen::Vector3d u0 = (R[at_from] * (a.inverse() * b).translation() - known) / (to - from);
+  const auto lidar_velocity = [&](std::size_t i) {
+    return Eigen::Vector3d(R[i].transpose() * u0 + w[i] - rate[i].cross(lever));
+  };
+  SweepMotion m;
+  for (std::size_t k = 0; k + 1 < grid.size(); ++k) {
+    if (grid[k + 1] <= stamp + t0 || grid[k] >= stamp + t1) continue;
+    if (!m.twists.empty()) m.knots.push_back(grid[k] - stamp);
+    Vector6d xi;
+    xi << so3_log(R[k].transpose() * R[k + 1]) / (grid[k + 1] - grid[k]), 0.5 * (lidar_velocity(k) + lidar_velocity(k + 1));
+    m.twists.push_back(xi);
+  }
+  if (m.twists.empty()) return std::nullopt;
+  return m;
+}
+
 Eigen::Isometry3d pose_at(const SweepMotion& motion, double tau) {
   const PieceStarts starts = piece_starts(motion);
   const std::size_t k = piece_of(motion, tau);

@@ -25,7 +25,7 @@ FrontEnd::FrontEnd(const SlamConfig& config, Executor& executor, const Eigen::Is
       executor_(executor),
       tracker_(config.tracker, config.registration),
       pretracker_(config.pretracker, config.prefilter, config.registration),
-      R_lidar_imu_(T_lidar_imu.linear()),
+      T_lidar_imu_(T_lidar_imu),
       floor_stage_(executor_, "floor", 1,
                    [this](const std::shared_ptr<const Keyframe>& kf) {
                      // One worker: keyframes leave in the order they came, each with its floor.
@@ -101,21 +101,27 @@ Tracker::Output FrontEnd::track_deskewed(const Joined& in) {
   const std::size_t known = middles_.size();
   std::optional<Eigen::Isometry3d> motion = in.motion;
   // The first keyframe: its motion from the deferred first scan, both deskewed along the guess, matched.
-  bool placed = false;  // the first keyframe, placed by that match
-  if (deferred_ && deferred_->scan->seq + 1 == raw.seq)
-    if (const auto m = first_motion(*deferred_->scan, raw, in)) motion = m, placed = true;
+  std::optional<FirstPair> pair;  // the first keyframe, placed by that match
+  if (deferred_ && deferred_->scan->seq + 1 == raw.seq) pair = first_pair(*deferred_->scan, raw, in);
+  if (pair) motion = pair->motion;
   deferred_.reset();
-  const SweepTwist first = known >= 2 ? twist_through(known >= 3 ? &middles_[known - 3] : nullptr, middles_[known - 2],
-                                                      middles_[known - 1], raw.stamp, in.imu)
-                                      : constant_twist(tracker_.motion_guess(motion), in.dt);
-  SweepMotion sweep = sweep_motion(first, in.imu, raw.stamp, t0, t1, R_lidar_imu_);
+  // The sweep's motion measured from middle b to c: the IMU's inertial motion when it has an accelerometer and
+  // orientations, else the twist between them (core/filter/deskew.hpp).
+  const auto through = [&](const Middle* a, const Middle& b, const Middle& c) {
+    if (auto inertial = inertial_sweep(b.pose, b.time, c.pose, c.time, in.imu, raw.stamp, t0, t1, T_lidar_imu_))
+      return *inertial;
+    return sweep_motion(twist_through(a, b, c, raw.stamp, in.imu), in.imu, raw.stamp, t0, t1, T_lidar_imu_.linear());
+  };
+  SweepMotion sweep =
+      known >= 2 ? through(known >= 3 ? &middles_[known - 3] : nullptr, middles_[known - 2], middles_[known - 1])
+      : pair     ? pair->second
+                 : sweep_motion(constant_twist(tracker_.motion_guess(motion), in.dt), in.imu, raw.stamp, t0, t1,
+                                T_lidar_imu_.linear());
   ScanConstPtr scan = moved(sweep);
   if (known >= 1 && raw.stamp + middle > middles_.back().time) {
     if (const auto pose = tracker_.matched_pose(prepared ? *prepared : *prepare_cloud(scan->cloud, config_.registration), motion)) {
       const Middle now{raw.seq, *pose * pose_at(sweep, middle), raw.stamp + middle};
-      const SweepTwist measured =
-          twist_through(known >= 2 ? &middles_[known - 2] : nullptr, middles_.back(), now, raw.stamp, in.imu);
-      sweep = sweep_motion(measured, in.imu, raw.stamp, t0, t1, R_lidar_imu_);
+      sweep = through(known >= 2 ? &middles_[known - 2] : nullptr, middles_.back(), now);
       scan = moved(sweep);
     }
   }
@@ -125,7 +131,7 @@ Tracker::Output FrontEnd::track_deskewed(const Joined& in) {
   const bool may_start = !(in.first && !in.motion && config_.pretracker.enabled);
   if (!may_start) deferred_ = in.filtered;
   Tracker::Output out = tracker_.track(*scan, motion, trusted_guess(), prepared, may_start);
-  if (out.frame.degraded || !(out.frame.matched || placed)) {
+  if (out.frame.degraded || !(out.frame.matched || pair)) {
     middles_.clear();
   } else {
     middles_.push_back({raw.seq, out.frame.pose * pose_at(sweep, middle), raw.stamp + middle});
@@ -135,28 +141,36 @@ Tracker::Output FrontEnd::track_deskewed(const Joined& in) {
 }
 
 // The motion from the first scan to the second, both deskewed along the tracker's guess for the second (constant
-// velocity), by registering the second onto the first; nullopt when the match fails or jumps away from the guess.
-std::optional<Eigen::Isometry3d> FrontEnd::first_motion(const Scan& first, const Scan& second, const Joined& in) const {
+// velocity, or the IMU's inertial motion), by registering the second onto the first; twice, the first match's
+// motion deskewing the pair better than the guess did (once a run, so cheap). nullopt when the match fails or
+// jumps away from the guess.
+std::optional<FrontEnd::FirstPair> FrontEnd::first_pair(const Scan& first, const Scan& second, const Joined& in) const {
   const Eigen::Isometry3d guess = tracker_.motion_guess(in.motion);
+  const auto sweep_of = [&](const Scan& scan, const Eigen::Isometry3d& motion) {
+    const auto [t0, t1] = time_span(*scan.cloud);
+    if (auto inertial = inertial_sweep(Eigen::Isometry3d::Identity(), first.stamp, motion, second.stamp, in.imu,
+                                       scan.stamp, t0, t1, T_lidar_imu_))
+      return *inertial;
+    return sweep_motion(constant_twist(motion, in.dt), in.imu, scan.stamp, t0, t1, T_lidar_imu_.linear());
+  };
   const auto matcher = make_registration(config_.registration);
-  // Twice: the first match's motion deskews the pair better than the guess did (once a run, so cheap).
   std::optional<Eigen::Isometry3d> motion;
   for (int pass = 0; pass < 2; ++pass) {
-    const SweepTwist twist = constant_twist(motion.value_or(guess), in.dt);
+    const Eigen::Isometry3d along = motion.value_or(guess);
     auto prepared = [&](const Scan& scan) {
-      const auto [t0, t1] = time_span(*scan.cloud);
-      const SweepMotion sweep = sweep_motion(twist, in.imu, scan.stamp, t0, t1, R_lidar_imu_);
-      return prepare_cloud(std::make_shared<const PointCloud>(deskew(*scan.cloud, sweep)), config_.registration);
+      return prepare_cloud(std::make_shared<const PointCloud>(deskew(*scan.cloud, sweep_of(scan, along))),
+                           config_.registration);
     };
-    const RegistrationResult r = matcher->align(*prepared(first), *prepared(second), motion.value_or(guess));
-    if (!r.converged || !is_finite(r.transform) || !(r.fitness <= config_.tracker.max_fitness)) return motion;
+    const RegistrationResult r = matcher->align(*prepared(first), *prepared(second), along);
+    if (!r.converged || !is_finite(r.transform) || !(r.fitness <= config_.tracker.max_fitness)) break;
     const Eigen::Isometry3d jump = guess.inverse() * r.transform;
     if (jump.translation().norm() > config_.tracker.max_jump_trans ||
         rotation_angle(jump.linear()) > config_.tracker.max_jump_angle)
-      return motion;
+      break;
     motion = r.transform;
   }
-  return motion;
+  if (!motion) return std::nullopt;
+  return FirstPair{*motion, sweep_of(second, *motion)};
 }
 
 // The twist measured from middle b to c (the mean over that interval); with the gyro, its velocity changing at the
@@ -164,7 +178,7 @@ std::optional<Eigen::Isometry3d> FrontEnd::first_motion(const Scan& first, const
 SweepTwist FrontEnd::twist_through(const Middle* a, const Middle& b, const Middle& c, double stamp,
                                    const std::vector<ImuSample>& imu) const {
   const auto between = [&](const Middle& from, const Middle& to) {
-    return interval_twist(from.pose, from.time, to.pose, to.time, imu, R_lidar_imu_);
+    return interval_twist(from.pose, from.time, to.pose, to.time, imu, T_lidar_imu_.linear());
   };
   const Vector6d xi = between(b, c);
   const double centre = 0.5 * (b.time + c.time);

@@ -102,7 +102,7 @@ class FrontEnd {
   std::optional<double> last_released_stamp_;  // of the scan last handed to the tracker
   std::deque<ImuSample> imu_;  // samples not yet behind every scan
   double imu_until_ = -std::numeric_limits<double>::infinity();
-  Eigen::Matrix3d R_lidar_imu_;
+  Eigen::Isometry3d T_lidar_imu_;
 
   // The tracker stage's: the pose (odometry frame) and time of the last three matched sweeps' middles (consecutive
   // scans), and the time each deskew took.
@@ -113,7 +113,11 @@ class FrontEnd {
   };
   std::deque<Middle> middles_;
   std::optional<Filtered> deferred_;  // a first scan kept from being the first keyframe (skewed), for the second
-  std::optional<Eigen::Isometry3d> first_motion(const Scan& first, const Scan& second, const Joined& in) const;
+  struct FirstPair {
+    Eigen::Isometry3d motion;  // first to second
+    SweepMotion second;        // the second scan's sweep along it
+  };
+  std::optional<FirstPair> first_pair(const Scan& first, const Scan& second, const Joined& in) const;
   SweepTwist twist_through(const Middle* a, const Middle& b, const Middle& c, double stamp,
                            const std::vector<ImuSample>& imu) const;
   std::vector<double> deskew_ms_;

@@ -245,3 +245,60 @@ TEST(Deskew, IntervalTwistFollowsTheGyroThroughTheEndOfATurn) {
   EXPECT_GT(std::abs(constant(4)), 0.1);
   EXPECT_NEAR(with_gyro(2), 0.5 * rate, 0.01);  // the mean rate
 }
+
+// The accelerometer too: braking on a straight, then a steady turn, each seen by an IMU mounted off the LiDAR
+// (lever arm, gravity in the specific force); the motion through the sweep is recovered from two poses before it.
+TEST(Deskew, InertialSweepFollowsBrakingAndTurningFromAnOffsetImu) {
+  const Eigen::Vector3d lever(-0.8, 0.3, -0.8);  // the IMU's origin in the LiDAR frame
+  Eigen::Isometry3d T_lidar_imu = Eigen::Isometry3d::Identity();
+  T_lidar_imu.translation() = lever;
+  const double stamp = 50.0, t0 = 0.0, t1 = 0.1;
+  // Braking at 8 m/s² from 20 m/s (at the stamp), level, along x.
+  {
+    const double v0 = 20.0, a = -8.0;
+    const auto truth = [&](double t) {
+      Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+      T.translation().x() = v0 * t + 0.5 * a * t * t;
+      return T;
+    };
+    std::vector<ImuSample> imu;
+    for (double t = -0.2; t <= 0.2 + 1e-9; t += 0.005) {
+      ImuSample s;
+      s.stamp = stamp + t;
+      s.linear_acceleration = Eigen::Vector3d(a, 0.0, 9.81);  // specific force: gravity pushes up
+      s.orientation = Eigen::Quaterniond::Identity();
+      imu.push_back(s);
+    }
+    const Sweep s = sweep(20000, t0, t1, 13);
+    const PointCloud skewed = measured(s, truth);
+    const auto m = inertial_sweep(truth(-0.15), stamp - 0.15, truth(-0.05), stamp - 0.05, imu, stamp, t0, t1, T_lidar_imu);
+    ASSERT_TRUE(m.has_value());
+    EXPECT_LT(max_error(deskew(skewed, *m), s.unswept), 1e-3);
+  }
+  // A steady left turn: 12 m/s at 1 rad/s; the IMU, off the turn's axis, feels its own centripetal force.
+  {
+    const Eigen::Vector3d omega(0, 0, 1.0), v(12.0, 0, 0);
+    Vector6d xi;
+    xi << omega, v;
+    const Eigen::Vector3d u = v + omega.cross(lever);  // the IMU origin's velocity, constant in the moving frame
+    std::vector<ImuSample> imu;
+    for (double t = -0.2; t <= 0.2 + 1e-9; t += 0.005) {
+      ImuSample s;
+      s.stamp = stamp + t;
+      s.angular_velocity = omega;
+      s.linear_acceleration = omega.cross(u) + Eigen::Vector3d(0, 0, 9.81);
+      s.orientation = Eigen::Quaterniond(Eigen::AngleAxisd(1.0 * t, Eigen::Vector3d::UnitZ()));  // IMU to ENU
+      imu.push_back(s);
+    }
+    const Sweep s = sweep(20000, t0, t1, 17);
+    const PointCloud skewed = measured(s, [&](double t) { return se3_exp(t * xi); });
+    const auto m = inertial_sweep(se3_exp(-0.15 * xi), stamp - 0.15, se3_exp(-0.05 * xi), stamp - 0.05, imu, stamp, t0,
+                                  t1, T_lidar_imu);
+    ASSERT_TRUE(m.has_value());
+    EXPECT_LT(max_error(deskew(skewed, *m), s.unswept), 1e-3);
+    // Without orientations (no gravity to take out) the accelerometer is not used.
+    for (auto& sample : imu) sample.orientation.reset();
+    EXPECT_FALSE(inertial_sweep(se3_exp(-0.15 * xi), stamp - 0.15, se3_exp(-0.05 * xi), stamp - 0.05, imu, stamp, t0,
+                                t1, T_lidar_imu).has_value());
+  }
+}

@@ -28,10 +28,11 @@ Scores scores(const Dataset& dataset, const SlamConfig& config) {
 
 }  // namespace
 
-// Issue 15, deskew: a fast drive (15 m/s on average, up to 32 m/s, corners at 1.2 rad/s) simulated twice, once
-// with a rolling sweep (each point taken at its own time while the vehicle moves, stamped at the sweep's start as
-// an Ouster stamps it, times beside the scans, a 100 Hz INS), once without. Deskewed, the swept drive scores as
-// the unswept one within the bars below; left skewed it is far worse.
+// Issue 15, deskew: a fast drive (15 m/s on average, up to 32 m/s, corners at 1.2 rad/s, braking and accelerating
+// at 8.6 m/s²) simulated twice, once with a rolling sweep (each point taken at its own time while the vehicle
+// moves, stamped at the sweep's start as an Ouster stamps it, times beside the scans), once without; both with a
+// 100 Hz INS (gyro, accelerometer, orientation). Deskewed, the swept drive scores as the unswept one within the
+// bars below; left skewed it is far worse. ~25 s in Release on 2 cores.
 TEST(DeskewSim, FastDriveWithARollingSweepScoresAsWithoutTheSweep) {
   sim::SimConfig sc;
   sc.scenario = sim::Scenario::kLoop;
@@ -66,13 +67,10 @@ TEST(DeskewSim, FastDriveWithARollingSweepScoresAsWithoutTheSweep) {
   std::printf("ATE / RPE (m): unswept %.4f / %.4f, deskewed %.4f / %.4f, not deskewed %.4f / %.4f\n", reference.ate,
               reference.rpe, deskewed.ate, deskewed.rpe, skewed.ate, skewed.rpe);
 
-  // The issue's bars: at least twice as good as without deskew, and within 20 % of the unswept drive.
+  // The issue's bars: at least twice as good as without deskew, and within 20 % of the unswept drive (measured:
+  // ATE 0.0041 m against 0.0067 m unswept and 0.51 m skewed; frame RPE 0.0018 m against 0.0017 m and 0.082 m).
   EXPECT_LT(2.0 * deskewed.ate, skewed.ate);
   EXPECT_LT(2.0 * deskewed.rpe, skewed.rpe);
   EXPECT_LT(deskewed.ate, 1.2 * reference.ate);
-  // Not met for the frame-to-frame error (measured 2.9x the unswept 1.6 mm): where this simulator's vehicle
-  // switches between full acceleration and full braking, or enters and leaves a corner, within one sweep, the
-  // velocity over the sweep is only known from the sweeps before it (the gyro gives the rotation, nothing gives
-  // the speed change) and those frames are off by 1-2 cm. The bound below keeps what is reached.
-  EXPECT_LT(deskewed.rpe, 4.0 * reference.rpe);
+  EXPECT_LT(deskewed.rpe, 1.2 * reference.rpe);
 }
