@@ -18,8 +18,9 @@ prefilter:                        # range crop, downsampling and outlier removal
   vertical_angle_correction_deg: 0.0  # deg; raw points turned up about their horizontal axis
   deskew: auto                    # auto | on | off: each point moved to the scan's stamp by its own time
                                   #   (auto: when the points carry times that are not all equal)
-  deskew_imu: true                # the sweep's rotation from the IMU's gyro when the drive has an IMU
-                                  #   (else constant velocity from the tracker's motion guess)
+  deskew_imu: true                # the sweep's motion from the IMU when the drive has one: its gyro's
+                                  #   rotation, and its accelerometer when it reports orientations and at
+                                  #   least twice a sweep (else the velocity the tracker measures)
 
 pretracker:                       # coarse registration giving the tracker its initial guess
   enabled: true

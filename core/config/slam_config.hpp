@@ -83,10 +83,11 @@ struct PrefilterConfig {
   // KITTI's HDL-64E scans come with their beams ~0.2° too steep (a known calibration defect of the
   // dataset): each point is turned this much upwards about its horizontal axis before anything else.
   double vertical_angle_correction_deg = 0.0;
-  // Points taken over a sweep while the vehicle moves are moved to the scan's stamp before registration, with
-  // the tracker's motion guess (constant velocity) or, with an IMU, its gyro's rotation over the sweep.
+  // Points taken over a sweep while the vehicle moves are moved to the scan's stamp before registration, along
+  // the velocity the tracker measures (constant velocity) or, with an IMU, its gyro's rotation (and its
+  // accelerometer when it reports orientations and resolves the sweep).
   DeskewMode deskew = DeskewMode::kAuto;
-  bool deskew_imu = true;  // use the IMU's gyro for the sweep's rotation when the drive has an IMU
+  bool deskew_imu = true;  // use the IMU through the sweep when the drive has one
 
   template <class V>
   void visit(V& v) {
@@ -107,7 +108,7 @@ struct PrefilterConfig {
     v("vertical_angle_correction_deg", vertical_angle_correction_deg,
       "deg; turns each raw point up about its horizontal axis (KITTI HDL-64E: 0.205)", between(-2.0, 2.0));
     v("deskew", deskew, "move each point to the scan's stamp by its own time: auto (times not all equal), on, off");
-    v("deskew_imu", deskew_imu, "deskew with the IMU's gyro rotation over the sweep when the drive has an IMU");
+    v("deskew_imu", deskew_imu, "deskew with the IMU (gyro; accelerometer with orientations) when the drive has one");
   }
 };
 

@@ -175,8 +175,14 @@ std::optional<SweepMotion> inertial_sweep(const Eigen::Isometry3d& a, double fro
                                           double t1, const Eigen::Isometry3d& T_lidar_imu) {
   const double start = std::min(from, stamp + t0), stop = std::max(to, stamp + t1);
   if (!(to > from) || !imu_covers(imu, start, stop)) return std::nullopt;
-  for (const ImuSample& s : imu)
+  // The accelerometer helps where it resolves the sweep: a speed change inside it. An INS reporting once a scan
+  // (KITTI's OXTS) does not (measured: worse than the velocity's change between sweeps).
+  int inside = 0;
+  for (const ImuSample& s : imu) {
     if (!s.orientation) return std::nullopt;
+    inside += s.stamp > stamp + t0 && s.stamp < stamp + t1;
+  }
+  if (inside < 2) return std::nullopt;
   const Eigen::Matrix3d R_li = T_lidar_imu.linear();
   const Eigen::Vector3d lever = T_lidar_imu.translation();  // the IMU's origin in the LiDAR frame
   const Eigen::Vector3d gravity(0.0, 0.0, -9.81);            // ENU, as the orientation's frame

@@ -64,8 +64,8 @@ Vector6d interval_twist(const Eigen::Isometry3d& a, double from, const Eigen::Is
 // With the IMU's accelerometer too (every sample with its orientation, which gives gravity): the LiDAR's motion
 // through the sweep (points timed t0 .. t1 from `stamp`) from the IMU's inertial motion since pose `a` at `from`,
 // the IMU's velocity there fixed so that the LiDAR reaches pose `b` at `to` (∫R(t)v(t)dt = a⁻¹b's translation);
-// the lever arm from T_lidar_imu (X_lidar = T · X_imu). nullopt when the IMU does not cover [from, stamp + t1] or
-// lacks orientations. `to` > `from`.
+// the lever arm from T_lidar_imu (X_lidar = T · X_imu). nullopt when the IMU does not cover [from, stamp + t1],
+// lacks orientations, or has fewer than two samples inside the sweep (it does not resolve it). `to` > `from`.
 std::optional<SweepMotion> inertial_sweep(const Eigen::Isometry3d& a, double from, const Eigen::Isometry3d& b,
                                           double to, const std::vector<ImuSample>& imu, double stamp, double t0,
                                           double t1, const Eigen::Isometry3d& T_lidar_imu);

@@ -25,16 +25,16 @@ namespace artslam {
 // The front end of paper Fig. 1, wired with register-and-dispatch (§II-B):
 //   scan ─► prefilter (parallel) ─┐
 //        └► pretracker ──guess────┴► [deskew] tracker (in scan order) ─► frames
-//   IMU ─► gyro (deskew only) ────┘                                  └► floor detector ─► keyframes (with floor)
+//   IMU ─► (deskew only) ─────────┘                                  └► floor detector ─► keyframes (with floor)
 // Its stages run on the executor it is given (core/pipeline/pipeline.hpp gives the whole pipeline's):
 // threaded, the modules run concurrently; sequential, the same wiring runs on the calling thread and is
 // bit-identical from run to run.
 //
-// Deskew (prefilter.deskew, core/filter/deskew.hpp): a filtered scan whose points carry times is moved to its
-// stamp in the tracker's stage, just before registration, along the tracker's motion guess (the pre-tracker's
-// motion, else constant motion), its rotation from the gyro when the IMU samples known by then cover the sweep.
-// The first scan has no motion to deskew by: it does not become the first keyframe (the second one does), so that
-// no keyframe keeps a skewed cloud.
+// Deskew (prefilter.deskew, core/filter/deskew.hpp, docs/frontend.md): a filtered scan whose points carry times is
+// moved to its stamp in the tracker's stage, just before registration, along the motion measured between the
+// middles of the last sweeps (at first the tracker's guess), with the IMU's gyro and accelerometer when the
+// samples known by then cover the sweep. The first scan has no motion to deskew by: it does not become the first
+// keyframe (the second one does, matched onto it), so that no keyframe keeps a skewed cloud.
 class FrontEnd {
  public:
   FrontEnd(const SlamConfig& config, Executor& executor,
@@ -45,7 +45,7 @@ class FrontEnd {
   // queued (blocking when the input queues are full). Throws std::invalid_argument on a gap. The executor's
   // run_until_idle() processes what was pushed (sequential mode does the work there).
   void push(ScanConstPtr scan);
-  // The IMU, in stamp order, for deskewing (its gyro): a scan uses the samples known when it reaches the tracker,
+  // The IMU, in stamp order, for deskewing: a scan uses the samples known when it reaches the tracker,
   // so the IMU must come before the scans it covers for runs to be repeatable (the offline run gives it first).
   void add_imu(const std::vector<ImuSample>& samples);
   // Core time of each deskew (ms), in scan order; read when idle.

@@ -57,8 +57,8 @@ struct DriveSetup {
 // been closed, together with exactly the fixes and samples stamped up to there: the back end's decisions
 // depend on the stamps alone, never on when the data arrived, so a drive read from files and the same drive
 // uploaded to a server (GPS first, last, or interleaved) give the same graph. The front end also takes the IMU,
-// to deskew scans whose points carry times with its gyro: that uses the samples known when a scan reaches the
-// tracker (core/pipeline/frontend.hpp), so there the IMU must come before the scans (as the offline run gives it).
+// to deskew scans whose points carry times: that uses the samples known when a scan reaches the tracker
+// (core/pipeline/frontend.hpp), so there the IMU must come before the scans (as the offline run gives it).
 class Pipeline {
  public:
   Pipeline(const SlamConfig& config, const DriveSetup& setup, PipelineSink& sink);
