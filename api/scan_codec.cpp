@@ -159,7 +159,7 @@ PointCloudPtr decode_compact_scan(std::string_view body, const std::string& name
   const auto need = [&](std::uint64_t bytes, const char* what) {
     if (size - p < bytes) throw IoError(name, std::string("compact scan: cut short in its ") + what);
   };
-  std::int64_t prev[3] = {0, 0, 0};
+  std::uint64_t prev[3] = {0, 0, 0};  // unsigned: a damaged body's gaps wrap instead of overflowing
   for (std::uint32_t i = 0; i < n; ++i)
     for (int a = 0; a < 3; ++a) {
       std::uint64_t v = 0;
@@ -169,8 +169,8 @@ PointCloudPtr decode_compact_scan(std::string_view body, const std::string& name
         v |= std::uint64_t{b & 0x7fu} << shift;
         if (!(b & 0x80)) break;
       }
-      prev[a] += unzigzag(v);
-      const double x = static_cast<double>(prev[a]) * quantum;
+      prev[a] += static_cast<std::uint64_t>(unzigzag(v));
+      const double x = static_cast<double>(static_cast<std::int64_t>(prev[a])) * quantum;
       if (!(std::abs(x) < 1e7)) throw IoError(name, "compact scan: point " + std::to_string(i) + " lies beyond 10^7 m");
       cloud->points[i][a] = static_cast<float>(x);
     }

@@ -104,9 +104,9 @@ sanitizer_build() {
   cmake --build "$dir" -j "$JOBS"
 }
 
-# Two accuracy tests take 12 of the run's 17 minutes under ASan (ten times their Release time) and go through
-# paths the shorter sim and server tests take too: they run in the Release build only.
-ASAN_SKIP='^(SessionProcessorSim\.OfflineAndStoreGiveTheSameTrajectoryAndLoopsWhateverTheGpsOrder|FrontEndSim\.LoopDriveMeetsAccuracyBoundThreadedAndSequential)$'
+# Long accuracy tests (ten times their Release time under ASan) whose paths the shorter sim and server tests
+# take too: they run in the Release build only. DeskewSim's bars are measured on gcc's Release build.
+ASAN_SKIP='^(SessionProcessorSim\.OfflineAndStoreGiveTheSameTrajectoryAndLoopsWhateverTheGpsOrder|FrontEndSim\.LoopDriveMeetsAccuracyBoundThreadedAndSequential|DeskewSim\..*)$'
 
 asan_tests() {
   local dir="${FUZZ_BUILD_DIR:-$ROOT/build-fuzz}"

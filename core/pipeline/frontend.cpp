@@ -107,7 +107,8 @@ Tracker::Output FrontEnd::track_deskewed(const Joined& in) {
   deferred_.reset();
   // The sweep's motion measured from middle b to c: the IMU's inertial motion when it has an accelerometer and
   // orientations, else the twist between them (core/filter/deskew.hpp).
-  const auto through = [&](const Middle* a, const Middle& b, const Middle& c) {
+  // t0, t1 copied in: clang 14 does not capture structured bindings.
+  const auto through = [&, t0 = t0, t1 = t1](const Middle* a, const Middle& b, const Middle& c) {
     if (auto inertial = inertial_sweep(b.pose, b.time, c.pose, c.time, in.imu, raw.stamp, t0, t1, T_lidar_imu_))
       return *inertial;
     return sweep_motion(twist_through(a, b, c, raw.stamp, in.imu), in.imu, raw.stamp, t0, t1, T_lidar_imu_.linear());
