@@ -135,7 +135,10 @@ tsan_tests() {
   export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$ROOT/tests/sanitizers/tsan.supp"
   cmake --build "$dir" -j "$JOBS" --target artslam_server_tests artslam_core_tests
   echo "== the server and dispatch tests under TSan ($dir)"
-  ctest --test-dir "$dir" -j "$JOBS" --output-on-failure --timeout 1800 -L server
+  # The two viewer tests that map a drive with the real pipeline run TBB loops: libtbb is uninstrumented, so
+  # TSan sees its task hand-offs as races (docs/hardening.md); they are left out.
+  ctest --test-dir "$dir" -j "$JOBS" --output-on-failure --timeout 1800 -L server \
+    -E '^ServerViewer\.(AMappedDrive|LargeAnswers)'
   ctest --test-dir "$dir" -j "$JOBS" --output-on-failure --timeout 600 -R '^Dispatch\.'
 }
 
