@@ -215,8 +215,6 @@ Dataset dataset_from_bags(const std::vector<BagReaderPtr>& bags, const fs::path&
   }
   if (scans.empty()) throw IoError(root, "topic " + lidar + " holds no scans");
 
-  std::vector<std::size_t> index(scans.size());
-  for (std::size_t i = 0; i < index.size(); ++i) index[i] = i;
   const auto name_of = [&](std::size_t k) { return bags[scans[k].bag]->file().string() + ": " + lidar + " message " + std::to_string(k); };
   std::vector<Located> sorted;
   std::vector<std::size_t> sorted_index;

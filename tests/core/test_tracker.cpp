@@ -60,6 +60,25 @@ PointCloudConstPtr observe(const std::vector<Eigen::Vector3d>& world, const Eige
 
 Scan make_scan(std::uint64_t seq, PointCloudConstPtr cloud) { return Scan{seq, 0.1 * static_cast<double>(seq), cloud}; }
 
+// The frames a front end with `config` gives for `scans` in `mode` (sequential: stepped after each scan).
+std::vector<FramePose> front_end_frames(const SlamConfig& config, ExecutionMode mode,
+                                        const std::vector<ScanConstPtr>& scans) {
+  Executor executor(mode);
+  FrontEnd fe(config, executor);
+  std::vector<FramePose> frames;
+  std::mutex m;
+  auto sub = fe.frames.subscribe([&](const FramePoseConstPtr& f) {
+    std::lock_guard lock(m);
+    frames.push_back(*f);
+  });
+  for (const auto& s : scans) {
+    fe.push(s);
+    if (mode == ExecutionMode::kSequential) executor.run_until_idle();
+  }
+  executor.drain();
+  return frames;
+}
+
 }  // namespace
 
 TEST(KeyframeRules, FireExactlyAtTheThresholds) {
@@ -187,20 +206,7 @@ TEST(FrontEnd, ThreadedAndSequentialAgreeAndSequentialIsBitIdentical) {
   auto run = [&](ExecutionMode mode) {
     SlamConfig config;
     config.floor.sensor_height = 1.7;
-    Executor executor(mode);
-    FrontEnd fe(config, executor);
-    std::vector<FramePose> frames;
-    std::mutex m;
-    auto sub = fe.frames.subscribe([&](const FramePoseConstPtr& f) {
-      std::lock_guard lock(m);
-      frames.push_back(*f);
-    });
-    for (const auto& s : scans) {
-      fe.push(s);
-      if (mode == ExecutionMode::kSequential) executor.run_until_idle();
-    }
-    executor.drain();
-    return frames;
+    return front_end_frames(config, mode, scans);
   };
   const auto a = run(ExecutionMode::kSequential), b = run(ExecutionMode::kSequential);
   const auto c = run(ExecutionMode::kThreaded);
@@ -246,20 +252,7 @@ TEST(FrontEnd, DeskewsTimedScansBitIdenticallyAndBetterThanWithout) {
     SlamConfig config;
     config.floor.enabled = false;
     config.prefilter.deskew = deskew;
-    Executor executor(mode);
-    FrontEnd fe(config, executor);
-    std::vector<FramePose> frames;
-    std::mutex m;
-    auto sub = fe.frames.subscribe([&](const FramePoseConstPtr& f) {
-      std::lock_guard lock(m);
-      frames.push_back(*f);
-    });
-    for (const auto& s : scans) {
-      fe.push(s);
-      if (mode == ExecutionMode::kSequential) executor.run_until_idle();
-    }
-    executor.drain();
-    return frames;
+    return front_end_frames(config, mode, scans);
   };
   const auto a = run(ExecutionMode::kSequential, DeskewMode::kAuto), b = run(ExecutionMode::kSequential, DeskewMode::kAuto);
   const auto c = run(ExecutionMode::kThreaded, DeskewMode::kAuto);
