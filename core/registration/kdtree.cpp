@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <limits>
 #include <numeric>
 
@@ -22,19 +23,22 @@ struct NearestResult {
   }
 };
 
-// The k nearest, kept sorted by insertion (k is small: ~20).
+// The k nearest, kept sorted by insertion (k is small: ~20). Each entry packs the squared distance's bits
+// (a non-negative float orders as its bits do) above the point's index: one word moves per shift, and ties in
+// distance are ordered by index, whatever order the leaves were visited in.
 struct KnnResult {
   std::size_t k;
+  std::uint64_t* keys;
   std::size_t count = 0;
-  std::uint32_t* indices;
-  float* sq;
-  float worst() const { return count < k ? std::numeric_limits<float>::infinity() : sq[k - 1]; }
+  float worst_ = std::numeric_limits<float>::infinity();
+  float worst() const { return worst_; }
   void add(float d, std::uint32_t i) {
-    if (count == k && d >= sq[k - 1]) return;
+    if (!(d < worst_)) return;
+    const std::uint64_t key = std::uint64_t{std::bit_cast<std::uint32_t>(d)} << 32 | i;
     std::size_t j = count < k ? count++ : k - 1;
-    for (; j > 0 && sq[j - 1] > d; --j) sq[j] = sq[j - 1], indices[j] = indices[j - 1];
-    sq[j] = d;
-    indices[j] = i;
+    for (; j > 0 && keys[j - 1] > key; --j) keys[j] = keys[j - 1];
+    keys[j] = key;
+    if (count == k) worst_ = std::bit_cast<float>(static_cast<std::uint32_t>(keys[k - 1] >> 32));
   }
 };
 
@@ -116,8 +120,14 @@ std::size_t KdTree::knn(const Eigen::Vector3f& query, std::size_t k, std::vector
   indices.resize(k);
   sq_dists.resize(k);
   if (k == 0) return 0;
-  KnnResult result{k, 0, indices.data(), sq_dists.data()};
+  std::array<std::uint64_t, 64> small;
+  std::vector<std::uint64_t> large(k > small.size() ? k : 0);
+  KnnResult result{k, k > small.size() ? large.data() : small.data()};
   search(query, result);
+  for (std::size_t j = 0; j < k; ++j) {
+    indices[j] = static_cast<std::uint32_t>(result.keys[j]);
+    sq_dists[j] = std::bit_cast<float>(static_cast<std::uint32_t>(result.keys[j] >> 32));
+  }
   return k;
 }
 

@@ -22,7 +22,8 @@ class KdTree {
   const std::vector<std::uint32_t>& spatial_order() const { return index_; }
 
   // The k nearest points, nearest first (fewer if the tree has fewer). Squared distances in m².
-  // Returns the number found; `indices` and `sq_dists` are resized to it.
+  // Returns the number found; `indices` and `sq_dists` are resized to it. Equal distances come in index
+  // order.
   std::size_t knn(const Eigen::Vector3f& query, std::size_t k, std::vector<std::uint32_t>& indices,
                   std::vector<float>& sq_dists) const;
 

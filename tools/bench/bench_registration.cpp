@@ -168,11 +168,11 @@ int main(int argc, char** argv) {
                  rotation_deg(pair.reference, pair.tight));
   }
   for (const auto& pair : pairs) {
-    std::set<RegistrationMethod> prepared;  // once per method; PCL's prepares inside align()
+    std::set<std::pair<RegistrationMethod, int>> prepared;  // once per method and thread count; PCL's prepares inside align()
     for (const auto& v : all) {
       const bool ours = v.config.method != RegistrationMethod::kPclGicp && v.config.method != RegistrationMethod::kPclIcp &&
                         v.config.method != RegistrationMethod::kPclNdt;
-      if (ours && prepared.insert(v.config.method).second)
+      if (ours && prepared.insert({v.config.method, v.config.threads}).second)
         benchmark::RegisterBenchmark(("BM_Prepare/" + pair.name + "/" + v.name).c_str(),
                                      [&](benchmark::State& s) { BM_Prepare(s, pair, v.config); })
             ->Unit(benchmark::kMillisecond)
