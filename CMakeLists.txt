@@ -51,6 +51,8 @@ if(ARTSLAM_TSAN)
   endif()
   add_compile_options(-fsanitize=thread -fno-omit-frame-pointer -g)
   add_link_options(-fsanitize=thread)
+  # Every program runs TBB on one thread (tests/sanitizers/serial_tbb.cpp says why); artslam_core adds it.
+  set(ARTSLAM_TSAN_SERIAL_TBB ${CMAKE_SOURCE_DIR}/tests/sanitizers/serial_tbb.cpp)
 endif()
 
 find_program(CCACHE_PROGRAM ccache)

@@ -1,6 +1,16 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# Child-process deadlines in the tests are multiplied by this: sanitizer builds run every program slower
+# (TSan's `artslam sim` of the process tests outlasted their Release deadlines).
+if(ARTSLAM_TSAN)
+  set(ARTSLAM_TEST_SLOWDOWN 10)
+elseif(ARTSLAM_FUZZ)
+  set(ARTSLAM_TEST_SLOWDOWN 3)
+else()
+  set(ARTSLAM_TEST_SLOWDOWN 1)
+endif()
+
 # One test program per library keeps link time low; every .cpp in the folder is a test file.
 # Helper programs (tests/<dir>/*_writer.cpp, with their own main) are not test files.
 function(artslam_test_suite name dir)
@@ -9,7 +19,7 @@ function(artslam_test_suite name dir)
   add_executable(${name} ${sources})
   target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest_main GTest::gmock artslam_warnings)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_compile_definitions(${name} PRIVATE
+  target_compile_definitions(${name} PRIVATE ARTSLAM_TEST_SLOWDOWN=${ARTSLAM_TEST_SLOWDOWN}
     ARTSLAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}" ARTSLAM_FIXTURES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fixtures")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120 PROPERTIES LABELS ${dir})
 endfunction()

@@ -4,7 +4,7 @@
 #   tools/dev.sh test   set up, build, and run the whole test suite (then again in the ASan+UBSan build, with
 #                       the fuzz harnesses)
 #   tools/dev.sh asan   the suite and the fuzz harnesses in the ASan + UBSan build only
-#   tools/dev.sh tsan   the server and dispatch tests in the TSan build only
+#   tools/dev.sh tsan   the core and server tests in the TSan build only
 # Environment: BUILD_DIR (default build), JOBS (default 2), PREFIX (default install).
 set -euo pipefail
 
@@ -127,19 +127,17 @@ asan_tests() {
   fi
 }
 
-# A ThreadSanitizer build (issue 14): the server's tests (in-process and as processes) and the dispatch tests.
+# A ThreadSanitizer build (issue 14): the core tests (the pipeline's threads) and the server's tests (in-process
+# and as processes). TBB runs on one thread there (tests/sanitizers/serial_tbb.cpp); child-process deadlines are
+# scaled (ARTSLAM_TEST_SLOWDOWN).
 tsan_tests() {
   local dir="${TSAN_BUILD_DIR:-$ROOT/build-tsan}"
   cmake -S "$ROOT" -B "$dir" -DCMAKE_BUILD_TYPE=Release -DARTSLAM_BUILD_BENCHMARKS=OFF -DARTSLAM_TSAN=ON >/dev/null
   # The options before the build: listing a test program's tests (gtest discovery, at link time) runs it too.
   export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$ROOT/tests/sanitizers/tsan.supp"
-  cmake --build "$dir" -j "$JOBS" --target artslam_server_tests artslam_core_tests
-  echo "== the server and dispatch tests under TSan ($dir)"
-  # The two viewer tests that map a drive with the real pipeline run TBB loops: libtbb is uninstrumented, so
-  # TSan sees its task hand-offs as races (docs/hardening.md); they are left out.
-  ctest --test-dir "$dir" -j "$JOBS" --output-on-failure --timeout 1800 -L server \
-    -E '^ServerViewer\.(AMappedDrive|LargeAnswers)'
-  ctest --test-dir "$dir" -j "$JOBS" --output-on-failure --timeout 600 -R '^Dispatch\.'
+  cmake --build "$dir" -j "$JOBS" --target artslam_server_tests artslam_core_tests artslam artslam-server
+  echo "== the core and server tests under TSan ($dir)"
+  ctest --test-dir "$dir" -j "$JOBS" --output-on-failure --timeout 3600 -L '^(core|server)$' -LE browser
 }
 
 run_tests() {

@@ -60,13 +60,17 @@ class ChildProcess {
   ChildProcess(const ChildProcess&) = delete;
   ChildProcess& operator=(const ChildProcess&) = delete;
 
+  // How much slower the programs run in this build (ARTSLAM_TEST_SLOWDOWN: sanitizer builds).
+  static constexpr int kSlowdown = ARTSLAM_TEST_SLOWDOWN;
+
   pid_t pid() const { return pid_; }
   void signal(int sig) const { ::kill(pid_, sig); }
 
-  // The exit status once the process ended (-signal if a signal ended it), or nothing after `timeout`.
+  // The exit status once the process ended (-signal if a signal ended it), or nothing after `timeout`
+  // (times the sanitizer build's slowdown: the programs run instrumented too).
   std::optional<int> wait(std::chrono::milliseconds timeout) {
     if (exited_) return code_;
-    const auto end = std::chrono::steady_clock::now() + timeout;
+    const auto end = std::chrono::steady_clock::now() + timeout * kSlowdown;
     for (;;) {
       int status = 0;
       if (::waitpid(pid_, &status, WNOHANG) == pid_) {
@@ -84,7 +88,7 @@ class ChildProcess {
 
   // Waits for a line of stdout starting with `prefix`; returns the rest of it ("" on timeout or exit).
   std::string wait_for_line(const std::string& prefix, std::chrono::milliseconds timeout) {
-    const auto end = std::chrono::steady_clock::now() + timeout;
+    const auto end = std::chrono::steady_clock::now() + timeout * kSlowdown;
     while (std::chrono::steady_clock::now() < end) {
       const std::string text = out();
       const auto at = text.find(prefix);
