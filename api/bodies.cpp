@@ -10,6 +10,7 @@
 #include "core/io/cloud_io.hpp"
 #include "core/io/io_error.hpp"
 #include "core/io/oxts.hpp"
+#include "core/io/point_times.hpp"
 #include "core/types/sensor_checks.hpp"
 
 namespace artslam::api {
@@ -52,7 +53,12 @@ ScanUpload decode_scan_body(std::string_view body, CloudFormat format, std::uint
   try {
     switch (format) {
       case CloudFormat::kKittiBin: upload.cloud = parse_kitti_bin(body, name, &report); break;
-      case CloudFormat::kPcd: upload.cloud = parse_pcd(body, name, &report); break;
+      case CloudFormat::kPcd: {
+        auto cloud = parse_pcd(body, name, &report);
+        if (report.time_origin) anchor_point_times(*cloud, *report.time_origin, stamp);
+        upload.cloud = std::move(cloud);
+        break;
+      }
       case CloudFormat::kCompact: upload.cloud = decode_compact_scan(body, name); break;
     }
   } catch (const IoError& e) {

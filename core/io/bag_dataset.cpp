@@ -38,7 +38,7 @@ std::string describe_fields(const PointCloud2Msg& cloud) {
   static const char* kTypes[] = {"?", "int8", "uint8", "int16", "uint16", "int32", "uint32", "float32", "float64"};
   std::string s;
   for (const auto& f : cloud.fields) s += (s.empty() ? "" : " ") + f.name + ":" + kTypes[f.datatype <= 8 ? f.datatype : 0];
-  if (const auto t = point_time_field(cloud.fields); t != PointTimeField::kNone)
+  if (const auto t = point_time_field(cloud.fields).kind; t != PointTimeField::kNone)
     s += "; per-point time: " + std::string(to_string(t));
   return s + "; frame " + cloud.frame_id;
 }

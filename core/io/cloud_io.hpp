@@ -1,6 +1,7 @@
 #pragma once
 #include <cstddef>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <string_view>
 
@@ -13,6 +14,10 @@ namespace artslam {
 struct CloudReadReport {
   std::size_t points_in_file = 0;
   std::size_t dropped_nonfinite = 0;
+  // Set when the file's point times are absolute and it has no stamp to make them relative to (a PCD of a Hesai
+  // scan): the cloud's times count from this absolute time; anchor_point_times (point_times.hpp) moves them to
+  // the scan's stamp.
+  std::optional<double> time_origin;
 };
 
 // KITTI Velodyne .bin: little-endian float32 x, y, z, reflectance; 16 bytes a point, no header.
@@ -28,7 +33,9 @@ PointCloudPtr read_kitti_bin(const std::filesystem::path& file, const std::files
 std::string kitti_bin_bytes(const PointCloud& cloud);
 
 // PCD (ascii, binary, binary_compressed) and PLY (ascii, binary), through PCL. Fields x, y, z are
-// required (float32 or float64); intensity is taken from `intensity`, `reflectance` or `i` if present.
+// required (float32 or float64); intensity is taken from `intensity`, `reflectance` or `i` if present, per-point
+// times from the drivers' fields (point_times.hpp: Velodyne `time`, Ouster `t`, Hesai `timestamp`, Livox
+// `offset_time`). write_pcd writes x y z intensity, and a float32 `time` when the cloud has times.
 PointCloudPtr read_pcd(const std::filesystem::path& file, CloudReadReport* report = nullptr);
 PointCloudPtr read_ply(const std::filesystem::path& file, CloudReadReport* report = nullptr);
 

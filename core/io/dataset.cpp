@@ -1,9 +1,13 @@
 #include "core/io/dataset.hpp"
 
+#include "core/io/point_times.hpp"
+
 #include <algorithm>
 
 #include "core/io/io_error.hpp"
 #include "core/io/kitti_calib.hpp"
+#include "core/io/pcd_header.hpp"
+#include "core/io/point_times.hpp"
 #include "core/io/ros2_bag.hpp"
 #include "core/io/rosbag1.hpp"
 #include "core/io/text_parse.hpp"
@@ -195,11 +199,32 @@ Dataset open_kitti_raw(const fs::path& root) {
   return d;
 }
 
+// The first scan's fields as its header gives them (`artslam info`), with the per-point time convention found.
+std::string describe_pcd_fields(const fs::path& file) {
+  const PcdHeader h = check_pcd_file(file);
+  std::string s;
+  std::vector<NamedField> named;
+  for (std::size_t i = 0; i < h.fields.size(); ++i) {
+    s += (s.empty() ? "" : " ") + h.fields[i] + ":" + h.types[i] + std::to_string(h.sizes[i]);
+    // PCD's type letter and size as a PointField datatype code (INT8 1 .. FLOAT64 8).
+    const int size = h.sizes[i];
+    const int code = h.types[i] == 'F' ? (size == 8 ? 8 : 7)
+                     : h.types[i] == 'U' ? (size == 1 ? 2 : size == 2 ? 4 : 6)
+                                         : (size == 1 ? 1 : size == 2 ? 3 : 5);
+    named.push_back({h.fields[i], static_cast<std::uint8_t>(code)});
+  }
+  if (const auto t = find_point_time_field(named).kind; t != PointTimeField::kNone)
+    s += "; per-point time: " + std::string(to_string(t));
+  return s;
+}
+
 Dataset open_pcd_folder(const fs::path& root) {
   Dataset d;
   d.kind = DatasetKind::kPcdFolder;
   d.root = root;
-  d.scans = scan_files(files_with_extension(root, ".pcd"));
+  const auto files = files_with_extension(root, ".pcd");
+  if (!files.empty()) d.scan_fields = describe_pcd_fields(files.front());
+  d.scans = scan_files(files);
   read_times_or_assume(d, root / "times.txt");
   find_lidar_ground_truth(d);
   return d;
@@ -264,7 +289,11 @@ Scan Dataset::load_scan(std::size_t i, CloudReadReport* report) const {
   Scan scan;
   scan.seq = i;
   scan.stamp = stamps[i];
-  scan.cloud = scans->read(i, report);
+  CloudReadReport own;
+  if (!report) report = &own;
+  auto cloud = scans->read(i, report);
+  if (report->time_origin) anchor_point_times(*cloud, *report->time_origin, scan.stamp);
+  scan.cloud = std::move(cloud);
   return scan;
 }
 

@@ -36,7 +36,7 @@ PointCloudPtr cloud_from_records(const float* raw, std::size_t n, CloudReadRepor
     cloud->intensity.push_back(std::isfinite(p[3]) ? p[3] : 0.f);
     if (times) cloud->time.push_back(std::isfinite(times[i]) ? times[i] : 0.f);
   }
-  if (report) *report = {n, dropped};
+  if (report) *report = {n, dropped, std::nullopt};
   return cloud;
 }
 

@@ -13,6 +13,7 @@
 #include "core/io/io_error.hpp"
 #include "core/io/text_parse.hpp"
 #include "core/io/pcd_header.hpp"
+#include "core/io/point_times.hpp"
 
 namespace artslam {
 
@@ -58,16 +59,22 @@ PointCloudPtr from_blob(const std::filesystem::path& file, const pcl::PCLPointCl
     if (f->datatype != pcl::PCLPointField::FLOAT32 && f->datatype != pcl::PCLPointField::FLOAT64)
       throw IoError(file, "field '" + f->name + "' must be float32 or float64");
   const auto* fi = find_field(blob, {"intensity", "reflectance", "i", "remission"});
+  std::vector<NamedField> named;
+  for (const auto& f : blob.fields) named.push_back({f.name, f.datatype});
+  const PointTimeSpec time_spec = find_point_time_field(named);
+  const auto* ft = time_spec.kind == PointTimeField::kNone ? nullptr : &blob.fields[time_spec.field];
   const std::size_t n = static_cast<std::size_t>(blob.width) * blob.height;
   if (blob.data.size() < n * blob.point_step)
     throw IoError(file, "data holds " + std::to_string(blob.data.size()) + " bytes, " +
                             std::to_string(n) + " points need " + std::to_string(n * blob.point_step));
-  for (const auto* f : {fx, fy, fz, fi})
+  for (const auto* f : {fx, fy, fz, fi, ft})
     if (f && f->offset + field_size(f->datatype) > blob.point_step)
       throw IoError(file, "field '" + f->name + "' lies outside the point record");
 
   auto cloud = std::make_shared<PointCloud>();
   cloud->reserve(n, fi != nullptr);
+  if (ft) cloud->time.reserve(n);
+  std::vector<double> absolute;  // absolute times, made relative to their earliest below
   std::size_t dropped = 0;
   for (std::size_t i = 0; i < n; ++i) {
     const std::uint8_t* rec = blob.data.data() + i * blob.point_step;
@@ -83,15 +90,27 @@ PointCloudPtr from_blob(const std::filesystem::path& file, const pcl::PCLPointCl
       const double v = read_value(rec + fi->offset, fi->datatype);
       cloud->intensity.push_back(std::isfinite(v) ? static_cast<float>(v) : 0.f);
     }
+    if (ft) {
+      const double t = point_time_seconds(time_spec.kind, read_value(rec + ft->offset, ft->datatype));
+      if (is_absolute(time_spec.kind)) absolute.push_back(t);
+      else cloud->time.push_back(std::isfinite(t) ? static_cast<float>(t) : 0.f);
+    }
   }
-  if (report) *report = {n, dropped};
+  std::optional<double> origin;
+  if (!absolute.empty()) {
+    for (const double t : absolute)
+      if (std::isfinite(t) && (!origin || t < *origin)) origin = t;
+    for (const double t : absolute) cloud->time.push_back(std::isfinite(t) ? static_cast<float>(t - *origin) : 0.f);
+  }
+  if (report) *report = {n, dropped, origin};
   return cloud;
 }
 
 pcl::PCLPointCloud2 to_blob(const PointCloud& cloud) {
   pcl::PCLPointCloud2 blob;
-  const char* names[] = {"x", "y", "z", "intensity"};
-  for (std::uint32_t k = 0; k < 4; ++k) {
+  const char* names[] = {"x", "y", "z", "intensity", "time"};
+  const std::uint32_t fields = cloud.has_time() ? 5 : 4;
+  for (std::uint32_t k = 0; k < fields; ++k) {
     pcl::PCLPointField f;
     f.name = names[k];
     f.offset = 4 * k;
@@ -99,16 +118,16 @@ pcl::PCLPointCloud2 to_blob(const PointCloud& cloud) {
     f.count = 1;
     blob.fields.push_back(f);
   }
-  blob.point_step = 16;
+  blob.point_step = 4 * fields;
   blob.width = static_cast<std::uint32_t>(cloud.size());
   blob.height = 1;
   blob.row_step = blob.point_step * blob.width;
   blob.is_dense = true;
   blob.data.resize(static_cast<std::size_t>(blob.row_step));
   for (std::size_t i = 0; i < cloud.size(); ++i) {
-    float rec[4] = {cloud.points[i].x(), cloud.points[i].y(), cloud.points[i].z(),
-                    cloud.has_intensity() ? cloud.intensity[i] : 0.f};
-    std::memcpy(blob.data.data() + 16 * i, rec, 16);
+    const float rec[5] = {cloud.points[i].x(), cloud.points[i].y(), cloud.points[i].z(),
+                          cloud.has_intensity() ? cloud.intensity[i] : 0.f, cloud.has_time() ? cloud.time[i] : 0.f};
+    std::memcpy(blob.data.data() + blob.point_step * i, rec, blob.point_step);
   }
   return blob;
 }

@@ -56,25 +56,10 @@ double value(const std::uint8_t* p, std::uint8_t datatype, bool swap) {
 
 }  // namespace
 
-std::string_view to_string(PointTimeField f) {
-  switch (f) {
-    case PointTimeField::kNone: return "none";
-    case PointTimeField::kVelodyneTime: return "time (float32 s from the stamp, Velodyne)";
-    case PointTimeField::kOusterT: return "t (uint32 ns from the stamp, Ouster)";
-    case PointTimeField::kHesaiTimestamp: return "timestamp (float64 s, absolute, Hesai)";
-    case PointTimeField::kLivoxOffsetTime: return "offset_time (uint32 ns from the stamp, Livox)";
-  }
-  return "unknown";
-}
-
-PointTimeField point_time_field(const std::vector<PointField2>& fields) {
-  for (const auto& f : fields) {
-    if (f.name == "time" && f.datatype == 7) return PointTimeField::kVelodyneTime;
-    if (f.name == "t" && f.datatype == 6) return PointTimeField::kOusterT;
-    if (f.name == "timestamp" && f.datatype == 8) return PointTimeField::kHesaiTimestamp;
-    if (f.name == "offset_time" && f.datatype == 6) return PointTimeField::kLivoxOffsetTime;
-  }
-  return PointTimeField::kNone;
+PointTimeSpec point_time_field(const std::vector<PointField2>& fields) {
+  std::vector<NamedField> named;
+  for (const auto& f : fields) named.push_back({f.name, f.datatype});
+  return find_point_time_field(named);
 }
 
 PointCloudPtr cloud_from_pointcloud2(const PointCloud2Msg& msg, const std::string& name, CloudReadReport* report) {
@@ -86,10 +71,8 @@ PointCloudPtr cloud_from_pointcloud2(const PointCloud2Msg& msg, const std::strin
     if (f->datatype != 7 && f->datatype != 8) throw IoError(name, "field '" + f->name + "' must be float32 or float64");
   const auto* fi = find(msg.fields, {"intensity", "reflectivity", "i"});
   if (fi && fi->datatype != 7 && fi->datatype != 2 && fi->datatype != 4) fi = nullptr;  // a type we do not read
-  const PointTimeField time_kind = point_time_field(msg.fields);
-  const PointField2* ft = time_kind == PointTimeField::kNone
-                              ? nullptr
-                              : find(msg.fields, {"time", "t", "timestamp", "offset_time"});
+  const PointTimeSpec time_spec = point_time_field(msg.fields);
+  const PointField2* ft = time_spec.kind == PointTimeField::kNone ? nullptr : &msg.fields[time_spec.field];
   for (const auto* f : {fx, fy, fz, fi, ft})
     if (f && (size_of(f->datatype) == 0 || std::uint64_t{f->offset} + size_of(f->datatype) > msg.point_step))
       throw IoError(name, "field '" + f->name + "' lies outside the point record (point_step " +
@@ -121,19 +104,12 @@ PointCloudPtr cloud_from_pointcloud2(const PointCloud2Msg& msg, const std::strin
         cloud->intensity.push_back(std::isfinite(v) ? static_cast<float>(v) : 0.f);
       }
       if (ft) {
-        const double v = value(rec + ft->offset, ft->datatype, swap);
-        double t = 0;
-        switch (time_kind) {
-          case PointTimeField::kVelodyneTime: t = v; break;
-          case PointTimeField::kOusterT:
-          case PointTimeField::kLivoxOffsetTime: t = v * 1e-9; break;
-          case PointTimeField::kHesaiTimestamp: t = v - msg.stamp; break;
-          case PointTimeField::kNone: break;
-        }
+        const double t = point_time_seconds(time_spec.kind, value(rec + ft->offset, ft->datatype, swap)) -
+                         (is_absolute(time_spec.kind) ? msg.stamp : 0.0);
         cloud->time.push_back(std::isfinite(t) ? static_cast<float>(t) : 0.f);
       }
     }
-  if (report) *report = {static_cast<std::size_t>(n), dropped};
+  if (report) *report = {static_cast<std::size_t>(n), dropped, std::nullopt};
   return cloud;
 }
 

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "core/io/cloud_io.hpp"
+#include "core/io/point_times.hpp"
 #include "core/types/point_cloud.hpp"
 #include "core/types/sensors.hpp"
 
@@ -33,10 +34,8 @@ struct PointCloud2Msg {
   std::span<const std::uint8_t> data;
 };
 
-// How a cloud's points carry their times: the usual conventions, found by field name and type.
-enum class PointTimeField { kNone, kVelodyneTime, kOusterT, kHesaiTimestamp, kLivoxOffsetTime };
-std::string_view to_string(PointTimeField f);
-PointTimeField point_time_field(const std::vector<PointField2>& fields);
+// How a cloud's points carry their times (core/io/point_times.hpp).
+PointTimeSpec point_time_field(const std::vector<PointField2>& fields);
 
 // The points (x, y, z float32 or float64; intensity from `intensity`, `reflectivity` or `i` as float32, uint8 or
 // uint16; per-point time, relative to the stamp, when a time field is there). Non-finite points are dropped and

@@ -156,3 +156,15 @@ TEST_F(CompactRoutes, TheServerListsCompactScansAndAClientsCompactUploadArrivesA
   ASSERT_TRUE(r);
   EXPECT_EQ(r->status, 201) << r->body;
 }
+
+// A PCD body uploaded as it was exported from a Hesai bag: its absolute point times become times from the stamp
+// the upload gives the scan.
+TEST(ScanBodies, APcdBodysAbsolutePointTimesCountFromTheUploadsStamp) {
+  const std::string body =
+      "VERSION 0.7\nFIELDS x y z timestamp\nSIZE 4 4 4 8\nTYPE F F F F\nCOUNT 1 1 1 1\nWIDTH 2\nHEIGHT 1\n"
+      "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 2\nDATA ascii\n1 0 0 1700000000.00\n0 1 0 1700000000.08\n";
+  const auto upload = api::decode_scan_body(body, api::CloudFormat::kPcd, 3, 1700000000.05);
+  ASSERT_TRUE(upload.cloud->has_time());
+  EXPECT_NEAR(upload.cloud->time[0], -0.05, 1e-6);
+  EXPECT_NEAR(upload.cloud->time[1], 0.03, 1e-6);
+}

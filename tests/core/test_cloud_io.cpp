@@ -7,6 +7,7 @@
 
 #include "core/io/cloud_io.hpp"
 #include "core/io/io_error.hpp"
+#include "core/io/point_times.hpp"
 #include "core/io/text_parse.hpp"
 #include "core/io/trajectory_io.hpp"
 #include "temp_dir.hpp"
@@ -105,6 +106,63 @@ TEST(CloudIo, PcdWithoutIntensityAndWithNaNFromText) {
   EXPECT_FALSE(cloud->has_intensity());
   EXPECT_EQ(cloud->points[1], Eigen::Vector3f(4, 5, 6));
   EXPECT_EQ(report.dropped_nonfinite, 1u);
+}
+
+// Scans exported from bags as PCD keep their drivers' per-point time fields; headers written here by hand, as a
+// bag-to-PCD tool writes them (fields in the driver's order, time among them).
+TEST(CloudIo, PcdPointTimesAreReadInEachDriversConvention) {
+  TempDir dir;
+  const auto pcd = [&](const std::string& name, const std::string& fields, const std::string& sizes,
+                       const std::string& types, const std::string& rows) {
+    write_text(dir / name, "VERSION 0.7\nFIELDS " + fields + "\nSIZE " + sizes + "\nTYPE " + types +
+                               "\nCOUNT 1 1 1 1 1\nWIDTH 3\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 3\nDATA ascii\n" + rows);
+    return dir / name;
+  };
+  // Velodyne: float32 seconds from the stamp, after the ring.
+  auto cloud = read_pcd(pcd("velodyne.pcd", "x y z ring time", "4 4 4 2 4", "F F F U F",
+                            "1 0 0 3 -0.05\n2 0 0 4 0\n3 0 0 5 0.025\n"));
+  ASSERT_TRUE(cloud->has_time());
+  EXPECT_FLOAT_EQ(cloud->time[0], -0.05f);
+  EXPECT_FLOAT_EQ(cloud->time[2], 0.025f);
+  // Ouster: uint32 nanoseconds; a float `t` would be another convention's, so it is not taken for one.
+  cloud = read_pcd(pcd("ouster.pcd", "x y z intensity t", "4 4 4 4 4", "F F F F U",
+                       "1 0 0 7 0\n2 0 0 8 50000000\n3 0 0 9 99000000\n"));
+  ASSERT_TRUE(cloud->has_time());
+  EXPECT_FLOAT_EQ(cloud->time[1], 0.05f);
+  EXPECT_FLOAT_EQ(cloud->intensity[2], 9.f);
+  EXPECT_FALSE(read_pcd(pcd("float_t.pcd", "x y z intensity t", "4 4 4 4 4", "F F F F F", "1 0 0 7 0\n2 0 0 8 0.5\n3 0 0 9 1\n"))
+                   ->has_time());
+  // Livox: uint32 offset_time in ns.
+  cloud = read_pcd(pcd("livox.pcd", "x y z reflectivity offset_time", "4 4 4 1 4", "F F F U U",
+                       "1 0 0 1 1000\n2 0 0 2 2000\n3 0 0 3 3000\n"));
+  EXPECT_FLOAT_EQ(cloud->time[2], 3e-6f);
+  // Hesai: float64 absolute seconds. A PCD has no stamp: the times count from their earliest, and the report says
+  // which absolute time that is; anchor_point_times moves them to the scan's stamp.
+  CloudReadReport report;
+  cloud = read_pcd(pcd("hesai.pcd", "x y z intensity timestamp", "4 4 4 4 8", "F F F F F",
+                       "1 0 0 7 1700000000.25\n2 0 0 8 1700000000.20\n3 0 0 9 1700000000.30\n"),
+                   &report);
+  ASSERT_TRUE(report.time_origin.has_value());
+  EXPECT_DOUBLE_EQ(*report.time_origin, 1700000000.20);
+  EXPECT_NEAR(cloud->time[0], 0.05f, 1e-6f);
+  anchor_point_times(*cloud, *report.time_origin, 1700000000.30);  // stamped at the sweep's end
+  EXPECT_NEAR(cloud->time[0], -0.05f, 1e-6f);
+  EXPECT_NEAR(cloud->time[1], -0.10f, 1e-6f);
+  EXPECT_NEAR(cloud->time[2], 0.f, 1e-6f);
+}
+
+TEST(CloudIo, PcdWritesPointTimesAndReadsThemBack) {
+  TempDir dir;
+  auto cloud = make_cloud(100);
+  for (std::size_t i = 0; i < cloud.size(); ++i) cloud.time.push_back(static_cast<float>(i) * 1e-3f - 0.05f);
+  for (auto enc : {PcdEncoding::kAscii, PcdEncoding::kBinaryCompressed}) {
+    const auto file = dir / ("timed" + std::to_string(static_cast<int>(enc)) + ".pcd");
+    write_pcd(file, cloud, enc);
+    const auto back = read_pcd(file);
+    expect_same(cloud, *back, enc == PcdEncoding::kAscii ? 1e-5f : 0.f);
+    ASSERT_EQ(back->time.size(), cloud.size());
+    for (std::size_t i = 0; i < cloud.size(); ++i) EXPECT_NEAR(back->time[i], cloud.time[i], 1e-7f);
+  }
 }
 
 TEST(CloudIo, TruncatedPcdIsAnErrorNamingTheFile) {

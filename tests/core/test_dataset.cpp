@@ -155,6 +155,26 @@ TEST(Dataset, PcdFolderAssumesTenHertzWithAWarning) {
   EXPECT_NEAR(d.duration(), 0.6, 1e-12);
 }
 
+// A Hesai drive exported to PCD: absolute point times, the scans stamped by times.txt; load_scan gives times from
+// each scan's own stamp, and `artslam info` names the convention.
+TEST(Dataset, PcdFolderWithAbsolutePointTimesIsTimedFromEachStamp) {
+  TempDir dir;
+  for (int i = 0; i < 2; ++i) {
+    const double end = 100.1 + 0.1 * i;  // each sweep stamped at its end
+    write_text(dir / ("s" + std::to_string(i) + ".pcd"),
+               "VERSION 0.7\nFIELDS x y z intensity timestamp\nSIZE 4 4 4 4 8\nTYPE F F F F F\nCOUNT 1 1 1 1 1\n"
+               "WIDTH 2\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 2\nDATA ascii\n"
+               "5 0 0 1 " + std::to_string(end - 0.1) + "\n0 5 0 1 " + std::to_string(end - 0.025) + "\n");
+  }
+  write_text(dir / "times.txt", "100.1\n100.2\n");
+  const auto d = open_dataset(dir.path());
+  EXPECT_THAT(d.scan_fields, HasSubstr("timestamp:F8; per-point time: timestamp (float64 s, absolute, Hesai)"));
+  const auto scan = d.load_scan(1);
+  ASSERT_TRUE(scan.cloud->has_time());
+  EXPECT_NEAR(scan.cloud->time[0], -0.1, 1e-5);
+  EXPECT_NEAR(scan.cloud->time[1], -0.025, 1e-5);
+}
+
 TEST(Dataset, TimestampsGoingBackwardsAreAnErrorWithTheLine) {
   TempDir dir;
   const auto seq = make_odometry_sequence(dir.path(), 4);

@@ -44,7 +44,7 @@ TEST(RosMessages, APointCloud2OfAnyLayoutReadsItsPointsIntensityAndTimes) {
   data.resize(240);
   put<double>(data, 40 * 4, std::numeric_limits<double>::quiet_NaN());  // dropped and counted
   m.data = data;
-  EXPECT_EQ(point_time_field(m.fields), PointTimeField::kOusterT);
+  EXPECT_EQ(point_time_field(m.fields).kind, PointTimeField::kOusterT);
   CloudReadReport report;
   const auto c = cloud_from_pointcloud2(m, "cloud", &report);
   ASSERT_EQ(c->size(), 5u);
