@@ -9,6 +9,7 @@
 #include "server/log.hpp"
 #include "server/server_app.hpp"
 #include "server/server_config.hpp"
+#include "storage/open_map_store.hpp"
 
 // artslam-server -c configs/server.yaml [--host H] [--port P] [--store PATH] [--token T | --token-file F]
 // Prints "listening on http://HOST:PORT" once it serves; SIGTERM or SIGINT stop it cleanly (issue 7).
@@ -23,7 +24,7 @@ int main(int argc, char** argv) {
   app.add_option("-c,--config", config_file, "Server config (YAML; configs/server.yaml documents every key)");
   app.add_option("--host", host, "Listen address (default 127.0.0.1; beyond loopback only with a token)");
   app.add_option("--port", port, "Listen port; 0 = any free port")->check(CLI::Range(0, 65535));
-  app.add_option("--store", store, "The SQLite store (created if missing)");
+  app.add_option("--store", store, "The map store: a SQLite file (or sqlite:FILE; created if missing)");
   app.add_option("--token", token, "A read-write token (prefer --token-file or ARTSLAM_TOKEN: command lines are visible)");
   app.add_option("--token-file", token_file, "A file of read-write tokens, one a line");
   app.add_option("--workers", workers, "Sessions processed at once")->check(CLI::Range(1, 256));
@@ -62,7 +63,7 @@ int main(int argc, char** argv) {
     Logger log(parse_log_level(config.log.level));
     ServerApp server(config, log);
     std::cout << "listening on http://" << server.host() << ":" << server.port() << std::endl;
-    log.info("artslam-server " + std::string(artslam::kVersion) + " serving " + config.store.path + " on " +
+    log.info("artslam-server " + std::string(artslam::kVersion) + " serving " + artslam::storage::redacted_location(config.store.path) + " on " +
              server.host() + ":" + std::to_string(server.port()) + " with " + std::to_string(config.workers.threads) +
              " workers");
 

@@ -1,5 +1,8 @@
 #include "server/server_app.hpp"
 
+#include "storage/open_map_store.hpp"
+#include "storage/sqlite_map_store.hpp"
+
 #include <fstream>
 #include <thread>
 #include <stdexcept>
@@ -33,9 +36,13 @@ std::vector<std::string> tokens_in_file(const std::string& file) {
   return tokens;
 }
 
-std::filesystem::path products_root(const ServerConfig& c) {
+// Finished sessions' products: the configured folder, else beside a store that is a file (never beside a
+// database server's URL).
+std::filesystem::path products_root(const ServerConfig& c, const storage::MapStore& store) {
   if (!c.store.products_dir.empty()) return c.store.products_dir;
-  return std::filesystem::path(c.store.path).string() + ".products";
+  if (const auto* file = dynamic_cast<const storage::SqliteMapStore*>(&store)) return file->path().string() + ".products";
+  throw std::runtime_error("store " + storage::redacted_location(c.store.path) +
+                           ": set store.products_dir (products are written beside a store only when it is a file)");
 }
 
 }  // namespace
@@ -85,9 +92,9 @@ ServerApp::ServerApp(const ServerConfig& config, Logger& log, RunnerFactoryMaker
 
   storage::StoreOptions store_options;
   store_options.keep_raw = config_.store.keep_raw;
-  store_ = std::make_unique<storage::MapStore>(config_.store.path, store_options);
-  log_.info("store " + config_.store.path + " open");
-  RunnerFactory factory = runners ? runners(*store_) : processor_runners(*store_, products_root(config_));
+  store_ = storage::open_map_store(config_.store.path, store_options);
+  log_.info("store " + storage::redacted_location(config_.store.path) + " open");
+  RunnerFactory factory = runners ? runners(*store_) : processor_runners(*store_, products_root(config_, *store_));
   workers_ = std::make_unique<SessionWorkers>(*store_, std::move(factory),
                                               WorkerOptions{config_.workers.threads, config_.workers.scans_per_step,
                                                             config_.workers.idle_release_s, config_.workers.max_held}, log_);

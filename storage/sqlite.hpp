@@ -8,30 +8,12 @@
 #include <unordered_map>
 #include <vector>
 
+#include "storage/store_error.hpp"
+
 struct sqlite3;
 struct sqlite3_stmt;
 
 namespace artslam::storage {
-
-// What went wrong, so that callers (the HTTP layer) can choose a status without parsing messages.
-enum class StoreErrc {
-  kSqlite,     // SQLite failed (I/O, busy, full disk, ...)
-  kNotFound,   // no such map, session, keyframe
-  kConflict,   // a name taken, an illegal state transition, an origin already set
-  kInvalid,    // a value the store cannot accept (non-finite pose, empty name, ...)
-  kBadFile,    // the file is not a store, is damaged, or is newer than this build
-};
-
-// A store error, with the statement, file or object it came from.
-class StoreError : public std::runtime_error {
- public:
-  explicit StoreError(const std::string& message, StoreErrc code = StoreErrc::kSqlite)
-      : std::runtime_error(message), code_(code) {}
-  StoreErrc code() const { return code_; }
-
- private:
-  StoreErrc code_;
-};
 
 // A prepared statement. The only way this project runs SQL with values (DESIGN §6): no string
 // building, every value goes through bind().

@@ -10,7 +10,7 @@
 #include "core/io/cloud_io.hpp"
 #include "core/io/trajectory_io.hpp"
 #include "core/temp_dir.hpp"
-#include "storage/map_store.hpp"
+#include "storage/sqlite_map_store.hpp"
 // After Eigen: httplib's <resolv.h> defines a `_res` macro that breaks Eigen.
 #include <httplib.h>
 
@@ -262,7 +262,7 @@ TEST_F(ServerProcess, SigtermStopsCleanlyAndARestartResumesTheUnfinishedSession)
   // unfinished session.
   std::string state;
   {
-    storage::MapStore store(dir / "store.db");
+    storage::SqliteMapStore store(dir / "store.db");
     const auto map = store.find_map("town");
     ASSERT_TRUE(map);
     const auto s = store.find_session(map->id, "loop");

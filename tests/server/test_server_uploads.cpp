@@ -13,6 +13,7 @@
 #include "app_harness.hpp"
 #include "core/temp_dir.hpp"
 #include "http_headers.hpp"
+#include "storage/sqlite_map_store.hpp"
 
 // Uploads into the real server with the fake pipeline: idempotent scans, back-pressure without loss,
 // several sessions at once, and a restart that resumes every unfinished session.
@@ -395,7 +396,7 @@ TEST(ServerDeletion, SessionsAndMapsAreDeletedDoneOnesReprocessedAndTheSpaceGoes
   std::printf("store file: %ju bytes with two sessions of 20 scans, %ju after deleting them\n",
               static_cast<std::uintmax_t>(full), static_cast<std::uintmax_t>(after));
   EXPECT_LT(after * 4, full);
-  EXPECT_EQ(storage::MapStore(dir / "store.db").integrity_check(), "ok");
+  EXPECT_EQ(storage::SqliteMapStore(dir / "store.db").integrity_check(), "ok");
 }
 
 // A session deleted while a worker steps it (a restart resumes sessions still receiving, so this happens):

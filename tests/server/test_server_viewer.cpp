@@ -15,6 +15,7 @@
 #include "core/io/dataset.hpp"
 #include "core/temp_dir.hpp"
 #include "storage/session_processor.hpp"
+#include "storage/sqlite_map_store.hpp"
 // After Eigen: httplib's <resolv.h> defines a `_res` macro that breaks Eigen.
 #include <httplib.h>
 
@@ -60,7 +61,7 @@ void map_simulated_drive(const std::filesystem::path& dir, const std::filesystem
                    dir / "sim.out", dir / "sim.err");
   ASSERT_EQ(sim.wait(120s), 0) << sim.err();
   const Dataset dataset = open_dataset(dir / "drive");
-  storage::MapStore store(store_path);
+  storage::SqliteMapStore store(store_path);
   SlamConfig config;
   config.run.threaded = false;
   const auto map = store.create_map("town");

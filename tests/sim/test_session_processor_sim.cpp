@@ -4,7 +4,7 @@
 #include "core/io/dataset.hpp"
 #include "core/pipeline/offline_run.hpp"
 #include "core/temp_dir.hpp"
-#include "storage/map_store.hpp"
+#include "storage/sqlite_map_store.hpp"
 #include "storage/session_processor.hpp"
 #include "tools/sim/simulate.hpp"
 
@@ -46,7 +46,7 @@ TEST(SessionProcessorSim, AResumedSessionEndsWithTheSameTrajectory) {
   sc.seed = 5;
   sim::simulate_drive(sc, dir / "drive");
   const Dataset dataset = open_dataset(dir / "drive");
-  MapStore store(dir / "store.db");
+  SqliteMapStore store(dir / "store.db");
 
   const SessionId whole = fill_session(store, dataset, "whole");
   {
@@ -90,7 +90,7 @@ TEST(SessionProcessorSim, AGapIsWaitedFor) {
   sc.frames = 12;
   sim::simulate_drive(sc, dir / "drive");
   const Dataset dataset = open_dataset(dir / "drive");
-  MapStore store(dir / "store.db");
+  SqliteMapStore store(dir / "store.db");
   const MapInfo map = store.create_map("m");
   SessionSpec spec;
   spec.name = "s";
@@ -133,7 +133,7 @@ TEST(SessionProcessorSim, OfflineAndStoreGiveTheSameTrajectoryAndLoopsWhateverTh
   ASSERT_GE(offline.loops.size(), 1u) << "the drive should close a loop";
   ASSERT_TRUE(offline.enu);
 
-  MapStore store(dir / "store.db");
+  SqliteMapStore store(dir / "store.db");
   const SessionId first = fill_session(store, dataset, "gps-first");
   {
     SessionProcessor p(store, first);

@@ -5,7 +5,7 @@
 #include <exception>
 
 #include "crash_data.hpp"
-#include "storage/map_store.hpp"
+#include "storage/sqlite_map_store.hpp"
 
 using namespace artslam;
 using namespace artslam::storage;
@@ -16,7 +16,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
-    MapStore store(argv[1]);
+    SqliteMapStore store(argv[1]);
     const auto map = store.find_map("crash") ? *store.find_map("crash") : store.create_map("crash");
     const auto found = store.find_session(map.id, "drive");
     const SessionInfo session = found ? *found : store.create_session(map.id, test::session_named("drive"));

@@ -4,12 +4,13 @@
 #include <thread>
 
 #include "core/temp_dir.hpp"
-#include "storage/map_store.hpp"
+#include "storage/sqlite_map_store.hpp"
 #include "store_helpers.hpp"
 
 using artslam::Scan;
 using artslam::storage::BBox;
 using artslam::storage::MapStore;
+using artslam::storage::SqliteMapStore;
 using artslam::test::keyframe_record;
 using artslam::test::pose_xyz_yaw;
 using artslam::test::random_cloud;
@@ -20,7 +21,7 @@ using artslam::test::TempDir;
 // store, as the HTTP server will use it: no errors, readers see counts only grow, and every write lands.
 TEST(Concurrency, WritersAndReadersShareOneStore) {
   TempDir dir;
-  MapStore store(dir / "c.db");
+  SqliteMapStore store(dir / "c.db");
   const auto map = store.create_map("m");
   const auto uploads = store.create_session(map.id, session_named("uploads"));
   const auto results = store.create_session(map.id, session_named("results"));
@@ -82,8 +83,8 @@ TEST(Concurrency, WritersAndReadersShareOneStore) {
 // Two stores (processes, in effect) on one file: the second's writes wait for the first's, none fails.
 TEST(Concurrency, TwoConnectionsOnOneFileTakeTurns) {
   TempDir dir;
-  MapStore a(dir / "two.db");
-  MapStore b(dir / "two.db");
+  SqliteMapStore a(dir / "two.db");
+  SqliteMapStore b(dir / "two.db");
   const auto map = a.create_map("m");
   const auto sa = a.create_session(map.id, session_named("a"));
   const auto sb = b.create_session(map.id, session_named("b"));

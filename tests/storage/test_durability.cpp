@@ -14,11 +14,12 @@
 #include "core/temp_dir.hpp"
 #include "crash_data.hpp"
 #include "storage/cloud_codec.hpp"
-#include "storage/map_store.hpp"
+#include "storage/sqlite_map_store.hpp"
 
 extern char** environ;
 
 using artslam::storage::MapStore;
+using artslam::storage::SqliteMapStore;
 
 namespace {
 
@@ -102,7 +103,7 @@ TEST(Durability, AcknowledgedWritesSurviveSigkill) {
     all.scans.insert(acked.scans.begin(), acked.scans.end());
     all.keyframes.insert(acked.keyframes.begin(), acked.keyframes.end());
 
-    MapStore store(path);
+    SqliteMapStore store(path);
     ASSERT_EQ(store.integrity_check(), "ok") << "round " << round;
     const auto map = store.find_map("crash");
     ASSERT_TRUE(map);

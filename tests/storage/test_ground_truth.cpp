@@ -6,7 +6,7 @@
 #include "core/temp_dir.hpp"
 #include "storage/blob_codec.hpp"
 #include "storage/cloud_codec.hpp"
-#include "storage/map_store.hpp"
+#include "storage/sqlite_map_store.hpp"
 #include "storage/schema.hpp"
 #include "storage/store_open.hpp"
 #include "store_helpers.hpp"
@@ -17,6 +17,7 @@
 using artslam::Trajectory;
 using artslam::storage::Database;
 using artslam::storage::MapStore;
+using artslam::storage::SqliteMapStore;
 using artslam::storage::OpenMode;
 using artslam::storage::SessionState;
 using artslam::storage::StoreErrc;
@@ -42,7 +43,7 @@ std::int64_t truth_rows(const std::filesystem::path& path) {
 
 TEST(GroundTruth, IsReplacedAsAWholeInAnyStateAndCounted) {
   TempDir dir;
-  MapStore store(dir / "t.db");
+  SqliteMapStore store(dir / "t.db");
   const auto map = store.create_map("m");
   const auto s = store.create_session(map.id, session_named("s"));
   EXPECT_EQ(store.get_session(s.id).ground_truth, 0u);
@@ -63,7 +64,7 @@ TEST(GroundTruth, IsReplacedAsAWholeInAnyStateAndCounted) {
 
 TEST(GroundTruth, ANonFinitePoseIsRefusedNamingItsSeqAndTheOldTruthStands) {
   TempDir dir;
-  MapStore store(dir / "t.db");
+  SqliteMapStore store(dir / "t.db");
   const auto s = store.create_session(store.create_map("m").id, session_named("s"));
   store.put_ground_truth(s.id, truth_of(4, 1.0));
   Trajectory bad = truth_of(6, 3.0);
@@ -81,7 +82,7 @@ TEST(GroundTruth, GoesWithItsSessionAndItsMapButStaysThroughAReprocess) {
   const auto path = dir / "t.db";
   artslam::storage::StoreOptions options;
   options.keep_raw = true;  // a reprocess needs the raw scans
-  MapStore store(path, options);
+  SqliteMapStore store(path, options);
   const auto map = store.create_map("m");
   const auto a = store.create_session(map.id, session_named("a"));
   const auto b = store.create_session(map.id, session_named("b"));
@@ -133,7 +134,7 @@ TEST(GroundTruth, AVersion1StoreMigratesToTheCurrentVersionKeepingAllItsData) {
     frames.bind(1, 1).bind(2, 0.1).bind_blob(3, pose_blob(frame_pose)).bind(4, 2);
     frames.run();
   }
-  MapStore store(path);
+  SqliteMapStore store(path);
   {
     Database db(path.string(), OpenMode::kReadOnly);
     EXPECT_EQ(db.query_int("PRAGMA user_version"), current_schema_version());

@@ -1,7 +1,7 @@
 #include <gtest/gtest.h>
 
 #include "core/temp_dir.hpp"
-#include "storage/map_store.hpp"
+#include "storage/sqlite_map_store.hpp"
 #include "store_helpers.hpp"
 
 using artslam::Scan;
@@ -10,6 +10,7 @@ using artslam::storage::Database;
 using artslam::storage::EdgeType;
 using artslam::storage::KeyframeRecord;
 using artslam::storage::MapStore;
+using artslam::storage::SqliteMapStore;
 using artslam::storage::OpenMode;
 using artslam::storage::StoreErrc;
 using artslam::test::failure_of;
@@ -57,7 +58,7 @@ void fill(MapStore& store, artslam::storage::SessionId s, std::uint64_t seed) {
 
 TEST(Lifecycle, DeletingASessionTakesAllItsRowsAndNoOthers) {
   TempDir dir;
-  MapStore store(dir / "d.db");
+  SqliteMapStore store(dir / "d.db");
   const auto m = store.create_map("m");
   const auto gone = store.create_session(m.id, session_named("gone"));
   const auto kept = store.create_session(m.id, session_named("kept"));
@@ -79,7 +80,7 @@ TEST(Lifecycle, DeletingASessionTakesAllItsRowsAndNoOthers) {
 
 TEST(Lifecycle, DeletingAMapCascadesToEverything) {
   TempDir dir;
-  MapStore store(dir / "d.db");
+  SqliteMapStore store(dir / "d.db");
   const auto m = store.create_map("m");
   const auto other = store.create_map("other");
   fill(store, store.create_session(m.id, session_named("a")).id, 0);
@@ -101,7 +102,7 @@ TEST(Lifecycle, DeletingAMapCascadesToEverything) {
 
 TEST(Lifecycle, BackupOpensAndMatchesWhileTheStoreIsInUse) {
   TempDir dir;
-  MapStore store(dir / "live.db");
+  SqliteMapStore store(dir / "live.db");
   const auto m = store.create_map("m", artslam::GeoPoint{45, 9, 100});
   const auto s = store.create_session(m.id, session_named("s"));
   fill(store, s.id, 0);
@@ -110,7 +111,7 @@ TEST(Lifecycle, BackupOpensAndMatchesWhileTheStoreIsInUse) {
   store.put_scan(s.id, Scan{3, 0.3, random_cloud(100, 9)});
   EXPECT_EQ(failure_of([&] { store.backup(dir / "copy.db"); }).code, StoreErrc::kConflict) << "never overwritten";
 
-  MapStore copy(dir / "copy.db");
+  SqliteMapStore copy(dir / "copy.db");
   EXPECT_EQ(copy.integrity_check(), "ok");
   const auto cm = copy.find_map("m");
   ASSERT_TRUE(cm);
@@ -138,17 +139,17 @@ TEST(Lifecycle, ReclaimingSpaceShrinksTheFileAfterDeletes) {
   const auto path = dir / "v.db";
   artslam::storage::SessionId s = 0;
   {
-    MapStore store(path);
+    SqliteMapStore store(path);
     s = store.create_session(store.create_map("m").id, session_named("big")).id;
     for (std::uint64_t i = 0; i < 40; ++i) store.put_scan(s, Scan{i, 0.0, random_cloud(5000, i)});
   }
   const auto full = std::filesystem::file_size(path);
   {
-    MapStore store(path);
+    SqliteMapStore store(path);
     store.delete_session(s);
     store.reclaim_space();
   }
   const auto after = std::filesystem::file_size(path);
   EXPECT_LT(after * 4, full) << full << " -> " << after;
-  EXPECT_EQ(MapStore(path).integrity_check(), "ok");
+  EXPECT_EQ(SqliteMapStore(path).integrity_check(), "ok");
 }

@@ -1,7 +1,7 @@
 #include <gtest/gtest.h>
 
 #include "core/temp_dir.hpp"
-#include "storage/map_store.hpp"
+#include "storage/sqlite_map_store.hpp"
 #include "store_helpers.hpp"
 
 // What a map viewer asks of a map beyond region queries: how many keyframes and the box they span (from the
@@ -10,6 +10,7 @@
 using artslam::storage::EdgeType;
 using artslam::storage::KeyframePose;
 using artslam::storage::MapStore;
+using artslam::storage::SqliteMapStore;
 using artslam::storage::StoreErrc;
 using artslam::test::failure_of;
 using artslam::test::keyframe_record;
@@ -41,7 +42,7 @@ void expect_holds_tightly(const artslam::storage::BBox& outer, const artslam::st
 
 TEST(MapExtent, CountsEveryKeyframeAndSpansTheirBoundsFollowingNewPoses) {
   TempDir dir;
-  MapStore store(dir / "e.db");
+  SqliteMapStore store(dir / "e.db");
   const auto map = store.create_map("m");
   const auto other = store.create_map("other");
   EXPECT_EQ(store.map_extent(map.id).keyframes, 0u);
@@ -71,7 +72,7 @@ TEST(MapExtent, CountsEveryKeyframeAndSpansTheirBoundsFollowingNewPoses) {
 
 TEST(LoopEdges, ListLoopsOfAMapOrASessionWithTheirKeyframesPositions) {
   TempDir dir;
-  MapStore store(dir / "l.db");
+  SqliteMapStore store(dir / "l.db");
   const auto map = store.create_map("m");
   const auto a = store.create_session(map.id, session_named("a")).id;
   const auto b = store.create_session(map.id, session_named("b")).id;

@@ -6,7 +6,7 @@
 #include <tuple>
 
 #include "core/temp_dir.hpp"
-#include "storage/map_store.hpp"
+#include "storage/sqlite_map_store.hpp"
 #include "store_helpers.hpp"
 
 using artslam::GeoPoint;
@@ -16,6 +16,7 @@ using artslam::storage::BBoxWgs84;
 using artslam::storage::KeyframeRecord;
 using artslam::storage::KeyframeSummary;
 using artslam::storage::MapStore;
+using artslam::storage::SqliteMapStore;
 using artslam::storage::PointsOptions;
 using artslam::storage::StoreErrc;
 using artslam::test::failure_of;
@@ -56,7 +57,7 @@ std::vector<std::pair<std::int64_t, std::uint64_t>> ids(const std::vector<Keyfra
 
 struct Fixture {
   TempDir dir;
-  MapStore store{dir / "q.db"};
+  SqliteMapStore store{dir / "q.db"};
   artslam::storage::MapId map = 0;
   artslam::storage::SessionId a = 0, b = 0;
   Fixture() {

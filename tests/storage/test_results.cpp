@@ -4,7 +4,7 @@
 #include <limits>
 
 #include "core/temp_dir.hpp"
-#include "storage/map_store.hpp"
+#include "storage/sqlite_map_store.hpp"
 #include "store_helpers.hpp"
 
 using artslam::FramePose;
@@ -13,6 +13,7 @@ using artslam::storage::EdgeType;
 using artslam::storage::KeyframePose;
 using artslam::storage::KeyframeRecord;
 using artslam::storage::MapStore;
+using artslam::storage::SqliteMapStore;
 using artslam::storage::ResultBatch;
 using artslam::storage::StoreErrc;
 using artslam::test::failure_of;
@@ -26,7 +27,7 @@ namespace {
 
 struct Fixture {
   TempDir dir;
-  MapStore store{dir / "r.db"};
+  SqliteMapStore store{dir / "r.db"};
   artslam::storage::MapId map = 0;
   artslam::storage::SessionId session = 0;
   Fixture() {

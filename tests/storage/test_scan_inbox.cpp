@@ -1,7 +1,7 @@
 #include <gtest/gtest.h>
 
 #include "core/temp_dir.hpp"
-#include "storage/map_store.hpp"
+#include "storage/sqlite_map_store.hpp"
 #include "store_helpers.hpp"
 
 using artslam::GpsFix;
@@ -9,6 +9,7 @@ using artslam::ImuSample;
 using artslam::Scan;
 using artslam::SeqRange;
 using artslam::storage::MapStore;
+using artslam::storage::SqliteMapStore;
 using artslam::storage::SessionState;
 using artslam::storage::StoreErrc;
 using artslam::test::failure_of;
@@ -20,7 +21,7 @@ namespace {
 
 struct Fixture {
   TempDir dir;
-  MapStore store{dir / "i.db"};
+  SqliteMapStore store{dir / "i.db"};
   artslam::storage::SessionId session = 0;
   Fixture() { session = store.create_session(store.create_map("m").id, session_named("s")).id; }
 };

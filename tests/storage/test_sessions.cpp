@@ -2,11 +2,12 @@
 
 #include "core/config/config.hpp"
 #include "core/temp_dir.hpp"
-#include "storage/map_store.hpp"
+#include "storage/sqlite_map_store.hpp"
 #include "store_helpers.hpp"
 
 using artslam::Scan;
 using artslam::storage::MapStore;
+using artslam::storage::SqliteMapStore;
 using artslam::storage::SessionSpec;
 using artslam::storage::SessionState;
 using artslam::storage::StoreErrc;
@@ -20,7 +21,7 @@ namespace {
 
 struct Fixture {
   TempDir dir;
-  MapStore store{dir / "s.db"};
+  SqliteMapStore store{dir / "s.db"};
 };
 
 }  // namespace
@@ -147,7 +148,7 @@ TEST(Sessions, StoreWideKeepRawDefault) {
   TempDir dir;
   StoreOptions options;
   options.keep_raw = true;
-  MapStore store(dir / "k.db", options);
+  SqliteMapStore store(dir / "k.db", options);
   const auto m = store.create_map("m");
   EXPECT_TRUE(store.create_session(m.id, session_named("s")).keep_raw);
   SessionSpec spec = session_named("t");

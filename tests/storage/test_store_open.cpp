@@ -4,7 +4,8 @@
 #include <filesystem>
 
 #include "core/temp_dir.hpp"
-#include "storage/map_store.hpp"
+#include "storage/sqlite_map_store.hpp"
+#include "storage/open_map_store.hpp"
 #include "storage/schema.hpp"
 #include "storage/store_open.hpp"
 #include "store_helpers.hpp"
@@ -13,6 +14,7 @@ using artslam::storage::current_schema_version;
 using artslam::storage::Database;
 using artslam::storage::kApplicationId;
 using artslam::storage::MapStore;
+using artslam::storage::SqliteMapStore;
 using artslam::storage::Migration;
 using artslam::storage::open_store;
 using artslam::storage::OpenMode;
@@ -37,7 +39,7 @@ void raw_sql(const std::filesystem::path& path, const char* sql) {
 // Opening `path` as a store fails with kBadFile, names the file and says `why`, and leaves its bytes alone.
 void expect_refused_untouched(const std::filesystem::path& path, const std::string& why) {
   const auto before = file_bytes(path);
-  const auto f = failure_of([&] { MapStore store(path); });
+  const auto f = failure_of([&] { SqliteMapStore store(path); });
   EXPECT_TRUE(f.thrown);
   EXPECT_EQ(f.code, StoreErrc::kBadFile) << f.message;
   EXPECT_NE(f.message.find(path.string()), std::string::npos) << f.message;
@@ -46,7 +48,7 @@ void expect_refused_untouched(const std::filesystem::path& path, const std::stri
 }
 
 void make_store_with_data(const std::filesystem::path& path) {
-  MapStore store(path);
+  SqliteMapStore store(path);
   const auto map = store.create_map("m");
   const auto session = store.create_session(map.id, artslam::test::session_named("s"));
   for (std::uint64_t i = 0; i < 20; ++i)
@@ -58,7 +60,7 @@ void make_store_with_data(const std::filesystem::path& path) {
 TEST(StoreOpen, CreatesANewStoreInOneStep) {
   TempDir dir;
   const auto path = dir / "new.db";
-  { MapStore store(path); }
+  { SqliteMapStore store(path); }
   ASSERT_TRUE(std::filesystem::exists(path));
   Database db(path.string(), OpenMode::kReadOnly);
   EXPECT_EQ(static_cast<std::uint32_t>(db.query_int("PRAGMA application_id")), kApplicationId);
@@ -70,7 +72,7 @@ TEST(StoreOpen, CreatesANewStoreInOneStep) {
 TEST(StoreOpen, ReopensAndKeepsData) {
   TempDir dir;
   make_store_with_data(dir / "a.db");
-  MapStore store(dir / "a.db");
+  SqliteMapStore store(dir / "a.db");
   ASSERT_TRUE(store.find_map("m"));
   EXPECT_EQ(store.find_session(store.find_map("m")->id, "s")->scans_received, 20u);
 }
@@ -79,7 +81,7 @@ TEST(StoreOpen, MissingFileWithoutCreateIsNotFound) {
   TempDir dir;
   StoreOptions options;
   options.create_if_missing = false;
-  const auto f = failure_of([&] { MapStore store(dir / "missing.db", options); });
+  const auto f = failure_of([&] { SqliteMapStore store(dir / "missing.db", options); });
   EXPECT_EQ(f.code, StoreErrc::kNotFound);
   EXPECT_FALSE(std::filesystem::exists(dir / "missing.db"));
 }
@@ -130,7 +132,7 @@ TEST(StoreOpen, RefusesAnotherApplicationsDatabaseAndLeavesItAlone) {
 TEST(StoreOpen, RefusesANewerSchemaAndLeavesItAlone) {
   TempDir dir;
   const auto path = dir / "future.db";
-  { MapStore store(path); }
+  { SqliteMapStore store(path); }
   raw_sql(path, "PRAGMA user_version = 99;");
   expect_refused_untouched(path, "newer than this build");
 }
@@ -138,7 +140,7 @@ TEST(StoreOpen, RefusesANewerSchemaAndLeavesItAlone) {
 TEST(StoreOpen, MigratesForwardKeepingData) {
   TempDir dir;
   const auto path = dir / "old.db";
-  { MapStore store(path); store.create_map("kept"); }
+  { SqliteMapStore store(path); store.create_map("kept"); }
   // A future build's migrations: today's, then one more that adds a column.
   const int next = current_schema_version() + 1;
   std::vector<Migration> future(artslam::storage::schema_migrations().begin(), artslam::storage::schema_migrations().end());
@@ -158,16 +160,42 @@ TEST(StoreOpen, MigratesForwardKeepingData) {
 TEST(StoreOpen, AFailedMigrationChangesNothing) {
   TempDir dir;
   const auto path = dir / "old.db";
-  { MapStore store(path); store.create_map("kept"); }
+  { SqliteMapStore store(path); store.create_map("kept"); }
   const int next = current_schema_version() + 1;
   std::vector<Migration> broken(artslam::storage::schema_migrations().begin(), artslam::storage::schema_migrations().end());
   broken.push_back({next, "ALTER TABLE maps ADD COLUMN note TEXT; ALTER TABLE no_such ADD COLUMN x;"});
   const auto f = failure_of([&] { open_store(path, false, 1000, broken); });
   EXPECT_TRUE(f.thrown);
   EXPECT_NE(f.message.find("migration to schema version " + std::to_string(next)), std::string::npos) << f.message;
-  MapStore store(path);  // still a valid store of today's version, without the half-added column
+  SqliteMapStore store(path);  // still a valid store of today's version, without the half-added column
   EXPECT_TRUE(store.find_map("kept"));
   Database db(path.string(), OpenMode::kReadOnly);
   EXPECT_EQ(db.query_int("PRAGMA user_version"), current_schema_version());
   EXPECT_THROW(db.prepare("SELECT note FROM maps"), artslam::storage::StoreError);
+}
+
+// The store's location picks its implementation: a file or sqlite:FILE is SQLite; a PostgreSQL URL is refused
+// (not in this build yet) without its password in the message; an unknown scheme names itself.
+TEST(OpenMapStore, TheLocationChoosesTheStoreAndBadOnesAreClearErrors) {
+  TempDir dir;
+  const auto plain = artslam::storage::open_map_store((dir / "a.db").string());
+  plain->create_map("a");
+  EXPECT_EQ(plain->location(), (dir / "a.db").string());
+  const auto prefixed = artslam::storage::open_map_store("sqlite:" + (dir / "a.db").string());
+  ASSERT_EQ(prefixed->list_maps().size(), 1u) << "the same file";
+  EXPECT_NE(dynamic_cast<SqliteMapStore*>(prefixed.get()), nullptr);
+
+  const auto pg = failure_of([] { artslam::storage::open_map_store("postgresql://mapper:s3cret@db:5432/maps"); });
+  EXPECT_EQ(pg.code, StoreErrc::kInvalid);
+  EXPECT_NE(pg.message.find("postgresql://mapper:***@db:5432/maps"), std::string::npos) << pg.message;
+  EXPECT_EQ(pg.message.find("s3cret"), std::string::npos) << pg.message;
+  const auto other = failure_of([] { artslam::storage::open_map_store("mongodb://host/x"); });
+  EXPECT_EQ(other.code, StoreErrc::kInvalid);
+  EXPECT_NE(other.message.find("mongodb://host/x"), std::string::npos) << other.message;
+  EXPECT_EQ(failure_of([] { artslam::storage::open_map_store("sqlite:"); }).code, StoreErrc::kInvalid);
+  StoreOptions no_create;
+  no_create.create_if_missing = false;
+  EXPECT_EQ(failure_of([&] { artslam::storage::open_map_store("sqlite:" + (dir / "none.db").string(), no_create); }).code,
+            StoreErrc::kNotFound);
+  EXPECT_FALSE(std::filesystem::exists(dir / "none.db"));
 }

@@ -34,7 +34,7 @@
 #include "core/pipeline/offline_run.hpp"
 #include "core/tracking/keyframe_rules.hpp"
 #include "storage/cloud_codec.hpp"
-#include "storage/map_store.hpp"
+#include "storage/sqlite_map_store.hpp"
 #include "tools/sim/lidar_model.hpp"
 #include "tools/sim/simulate.hpp"
 #include "tools/bench/street_walk.hpp"
@@ -246,7 +246,7 @@ std::vector<PointCloudConstPtr> kitti_clouds(bool filtered) {
 void BM_InsertKeyframes(benchmark::State& state) {
   const Drive& d = sim_drive();
   const fs::path path = scratch("insert.db");
-  MapStore store(path);
+  SqliteMapStore store(path);
   const auto session = store.create_session(store.create_map("m").id, SessionSpec{"s", "", "", {}, {}});
   std::size_t k = 0;
   double blob_bytes_before = static_cast<double>(store_bytes(path)), input = 0;
@@ -271,7 +271,7 @@ void BM_DriveSim1000(benchmark::State& state) {
     const fs::path path = scratch("sim1000.db");
     const auto t0 = std::chrono::steady_clock::now();
     {
-      MapStore store(path);
+      SqliteMapStore store(path);
       const auto session = store.create_session(store.create_map("m").id, SessionSpec{"sim", "", "", {}, {}});
       for (std::size_t k = 0; k < d.keyframes.size(); ++k) store.put_results(session.id, batch_for(d, k));
     }
@@ -307,7 +307,7 @@ void BM_DriveKitti64(benchmark::State& state) {
     for (const bool raw : {false, true}) {
       const fs::path path = scratch(raw ? "kitti_raw.db" : "kitti.db");
       {
-        MapStore store(path);
+        SqliteMapStore store(path);
         const auto map = store.create_map("kitti");
         const auto session = store.create_session(map.id, SessionSpec{"0013", to_yaml(config), "", {}, 64});
         if (raw)
@@ -383,7 +383,7 @@ const QueryMap& query_map(std::size_t n) {
   }
   q.poses = street_walk(n, q.side, 7);
   const auto& poses = q.poses;
-  MapStore store(q.path);
+  SqliteMapStore store(q.path);
   q.map = store.create_map("m", GeoPoint{45.478, 9.227, 130.0}).id;
   const auto session = store.create_session(q.map, SessionSpec{"walk", "", "", {}, {}});
   q.session = session.id;
@@ -436,7 +436,7 @@ void BM_QueryFullScan(benchmark::State& state) {
   const auto boxes = query_boxes(q, 20);
   StoreOptions options;
   options.create_if_missing = false;
-  const MapStore store(q.path, options);
+  const SqliteMapStore store(q.path, options);
   std::vector<double> ms;
   double hits = 0;
   for (auto _ : state)
@@ -456,11 +456,11 @@ void query_benchmark(benchmark::State& state, std::size_t n, bool cold, bool poi
   double hits = 0, out_points = 0;
   StoreOptions options;
   options.create_if_missing = false;
-  std::optional<MapStore> warm;
+  std::optional<SqliteMapStore> warm;
   for (auto _ : state) {
     ms.clear();
     for (const BBox& box : boxes) {
-      std::optional<MapStore> fresh;
+      std::optional<SqliteMapStore> fresh;
       if (cold) {
         drop_file_cache(q.path);
         const auto t0 = std::chrono::steady_clock::now();

@@ -5,7 +5,7 @@
 #include "core/map/georeferenced_export.hpp"
 #include "core/config/slam_config.hpp"
 #include "core/map/octomap_export.hpp"
-#include "storage/map_store.hpp"
+#include "storage/open_map_store.hpp"
 #include "tools/cli/commands.hpp"
 
 namespace artslam::cli {
@@ -44,7 +44,7 @@ std::vector<double> numbers(const std::string& text, const std::string& flag, st
 void add_export_command(CLI::App& app) {
   auto o = std::make_shared<ExportOptions>();
   auto* cmd = app.add_subcommand("export", "Export a map (or a region of it) from a map store");
-  cmd->add_option("--store", o->store, "Map store (SQLite file)")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--store", o->store, "Map store: a SQLite file (or sqlite:FILE)")->required();
   cmd->add_option("--map", o->map, "Map name")->required();
   cmd->add_option("--session", o->session, "Only this session (default: every session of the map)");
   cmd->add_option("--format", o->format, "pcd | ply | bt")->check(CLI::IsMember({"pcd", "ply", "bt"}))->capture_default_str();
@@ -57,7 +57,8 @@ void add_export_command(CLI::App& app) {
   cmd->callback([o] {
     StoreOptions options;
     options.create_if_missing = false;
-    const MapStore store(o->store, options);
+    const auto opened = open_map_store(o->store, options);
+    const MapStore& store = *opened;
     const auto map = store.find_map(o->map);
     if (!map) throw std::runtime_error("store " + o->store + " has no map '" + o->map + "'");
     PointsOptions points;

@@ -137,7 +137,7 @@ void add_run_command(CLI::App& app) {
   cmd->add_option("--gt-format", o->gt_format, "kitti | tum | auto")->capture_default_str();
   cmd->add_option("--calib", o->calib, "KITTI odometry calib.txt: the truth is camera poses, convert with Tr");
   cmd->add_flag("--no-eval", o->no_eval, "Do not evaluate even when ground truth is available");
-  cmd->add_option("--store", o->store.store, "Write into (and resume from) this map store (SQLite file)");
+  cmd->add_option("--store", o->store.store, "Write into (and resume from) this map store: a SQLite file (or sqlite:FILE)");
   cmd->add_option("--map", o->store.map, "Map in the store")->capture_default_str();
   cmd->add_option("--session", o->store.session, "Session in the map (default: the dataset folder's name)");
   cmd->callback([o] {

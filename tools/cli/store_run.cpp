@@ -8,7 +8,7 @@
 
 #include "core/config/config.hpp"
 #include "core/io/trajectory_io.hpp"
-#include "storage/map_store.hpp"
+#include "storage/open_map_store.hpp"
 #include "storage/session_processor.hpp"
 #include "tools/cli/graph_report.hpp"
 #include "tools/cli/progress_bar.hpp"
@@ -46,7 +46,7 @@ void write_store_outputs(const MapStore& store, SessionId session, const fs::pat
   write_kitti_trajectory(out / "poses_kitti.txt", relative);
   write_tum_trajectory(out / "poses_tum.txt", relative);
   const SessionInfo info = store.get_session(session);
-  nlohmann::json report = {{"store", store.path().string()},
+  nlohmann::json report = {{"store", redacted_location(store.location())},
                            {"map", store.get_map(info.map_id).name},
                            {"session", info.name},
                            {"state", std::string(to_string(info.state))},
@@ -72,7 +72,8 @@ void write_store_outputs(const MapStore& store, SessionId session, const fs::pat
 
 void run_into_store(const Dataset& dataset, const SlamConfig& config, const StoreRunOptions& options,
                     const fs::path& out) {
-  MapStore store(options.store);
+  const auto opened = open_map_store(options.store.string());
+  MapStore& store = *opened;
   const std::string session_name =
       options.session.empty() ? fs::absolute(dataset.root).lexically_normal().filename().string() : options.session;
   const MapInfo map = store.find_map(options.map) ? *store.find_map(options.map) : store.create_map(options.map);

@@ -1,4 +1,4 @@
-#include "storage/map_store.hpp"
+#include "storage/sqlite_map_store.hpp"
 
 #include <cmath>
 #include <map>
@@ -17,12 +17,15 @@
 
 namespace artslam::storage {
 
-MapStore::MapStore(const std::filesystem::path& path, StoreOptions options)
+SqliteMapStore::SqliteMapStore(const std::filesystem::path& path, StoreOptions options)
     : options_(options), pool_(path, options.create_if_missing, options.busy_timeout_ms) {}
+
+std::string SqliteMapStore::location() const { return pool_.path().string(); }
+const StoreOptions& SqliteMapStore::options() const { return options_; }
 
 // --- Maps ------------------------------------------------------------------------------------------
 
-MapInfo MapStore::create_map(const std::string& name, std::optional<GeoPoint> origin) {
+MapInfo SqliteMapStore::create_map(const std::string& name, std::optional<GeoPoint> origin) {
   auto w = pool_.writer();
   Transaction tx(w.db());
   const MapId id = insert_map(w.db(), name, origin);
@@ -31,22 +34,22 @@ MapInfo MapStore::create_map(const std::string& name, std::optional<GeoPoint> or
   return info;
 }
 
-std::optional<MapInfo> MapStore::find_map(const std::string& name) const {
+std::optional<MapInfo> SqliteMapStore::find_map(const std::string& name) const {
   auto r = pool_.reader();
   return select_map(r.db(), name);
 }
 
-MapInfo MapStore::get_map(MapId map) const {
+MapInfo SqliteMapStore::get_map(MapId map) const {
   auto r = pool_.reader();
   return require_map(r.db(), map);
 }
 
-std::vector<MapInfo> MapStore::list_maps() const {
+std::vector<MapInfo> SqliteMapStore::list_maps() const {
   auto r = pool_.reader();
   return select_maps(r.db());
 }
 
-bool MapStore::set_map_origin(MapId map, const GeoPoint& origin) {
+bool SqliteMapStore::set_map_origin(MapId map, const GeoPoint& origin) {
   auto w = pool_.writer();
   Transaction tx(w.db());
   const bool set = update_map_origin(w.db(), map, origin);
@@ -54,7 +57,7 @@ bool MapStore::set_map_origin(MapId map, const GeoPoint& origin) {
   return set;
 }
 
-void MapStore::delete_map(MapId map) {
+void SqliteMapStore::delete_map(MapId map) {
   auto w = pool_.writer();
   Transaction tx(w.db());
   for (const SessionInfo& s : select_sessions(w.db(), map)) delete_session_row(w.db(), s.id);
@@ -62,7 +65,7 @@ void MapStore::delete_map(MapId map) {
   tx.commit();
 }
 
-MapExtent MapStore::map_extent(MapId map) const {
+MapExtent SqliteMapStore::map_extent(MapId map) const {
   auto r = pool_.reader();
   ReadTransaction snapshot(r.db());
   require_map(r.db(), map);
@@ -71,7 +74,7 @@ MapExtent MapStore::map_extent(MapId map) const {
 
 // --- Sessions --------------------------------------------------------------------------------------
 
-SessionInfo MapStore::create_session(MapId map, const SessionSpec& spec) {
+SessionInfo SqliteMapStore::create_session(MapId map, const SessionSpec& spec) {
   auto w = pool_.writer();
   Transaction tx(w.db());
   require_map(w.db(), map);
@@ -81,29 +84,29 @@ SessionInfo MapStore::create_session(MapId map, const SessionSpec& spec) {
   return info;
 }
 
-std::optional<SessionInfo> MapStore::find_session(MapId map, const std::string& name) const {
+std::optional<SessionInfo> SqliteMapStore::find_session(MapId map, const std::string& name) const {
   auto r = pool_.reader();
   return select_session(r.db(), map, name);
 }
 
-SessionInfo MapStore::get_session(SessionId session) const {
+SessionInfo SqliteMapStore::get_session(SessionId session) const {
   auto r = pool_.reader();
   return require_session(r.db(), session);
 }
 
-std::vector<SessionInfo> MapStore::list_sessions(MapId map) const {
+std::vector<SessionInfo> SqliteMapStore::list_sessions(MapId map) const {
   auto r = pool_.reader();
   ReadTransaction snapshot(r.db());
   require_map(r.db(), map);
   return select_sessions(r.db(), map);
 }
 
-std::vector<SessionInfo> MapStore::list_sessions(SessionState state) const {
+std::vector<SessionInfo> SqliteMapStore::list_sessions(SessionState state) const {
   auto r = pool_.reader();
   return select_sessions(r.db(), state);
 }
 
-bool MapStore::transition(SessionId session, SessionState to, const std::string& error) {
+bool SqliteMapStore::transition(SessionId session, SessionState to, const std::string& error) {
   auto w = pool_.writer();
   Transaction tx(w.db());
   const bool changed = update_session_state(w.db(), session, to, error);
@@ -111,7 +114,7 @@ bool MapStore::transition(SessionId session, SessionState to, const std::string&
   return changed;
 }
 
-void MapStore::reprocess_session(SessionId session, const std::string& config) {
+void SqliteMapStore::reprocess_session(SessionId session, const std::string& config) {
   auto w = pool_.writer();
   Transaction tx(w.db());
   const SessionInfo s = require_session(w.db(), session);
@@ -128,7 +131,7 @@ void MapStore::reprocess_session(SessionId session, const std::string& config) {
   tx.commit();
 }
 
-void MapStore::set_expected_scans(SessionId session, std::uint64_t count) {
+void SqliteMapStore::set_expected_scans(SessionId session, std::uint64_t count) {
   auto w = pool_.writer();
   Transaction tx(w.db());
   require_session_head(w.db(), session);
@@ -136,7 +139,7 @@ void MapStore::set_expected_scans(SessionId session, std::uint64_t count) {
   tx.commit();
 }
 
-void MapStore::delete_session(SessionId session) {
+void SqliteMapStore::delete_session(SessionId session) {
   auto w = pool_.writer();
   Transaction tx(w.db());
   delete_session_row(w.db(), session);
@@ -145,7 +148,7 @@ void MapStore::delete_session(SessionId session) {
 
 // --- Scan inbox ------------------------------------------------------------------------------------
 
-bool MapStore::put_scan(SessionId session, const Scan& scan) {
+bool SqliteMapStore::put_scan(SessionId session, const Scan& scan) {
   if (!std::isfinite(scan.stamp))
     throw StoreError("scan " + std::to_string(scan.seq) + ": the stamp is not finite", StoreErrc::kInvalid);
   static const PointCloud kEmpty;
@@ -164,26 +167,26 @@ bool MapStore::put_scan(SessionId session, const Scan& scan) {
   return stored;
 }
 
-std::optional<Scan> MapStore::get_scan(SessionId session, std::uint64_t seq) const {
+std::optional<Scan> SqliteMapStore::get_scan(SessionId session, std::uint64_t seq) const {
   auto r = pool_.reader();
   return select_scan(r.db(), session, seq);
 }
 
-MissingScans MapStore::missing_scans(SessionId session, std::uint64_t from, std::size_t limit) const {
+MissingScans SqliteMapStore::missing_scans(SessionId session, std::uint64_t from, std::size_t limit) const {
   auto r = pool_.reader();
   ReadTransaction snapshot(r.db());
   const SessionInfo s = require_session(r.db(), session);
   return select_missing_seqs(r.db(), session, s.expected_scans, from, limit);
 }
 
-std::vector<Scan> MapStore::pending_scans(SessionId session, std::size_t limit) const {
+std::vector<Scan> SqliteMapStore::pending_scans(SessionId session, std::size_t limit) const {
   auto r = pool_.reader();
   return select_pending_scans(r.db(), session, limit);
 }
 
 // --- GPS and IMU -----------------------------------------------------------------------------------
 
-std::size_t MapStore::put_gps(SessionId session, std::span<const GpsFix> fixes) {
+std::size_t SqliteMapStore::put_gps(SessionId session, std::span<const GpsFix> fixes) {
   auto w = pool_.writer();
   Transaction tx(w.db());
   require_session_head(w.db(), session);
@@ -192,12 +195,12 @@ std::size_t MapStore::put_gps(SessionId session, std::span<const GpsFix> fixes) 
   return added;
 }
 
-std::vector<GpsFix> MapStore::get_gps(SessionId session, std::optional<double> after) const {
+std::vector<GpsFix> SqliteMapStore::get_gps(SessionId session, std::optional<double> after) const {
   auto r = pool_.reader();
   return select_gps(r.db(), session, after);
 }
 
-std::size_t MapStore::put_imu(SessionId session, std::span<const ImuSample> samples) {
+std::size_t SqliteMapStore::put_imu(SessionId session, std::span<const ImuSample> samples) {
   auto w = pool_.writer();
   Transaction tx(w.db());
   require_session_head(w.db(), session);
@@ -206,14 +209,14 @@ std::size_t MapStore::put_imu(SessionId session, std::span<const ImuSample> samp
   return added;
 }
 
-std::vector<ImuSample> MapStore::get_imu(SessionId session, std::optional<double> after) const {
+std::vector<ImuSample> SqliteMapStore::get_imu(SessionId session, std::optional<double> after) const {
   auto r = pool_.reader();
   return select_imu(r.db(), session, after);
 }
 
 // --- Ground truth ----------------------------------------------------------------------------------
 
-void MapStore::put_ground_truth(SessionId session, const Trajectory& truth) {
+void SqliteMapStore::put_ground_truth(SessionId session, const Trajectory& truth) {
   auto w = pool_.writer();
   Transaction tx(w.db());
   require_session_head(w.db(), session);
@@ -222,14 +225,14 @@ void MapStore::put_ground_truth(SessionId session, const Trajectory& truth) {
   tx.commit();
 }
 
-Trajectory MapStore::get_ground_truth(SessionId session) const {
+Trajectory SqliteMapStore::get_ground_truth(SessionId session) const {
   auto r = pool_.reader();
   return select_ground_truth(r.db(), session);
 }
 
 // --- Pipeline results ------------------------------------------------------------------------------
 
-void MapStore::put_results(SessionId session, const ResultBatch& batch) {
+void SqliteMapStore::put_results(SessionId session, const ResultBatch& batch) {
   std::vector<EncodedKeyframe> encoded;  // outside the writer's lock
   encoded.reserve(batch.keyframes.size());
   for (const KeyframeRecord& k : batch.keyframes) encoded.push_back(encode_keyframe(k, options_.cloud));
@@ -249,67 +252,67 @@ void MapStore::put_results(SessionId session, const ResultBatch& batch) {
   tx.commit();
 }
 
-void MapStore::put_keyframes(SessionId session, std::span<const KeyframeRecord> keyframes) {
+void SqliteMapStore::put_keyframes(SessionId session, std::span<const KeyframeRecord> keyframes) {
   ResultBatch batch;
   batch.keyframes.assign(keyframes.begin(), keyframes.end());
   put_results(session, batch);
 }
 
-void MapStore::update_optimized_poses(SessionId session, std::span<const KeyframePose> poses) {
+void SqliteMapStore::update_optimized_poses(SessionId session, std::span<const KeyframePose> poses) {
   ResultBatch batch;
   batch.optimized.assign(poses.begin(), poses.end());
   put_results(session, batch);
 }
 
-void MapStore::put_edges(SessionId session, std::span<const EdgeRecord> edges) {
+void SqliteMapStore::put_edges(SessionId session, std::span<const EdgeRecord> edges) {
   ResultBatch batch;
   batch.edges.assign(edges.begin(), edges.end());
   put_results(session, batch);
 }
 
-void MapStore::put_frame_poses(SessionId session, std::span<const FramePose> frames) {
+void SqliteMapStore::put_frame_poses(SessionId session, std::span<const FramePose> frames) {
   ResultBatch batch;
   batch.frames.assign(frames.begin(), frames.end());
   put_results(session, batch);
 }
 
-void MapStore::save_frontend_state(SessionId session, const FrontEndState& state) {
+void SqliteMapStore::save_frontend_state(SessionId session, const FrontEndState& state) {
   ResultBatch batch;
   batch.frontend = state;
   put_results(session, batch);
 }
 
-std::optional<FrontEndState> MapStore::load_frontend_state(SessionId session) const {
+std::optional<FrontEndState> SqliteMapStore::load_frontend_state(SessionId session) const {
   auto r = pool_.reader();
   return select_frontend_state(r.db(), session);
 }
 
-std::optional<KeyframeRecord> MapStore::get_keyframe(SessionId session, std::uint64_t id) const {
+std::optional<KeyframeRecord> SqliteMapStore::get_keyframe(SessionId session, std::uint64_t id) const {
   auto r = pool_.reader();
   return select_keyframe(r.db(), session, id);
 }
 
-std::vector<KeyframeSummary> MapStore::list_keyframes(SessionId session) const {
+std::vector<KeyframeSummary> SqliteMapStore::list_keyframes(SessionId session) const {
   auto r = pool_.reader();
   return select_keyframe_summaries(r.db(), session);
 }
 
-std::vector<KeyframeRecord> MapStore::load_keyframes(SessionId session) const {
+std::vector<KeyframeRecord> SqliteMapStore::load_keyframes(SessionId session) const {
   auto r = pool_.reader();
   return select_keyframes(r.db(), session);
 }
 
-std::vector<EdgeRecord> MapStore::get_edges(SessionId session) const {
+std::vector<EdgeRecord> SqliteMapStore::get_edges(SessionId session) const {
   auto r = pool_.reader();
   return select_edges(r.db(), session);
 }
 
-std::vector<FramePose> MapStore::get_frame_poses(SessionId session) const {
+std::vector<FramePose> SqliteMapStore::get_frame_poses(SessionId session) const {
   auto r = pool_.reader();
   return select_frame_poses(r.db(), session);
 }
 
-std::vector<FramePose> MapStore::optimized_frame_poses(SessionId session) const {
+std::vector<FramePose> SqliteMapStore::optimized_frame_poses(SessionId session) const {
   std::vector<FramePose> frames;
   std::vector<KeyframeAnchor> anchors;
   {
@@ -322,7 +325,7 @@ std::vector<FramePose> MapStore::optimized_frame_poses(SessionId session) const 
   return corrected_scan_poses(std::move(frames), anchors);
 }
 
-std::vector<LoopEdge> MapStore::loop_edges(MapId map, std::optional<SessionId> session) const {
+std::vector<LoopEdge> SqliteMapStore::loop_edges(MapId map, std::optional<SessionId> session) const {
   auto r = pool_.reader();
   ReadTransaction snapshot(r.db());
   require_map(r.db(), map);
@@ -348,7 +351,7 @@ EnuFrame frame_of(const MapInfo& m) {
 
 }  // namespace
 
-std::vector<KeyframeSummary> MapStore::keyframes_in_box(MapId map, const BBox& box,
+std::vector<KeyframeSummary> SqliteMapStore::keyframes_in_box(MapId map, const BBox& box,
                                                         std::optional<SessionId> session) const {
   auto r = pool_.reader();
   ReadTransaction snapshot(r.db());
@@ -356,7 +359,7 @@ std::vector<KeyframeSummary> MapStore::keyframes_in_box(MapId map, const BBox& b
   return summaries(select_keyframes_in_box(r.db(), map, box, session));
 }
 
-std::vector<KeyframeSummary> MapStore::keyframes_in_box(MapId map, const BBoxWgs84& box,
+std::vector<KeyframeSummary> SqliteMapStore::keyframes_in_box(MapId map, const BBoxWgs84& box,
                                                         std::optional<SessionId> session) const {
   validate(box);
   auto r = pool_.reader();
@@ -365,14 +368,14 @@ std::vector<KeyframeSummary> MapStore::keyframes_in_box(MapId map, const BBoxWgs
   return summaries(select_keyframes_in_box(r.db(), map, enu_bounds(box, frame), session));
 }
 
-RegionPoints MapStore::points_in_box(MapId map, const BBox& box, const PointsOptions& options) const {
+RegionPoints SqliteMapStore::points_in_box(MapId map, const BBox& box, const PointsOptions& options) const {
   auto r = pool_.reader();
   ReadTransaction snapshot(r.db());
   require_map(r.db(), map);
   return read_points(r.db(), select_keyframes_in_box(r.db(), map, box, options.session), box, {}, options.voxel);
 }
 
-RegionPoints MapStore::points_in_box(MapId map, const BBoxWgs84& box, const PointsOptions& options) const {
+RegionPoints SqliteMapStore::points_in_box(MapId map, const BBoxWgs84& box, const PointsOptions& options) const {
   validate(box);
   auto r = pool_.reader();
   ReadTransaction snapshot(r.db());
@@ -384,17 +387,17 @@ RegionPoints MapStore::points_in_box(MapId map, const BBoxWgs84& box, const Poin
 
 // --- Maintenance -----------------------------------------------------------------------------------
 
-void MapStore::backup(const std::filesystem::path& target) const {
+void SqliteMapStore::backup(const std::filesystem::path& target) const {
   auto r = pool_.reader();
   backup_database(r.db(), target);
 }
 
-void MapStore::reclaim_space() {
+void SqliteMapStore::reclaim_space() {
   auto w = pool_.writer();
   w->exec_script("PRAGMA incremental_vacuum");
 }
 
-std::string MapStore::integrity_check() const {
+std::string SqliteMapStore::integrity_check() const {
   auto r = pool_.reader();
   return storage::integrity_check(r.db());
 }
