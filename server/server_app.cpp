@@ -1,8 +1,5 @@
 #include "server/server_app.hpp"
 
-#include "storage/open_map_store.hpp"
-#include "storage/sqlite_map_store.hpp"
-
 #include <fstream>
 #include <thread>
 #include <stdexcept>
@@ -12,7 +9,8 @@
 #include "server/session_workers.hpp"
 #include "server/store_service.hpp"
 #include "server/web_assets.hpp"
-#include "storage/map_store.hpp"
+#include "storage/open_map_store.hpp"
+#include "storage/sqlite_map_store.hpp"
 #include "api/http_server.hpp"
 
 namespace artslam::server {

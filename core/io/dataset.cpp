@@ -1,7 +1,5 @@
 #include "core/io/dataset.hpp"
 
-#include "core/io/point_times.hpp"
-
 #include <algorithm>
 
 #include "core/io/io_error.hpp"
@@ -206,12 +204,7 @@ std::string describe_pcd_fields(const fs::path& file) {
   std::vector<NamedField> named;
   for (std::size_t i = 0; i < h.fields.size(); ++i) {
     s += (s.empty() ? "" : " ") + h.fields[i] + ":" + h.types[i] + std::to_string(h.sizes[i]);
-    // PCD's type letter and size as a PointField datatype code (INT8 1 .. FLOAT64 8).
-    const int size = h.sizes[i];
-    const int code = h.types[i] == 'F' ? (size == 8 ? 8 : 7)
-                     : h.types[i] == 'U' ? (size == 1 ? 2 : size == 2 ? 4 : 6)
-                                         : (size == 1 ? 1 : size == 2 ? 3 : 5);
-    named.push_back({h.fields[i], static_cast<std::uint8_t>(code)});
+    named.push_back({h.fields[i], pcd_field_datatype(h.types[i], h.sizes[i])});
   }
   if (const auto t = find_point_time_field(named).kind; t != PointTimeField::kNone)
     s += "; per-point time: " + std::string(to_string(t));

@@ -10,6 +10,15 @@
 
 namespace artslam {
 
+std::uint8_t pcd_field_datatype(char type, int size) {
+  switch (type) {
+    case 'F': return size == 4 ? 7 : size == 8 ? 8 : 0;
+    case 'U': return size == 1 ? 2 : size == 2 ? 4 : size == 4 ? 6 : 0;
+    case 'I': return size == 1 ? 1 : size == 2 ? 3 : size == 4 ? 5 : 0;
+    default: return 0;
+  }
+}
+
 std::size_t PcdHeader::point_bytes() const {
   std::size_t bytes = 0;
   for (std::size_t i = 0; i < sizes.size(); ++i) bytes += static_cast<std::size_t>(sizes[i] * counts[i]);

@@ -22,6 +22,10 @@ struct PcdHeader {
   std::size_t point_bytes() const;
 };
 
+// A PCD field's type letter (F, U, I) and size as a sensor_msgs/PointField datatype code, as PCL's reader maps
+// it (INT8 1, UINT8 2, INT16 3, UINT16 4, INT32 5, UINT32 6, FLOAT32 7, FLOAT64 8); 0 for a pair with no code.
+std::uint8_t pcd_field_datatype(char type, int size);
+
 // Parses and validates the header and, for binary encodings, that the body is as long as declared.
 // Throws IoError naming the file (and the header line) on anything malformed.
 PcdHeader check_pcd_file(const std::filesystem::path& file);

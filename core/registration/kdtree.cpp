@@ -124,11 +124,14 @@ std::size_t KdTree::knn(const Eigen::Vector3f& query, std::size_t k, std::vector
   std::vector<std::uint64_t> large(k > small.size() ? k : 0);
   KnnResult result{k, k > small.size() ? large.data() : small.data()};
   search(query, result);
-  for (std::size_t j = 0; j < k; ++j) {
+  // Fewer than k only for a non-finite query (no distance is below infinity).
+  indices.resize(result.count);
+  sq_dists.resize(result.count);
+  for (std::size_t j = 0; j < result.count; ++j) {
     indices[j] = static_cast<std::uint32_t>(result.keys[j]);
     sq_dists[j] = std::bit_cast<float>(static_cast<std::uint32_t>(result.keys[j] >> 32));
   }
-  return k;
+  return result.count;
 }
 
 bool KdTree::nearest(const Eigen::Vector3f& query, float max_sq_dist, std::uint32_t& index, float& sq_dist) const {

@@ -46,7 +46,7 @@ void write_store_outputs(const MapStore& store, SessionId session, const fs::pat
   write_kitti_trajectory(out / "poses_kitti.txt", relative);
   write_tum_trajectory(out / "poses_tum.txt", relative);
   const SessionInfo info = store.get_session(session);
-  nlohmann::json report = {{"store", redacted_location(store.location())},
+  nlohmann::json report = {{"store", store.location()},
                            {"map", store.get_map(info.map_id).name},
                            {"session", info.name},
                            {"state", std::string(to_string(info.state))},
