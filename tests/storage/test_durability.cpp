@@ -98,7 +98,10 @@ TEST(Durability, AcknowledgedWritesSurviveSigkill) {
   auto as_stored = [](const artslam::PointCloud& c) {
     return artslam::storage::decode_cloud(artslam::storage::encode_cloud(c));
   };
-  for (int round = 0; round < 30; ++round) {
+  // At least 30 rounds, and on until enough writes were acknowledged for the test to mean much (a slow build,
+  // ASan on a busy machine, acknowledges fewer per round); bounded.
+  const auto enough = [&] { return all.scans.size() > 60 && all.keyframes.size() > 20; };
+  for (int round = 0; round < 30 || (!enough() && round < 300); ++round) {
     const Acked acked = run_and_kill(path, round == 0 ? 400 : delay_ms(rng));
     all.scans.insert(acked.scans.begin(), acked.scans.end());
     all.keyframes.insert(acked.keyframes.begin(), acked.keyframes.end());
