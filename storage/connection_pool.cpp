@@ -1,15 +1,13 @@
 #include "storage/connection_pool.hpp"
 
-#include "storage/store_open.hpp"
-
 namespace artslam::storage {
 
 namespace {
 constexpr std::size_t kMaxIdleReaders = 8;  // more concurrent readers still work; extras close after use
 }
 
-ConnectionPool::ConnectionPool(const std::filesystem::path& path, bool create_if_missing, int busy_timeout_ms)
-    : path_(path), busy_timeout_ms_(busy_timeout_ms), writer_(open_store(path, create_if_missing, busy_timeout_ms)) {}
+ConnectionPool::ConnectionPool(std::unique_ptr<SqlConnection> writer, Opener open_reader)
+    : open_reader_(std::move(open_reader)), writer_(std::move(writer)) {}
 
 ConnectionPool::WriteLease ConnectionPool::writer() { return WriteLease(write_mutex_, writer_.get()); }
 
@@ -22,9 +20,7 @@ ConnectionPool::ReadLease ConnectionPool::reader() const {
       return ReadLease(this, std::move(db));
     }
   }
-  auto db = std::make_unique<Database>(path_.string(), OpenMode::kExisting, busy_timeout_ms_);
-  db->exec_script("PRAGMA query_only = ON");
-  return ReadLease(this, std::move(db));
+  return ReadLease(this, open_reader_());
 }
 
 ConnectionPool::ReadLease::~ReadLease() {

@@ -4,7 +4,17 @@
 
 namespace artslam::storage {
 
-void upsert_edges(Database& db, SessionId session, std::span<const EdgeRecord> edges) {
+namespace {
+#define ARTSLAM_EDGE_UPSERT(NULL_TO)                                                                             \
+  "INSERT INTO edges (session_id, type, from_keyframe, to_keyframe, measurement, information, fitness) "         \
+  "VALUES (?, ?, ?, ?, ?, ?, ?) ON CONFLICT (session_id, type, from_keyframe, " NULL_TO "(to_keyframe, -1)) "   \
+  "DO UPDATE SET measurement = excluded.measurement, information = excluded.information, fitness = excluded.fitness"
+constexpr std::string_view kUpsertSqlite = ARTSLAM_EDGE_UPSERT("ifnull");
+constexpr std::string_view kUpsertPostgres = ARTSLAM_EDGE_UPSERT("coalesce");
+#undef ARTSLAM_EDGE_UPSERT
+}  // namespace
+
+void upsert_edges(SqlConnection& db, SessionId session, std::span<const EdgeRecord> edges) {
   for (const EdgeRecord& e : edges) {
     const std::string name = std::string(to_string(e.kind)) + " edge from keyframe " + std::to_string(e.from);
     if (!storable(e.kind)) throw StoreError(name + ": not a kind the store keeps", StoreErrc::kInvalid);
@@ -12,11 +22,8 @@ void upsert_edges(Database& db, SessionId session, std::span<const EdgeRecord> e
       throw StoreError(name + ": the information matrix must be square", StoreErrc::kInvalid);
     if (!e.information.allFinite()) throw StoreError(name + ": the information is not finite", StoreErrc::kInvalid);
     // A REPLACE would delete and re-insert; the upsert keeps the row (and its id, so the order of insertion).
-    auto q = db.cached(
-        "INSERT INTO edges (session_id, type, from_keyframe, to_keyframe, measurement, information, fitness) "
-        "VALUES (?, ?, ?, ?, ?, ?, ?) ON CONFLICT (session_id, type, from_keyframe, ifnull(to_keyframe, -1)) "
-        "DO UPDATE SET measurement = excluded.measurement, information = excluded.information, "
-        "fitness = excluded.fitness");
+    // The conflict target names the unique index's expression, spelled as each schema spells it.
+    auto q = db.cached(db.dialect() == SqlDialect::kSqlite ? kUpsertSqlite : kUpsertPostgres);
     q->bind(1, session).bind(2, to_string(e.kind)).bind(3, static_cast<std::int64_t>(e.from));
     if (e.to) q->bind(4, static_cast<std::int64_t>(*e.to));
     q->bind_blob(5, doubles_blob(e.measurement)).bind_blob(6, matrix_blob(e.information));
@@ -25,7 +32,8 @@ void upsert_edges(Database& db, SessionId session, std::span<const EdgeRecord> e
       q->run();
     } catch (const StoreError& err) {
       // The foreign keys: both endpoints must be stored keyframes of the session.
-      if (std::string(err.what()).find("FOREIGN KEY") != std::string::npos)
+      if (std::string(err.what()).find("FOREIGN KEY") != std::string::npos ||
+          std::string(err.what()).find("foreign key") != std::string::npos)  // SQLite's words, PostgreSQL's
         throw StoreError(name + (e.to ? " to " + std::to_string(*e.to) : std::string()) +
                              ": an endpoint is not a stored keyframe of session " + std::to_string(session),
                          StoreErrc::kNotFound);
@@ -34,7 +42,7 @@ void upsert_edges(Database& db, SessionId session, std::span<const EdgeRecord> e
   }
 }
 
-std::vector<EdgeRecord> select_edges(Database& db, SessionId session) {
+std::vector<EdgeRecord> select_edges(SqlConnection& db, SessionId session) {
   auto q = db.cached(
       "SELECT type, from_keyframe, to_keyframe, measurement, information, fitness FROM edges WHERE session_id = ? "
       "ORDER BY id");
@@ -53,13 +61,13 @@ std::vector<EdgeRecord> select_edges(Database& db, SessionId session) {
   return out;
 }
 
-std::vector<LoopEdge> select_loop_edges(Database& db, MapId map, std::optional<SessionId> session) {
+std::vector<LoopEdge> select_loop_edges(SqlConnection& db, MapId map, std::optional<SessionId> session) {
   auto q = db.cached(
       "SELECT e.session_id, e.from_keyframe, e.to_keyframe, e.fitness, a.scan_seq, a.optimized, b.scan_seq, "
       "b.optimized FROM sessions s JOIN edges e ON e.session_id = s.id AND e.type = 'loop' "
       "JOIN keyframes a ON a.session_id = e.session_id AND a.keyframe_id = e.from_keyframe "
       "JOIN keyframes b ON b.session_id = e.session_id AND b.keyframe_id = e.to_keyframe "
-      "WHERE s.map_id = ?1 AND (?2 IS NULL OR s.id = ?2) ORDER BY e.session_id, e.id");
+      "WHERE s.map_id = ?1 AND (CAST(?2 AS BIGINT) IS NULL OR s.id = ?2) ORDER BY e.session_id, e.id");
   q->bind(1, map);
   if (session) q->bind(2, *session);
   std::vector<LoopEdge> out;

@@ -12,7 +12,7 @@ namespace {
 constexpr std::int64_t kKeyframe = 1, kMatched = 2, kDegraded = 4;
 }
 
-void upsert_frame_poses(Database& db, SessionId session, std::span<const FramePose> frames) {
+void upsert_frame_poses(SqlConnection& db, SessionId session, std::span<const FramePose> frames) {
   auto q = db.cached(
       "INSERT INTO frame_poses (session_id, seq, stamp, pose, keyframe_id, flags, fitness, degraded_reason) "
       "VALUES (?, ?, ?, ?, ?, ?, ?, ?) ON CONFLICT (session_id, seq) DO UPDATE SET stamp = excluded.stamp, "
@@ -31,7 +31,7 @@ void upsert_frame_poses(Database& db, SessionId session, std::span<const FramePo
   }
 }
 
-std::vector<FramePose> select_frame_poses(Database& db, SessionId session) {
+std::vector<FramePose> select_frame_poses(SqlConnection& db, SessionId session) {
   auto q = db.cached(
       "SELECT seq, stamp, pose, keyframe_id, flags, fitness, degraded_reason FROM frame_poses WHERE session_id = ? "
       "ORDER BY seq");
@@ -54,7 +54,7 @@ std::vector<FramePose> select_frame_poses(Database& db, SessionId session) {
   return out;
 }
 
-void upsert_frontend_state(Database& db, SessionId session, const FrontEndState& state) {
+void upsert_frontend_state(SqlConnection& db, SessionId session, const FrontEndState& state) {
   auto q = db.cached(
       "INSERT INTO frontend_state (session_id, last_seq, state, saved_at) VALUES (?, ?, ?, ?) "
       "ON CONFLICT (session_id) DO UPDATE SET last_seq = excluded.last_seq, state = excluded.state, "
@@ -65,7 +65,7 @@ void upsert_frontend_state(Database& db, SessionId session, const FrontEndState&
   q->run();
 }
 
-std::optional<FrontEndState> select_frontend_state(Database& db, SessionId session) {
+std::optional<FrontEndState> select_frontend_state(SqlConnection& db, SessionId session) {
   auto q = db.cached("SELECT last_seq, state, saved_at FROM frontend_state WHERE session_id = ?");
   q->bind(1, session);
   if (!q->step()) return std::nullopt;

@@ -12,15 +12,28 @@ std::string keyframe_name(SessionId session, std::uint64_t id) {
   return "keyframe " + std::to_string(id) + " of session " + std::to_string(session);
 }
 
-void write_bounds(Database& db, std::int64_t kf, MapId map, const BBox& b) {
-  auto q = db.cached("INSERT OR REPLACE INTO keyframe_bounds VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)");
-  const double m = static_cast<double>(map);
-  q->bind(1, kf).bind(2, m).bind(3, m);
-  q->bind(4, b.min.x()).bind(5, b.max.x()).bind(6, b.min.y()).bind(7, b.max.y()).bind(8, b.min.z()).bind(9, b.max.z());
+// The spatial index row of a keyframe: SQLite's R*Tree (the map id a degenerate first dimension), or
+// PostgreSQL's table whose PostGIS box (generated from these columns) has a GiST index (pg_schema.cpp).
+void write_bounds(SqlConnection& db, std::int64_t kf, MapId map, const BBox& b) {
+  if (db.dialect() == SqlDialect::kSqlite) {
+    auto q = db.cached("INSERT OR REPLACE INTO keyframe_bounds VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)");
+    const double m = static_cast<double>(map);
+    q->bind(1, kf).bind(2, m).bind(3, m);
+    q->bind(4, b.min.x()).bind(5, b.max.x()).bind(6, b.min.y()).bind(7, b.max.y()).bind(8, b.min.z()).bind(9, b.max.z());
+    q->run();
+    return;
+  }
+  auto q = db.cached(
+      "INSERT INTO keyframe_bounds (kf, map_id, min_x, max_x, min_y, max_y, min_z, max_z) "
+      "VALUES (?, ?, ?, ?, ?, ?, ?, ?) ON CONFLICT (kf) DO UPDATE SET map_id = excluded.map_id, "
+      "min_x = excluded.min_x, max_x = excluded.max_x, min_y = excluded.min_y, max_y = excluded.max_y, "
+      "min_z = excluded.min_z, max_z = excluded.max_z");
+  q->bind(1, kf).bind(2, map);
+  q->bind(3, b.min.x()).bind(4, b.max.x()).bind(5, b.min.y()).bind(6, b.max.y()).bind(7, b.min.z()).bind(8, b.max.z());
   q->run();
 }
 
-KeyframeRecord read_record(Statement& q, SessionId session) {
+KeyframeRecord read_record(SqlStatement& q, SessionId session) {
   // Columns: summary (0..14), cloud (15), scan_context (16), imu (17), odom_information (18).
   const KeyframeSummary s = read_summary(q, 0);
   const std::string what = keyframe_name(session, s.id);
@@ -59,7 +72,7 @@ const std::string& record_query(bool one) {
 
 }  // namespace
 
-KeyframeSummary read_summary(Statement& q, int c) {
+KeyframeSummary read_summary(SqlStatement& q, int c) {
   KeyframeSummary s;
   s.session_id = q.column_int(c);
   s.id = static_cast<std::uint64_t>(q.column_int(c + 1));
@@ -117,7 +130,7 @@ EncodedKeyframe encode_keyframe(const KeyframeRecord& record, const CloudCodecOp
   return e;
 }
 
-void upsert_keyframes(Database& db, const SessionHead& session, std::span<const EncodedKeyframe> keyframes) {
+void upsert_keyframes(SqlConnection& db, const SessionHead& session, std::span<const EncodedKeyframe> keyframes) {
   for (const EncodedKeyframe& e : keyframes) {
     std::int64_t kf = 0;
     {
@@ -152,7 +165,7 @@ void upsert_keyframes(Database& db, const SessionHead& session, std::span<const 
   }
 }
 
-void update_optimized(Database& db, const SessionHead& session, std::span<const KeyframePose> poses) {
+void update_optimized(SqlConnection& db, const SessionHead& session, std::span<const KeyframePose> poses) {
   for (const KeyframePose& p : poses) {
     if (!is_finite(p.pose))
       throw StoreError(keyframe_name(session.id, p.id) + ": optimised pose is not finite", StoreErrc::kInvalid);
@@ -169,7 +182,7 @@ void update_optimized(Database& db, const SessionHead& session, std::span<const 
   }
 }
 
-std::vector<KeyframeSummary> select_keyframe_summaries(Database& db, SessionId session) {
+std::vector<KeyframeSummary> select_keyframe_summaries(SqlConnection& db, SessionId session) {
   static const std::string sql =
       "SELECT " + std::string(kSummaryColumns) + " FROM keyframes k WHERE k.session_id = ? ORDER BY k.keyframe_id";
   auto q = db.cached(sql);
@@ -179,14 +192,14 @@ std::vector<KeyframeSummary> select_keyframe_summaries(Database& db, SessionId s
   return out;
 }
 
-std::optional<KeyframeRecord> select_keyframe(Database& db, SessionId session, std::uint64_t id) {
+std::optional<KeyframeRecord> select_keyframe(SqlConnection& db, SessionId session, std::uint64_t id) {
   auto q = db.cached(record_query(true));
   q->bind(1, session).bind(2, static_cast<std::int64_t>(id));
   if (!q->step()) return std::nullopt;
   return read_record(*q, session);
 }
 
-std::vector<KeyframeRecord> select_keyframes(Database& db, SessionId session) {
+std::vector<KeyframeRecord> select_keyframes(SqlConnection& db, SessionId session) {
   auto q = db.cached(record_query(false));
   q->bind(1, session);
   std::vector<KeyframeRecord> out;

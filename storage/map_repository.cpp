@@ -12,7 +12,7 @@ constexpr std::string_view kSelect =
     "SELECT m.id, m.name, m.origin_latitude, m.origin_longitude, m.origin_altitude, m.created_at, "
     "(SELECT count(*) FROM sessions s WHERE s.map_id = m.id) FROM maps m ";
 
-MapInfo read_map(Statement& q) {
+MapInfo read_map(SqlStatement& q) {
   MapInfo m;
   m.id = q.column_int(0);
   m.name = q.column_text(1);
@@ -30,47 +30,49 @@ void check_origin(const GeoPoint& o) {
 
 }  // namespace
 
-MapId insert_map(Database& db, const std::string& name, const std::optional<GeoPoint>& origin) {
+MapId insert_map(SqlConnection& db, const std::string& name, const std::optional<GeoPoint>& origin) {
   if (name.empty()) throw StoreError("a map needs a name", StoreErrc::kInvalid);
   if (origin) check_origin(*origin);
   if (select_map(db, name)) throw StoreError("a map named '" + name + "' exists already", StoreErrc::kConflict);
   auto q = db.cached("INSERT INTO maps (name, origin_latitude, origin_longitude, origin_altitude, created_at) "
-                     "VALUES (?, ?, ?, ?, ?)");
+                     "VALUES (?, ?, ?, ?, ?) RETURNING id");
   q->bind(1, name);
   if (origin) q->bind(2, origin->latitude).bind(3, origin->longitude).bind(4, origin->altitude);
   q->bind(5, unix_now());
-  q->run();
-  return db.last_insert_rowid();
+  if (!q->step()) throw StoreError("inserting map '" + name + "' returned no row");
+  const MapId id = q->column_int(0);
+  q->run();  // RETURNING rows are stepped to the end
+  return id;
 }
 
-std::optional<MapInfo> select_map(Database& db, MapId map) {
+std::optional<MapInfo> select_map(SqlConnection& db, MapId map) {
   auto q = db.cached(std::string(kSelect) + "WHERE m.id = ?");
   q->bind(1, map);
   if (!q->step()) return std::nullopt;
   return read_map(*q);
 }
 
-std::optional<MapInfo> select_map(Database& db, const std::string& name) {
+std::optional<MapInfo> select_map(SqlConnection& db, const std::string& name) {
   auto q = db.cached(std::string(kSelect) + "WHERE m.name = ?");
   q->bind(1, name);
   if (!q->step()) return std::nullopt;
   return read_map(*q);
 }
 
-std::vector<MapInfo> select_maps(Database& db) {
+std::vector<MapInfo> select_maps(SqlConnection& db) {
   auto q = db.cached(std::string(kSelect) + "ORDER BY m.id");
   std::vector<MapInfo> out;
   while (q->step()) out.push_back(read_map(*q));
   return out;
 }
 
-MapInfo require_map(Database& db, MapId map) {
+MapInfo require_map(SqlConnection& db, MapId map) {
   auto m = select_map(db, map);
   if (!m) throw StoreError("no map with id " + std::to_string(map), StoreErrc::kNotFound);
   return *m;
 }
 
-bool update_map_origin(Database& db, MapId map, const GeoPoint& origin) {
+bool update_map_origin(SqlConnection& db, MapId map, const GeoPoint& origin) {
   check_origin(origin);
   const MapInfo m = require_map(db, map);
   if (m.origin) {
@@ -87,7 +89,7 @@ bool update_map_origin(Database& db, MapId map, const GeoPoint& origin) {
   return db.changes() == 1;
 }
 
-void delete_map_row(Database& db, MapId map) {
+void delete_map_row(SqlConnection& db, MapId map) {
   require_map(db, map);
   auto q = db.cached("DELETE FROM maps WHERE id = ?");
   q->bind(1, map);

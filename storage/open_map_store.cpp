@@ -1,6 +1,6 @@
 #include "storage/open_map_store.hpp"
 
-#include "storage/sqlite.hpp"
+#include "storage/pg_map_store.hpp"
 #include "storage/sqlite_map_store.hpp"
 
 namespace artslam::storage {
@@ -21,11 +21,9 @@ std::string redacted_location(const std::string& location) {
 }
 
 std::unique_ptr<MapStore> open_map_store(const std::string& location, StoreOptions options) {
-  if (location.empty()) throw StoreError("no store given (a SQLite file, or sqlite:FILE)", StoreErrc::kInvalid);
+  if (location.empty()) throw StoreError("no store given (a SQLite file, sqlite:FILE, or postgresql://…)", StoreErrc::kInvalid);
   if (starts_with(location, "postgresql://") || starts_with(location, "postgres://"))
-    throw StoreError("store '" + redacted_location(location) +
-                         "': PostgreSQL stores are not available in this build yet; use a SQLite file",
-                     StoreErrc::kInvalid);
+    return std::make_unique<PgMapStore>(location, options);
   if (starts_with(location, "sqlite:")) {
     std::string file = location.substr(7);
     if (starts_with(file, "//")) file = file.substr(2);  // sqlite://FILE as well
@@ -33,7 +31,7 @@ std::unique_ptr<MapStore> open_map_store(const std::string& location, StoreOptio
     return std::make_unique<SqliteMapStore>(file, options);
   }
   if (location.find("://") != std::string::npos)
-    throw StoreError("store '" + redacted_location(location) + "': unknown kind (a SQLite file, or sqlite:FILE)",
+    throw StoreError("store '" + redacted_location(location) + "': unknown kind (a SQLite file, sqlite:FILE, or postgresql://…)",
                      StoreErrc::kInvalid);
   return std::make_unique<SqliteMapStore>(location, options);
 }

@@ -9,7 +9,8 @@ namespace artslam::storage {
 // The map store at `location`, the implementation chosen by its form:
 //   FILE, sqlite:FILE        a SQLite file (the embedded default; created when missing and
 //                            options.create_if_missing)
-//   postgresql://…, postgres://…   PostgreSQL: refused with StoreError kInvalid until that store is built
+//   postgresql://…, postgres://…   a PostgreSQL database with PostGIS (pg_map_store.hpp), shared by several
+//                            server processes; its tables are created when missing and options.create_if_missing
 // Anything else with a scheme (`name://`) is kInvalid naming the location.
 std::unique_ptr<MapStore> open_map_store(const std::string& location, StoreOptions options = {});
 

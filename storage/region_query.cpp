@@ -8,11 +8,14 @@
 
 namespace artslam::storage {
 
-MapExtent select_map_extent(Database& db, MapId map) {
-  auto q = db.cached(
-      "SELECT count(*), min(min_x), min(min_y), min(min_z), max(max_x), max(max_y), max(max_z) FROM keyframe_bounds "
-      "WHERE min_map <= ?1 AND max_map >= ?1");
-  q->bind(1, static_cast<double>(map));
+MapExtent select_map_extent(SqlConnection& db, MapId map) {
+  const bool sqlite = db.dialect() == SqlDialect::kSqlite;
+  auto q = db.cached(sqlite ? "SELECT count(*), min(min_x), min(min_y), min(min_z), max(max_x), max(max_y), max(max_z) "
+                              "FROM keyframe_bounds WHERE min_map <= ?1 AND max_map >= ?1"
+                            : "SELECT count(*), min(min_x), min(min_y), min(min_z), max(max_x), max(max_y), max(max_z) "
+                              "FROM keyframe_bounds WHERE map_id = ?1");
+  if (sqlite) q->bind(1, static_cast<double>(map));
+  else q->bind(1, map);
   MapExtent extent;
   if (!q->step()) return extent;
   extent.keyframes = static_cast<std::size_t>(q->column_int(0));
@@ -23,16 +26,27 @@ MapExtent select_map_extent(Database& db, MapId map) {
   return extent;
 }
 
-std::vector<BoxHit> select_keyframes_in_box(Database& db, MapId map, const BBox& box, std::optional<SessionId> session) {
+std::vector<BoxHit> select_keyframes_in_box(SqlConnection& db, MapId map, const BBox& box, std::optional<SessionId> session) {
   validate(box);
-  static const std::string sql =
+  // Both indexes answer with boxes rounded outward to floats; the exact test on doubles follows.
+  static const std::string sqlite_sql =
       "SELECT " + std::string(kSummaryColumns) +
       ", b.kf FROM keyframe_bounds b JOIN keyframes k ON k.kf = b.kf "
       "WHERE b.min_map <= ?1 AND b.max_map >= ?1 AND b.max_x >= ?2 AND b.min_x <= ?3 AND b.max_y >= ?4 "
-      "AND b.min_y <= ?5 AND b.max_z >= ?6 AND b.min_z <= ?7 AND (?8 IS NULL OR k.session_id = ?8) "
+      "AND b.min_y <= ?5 AND b.max_z >= ?6 AND b.min_z <= ?7 AND (CAST(?8 AS BIGINT) IS NULL OR k.session_id = ?8) "
       "ORDER BY k.session_id, k.keyframe_id";
-  auto q = db.cached(sql);
-  q->bind(1, static_cast<double>(map));
+  // &&& is the n-D box overlap the GiST index (gist_geometry_ops_nd) answers; M carries the map id as the
+  // R*Tree's first dimension does.
+  static const std::string postgres_sql =
+      "SELECT " + std::string(kSummaryColumns) +
+      ", b.kf FROM keyframe_bounds b JOIN keyframes k ON k.kf = b.kf "
+      "WHERE b.box &&& ST_MakeLine(ST_MakePoint(?2, ?4, ?6, ?9), ST_MakePoint(?3, ?5, ?7, ?9)) "
+      "AND b.map_id = ?1 AND (CAST(?8 AS BIGINT) IS NULL OR k.session_id = ?8) "
+      "ORDER BY k.session_id, k.keyframe_id";
+  const bool sqlite = db.dialect() == SqlDialect::kSqlite;
+  auto q = db.cached(sqlite ? sqlite_sql : postgres_sql);
+  if (sqlite) q->bind(1, static_cast<double>(map));
+  else q->bind(1, map).bind(9, static_cast<double>(map));
   for (int a = 0; a < 3; ++a) q->bind(2 + 2 * a, box.min[a]).bind(3 + 2 * a, box.max[a]);
   if (session) q->bind(8, *session);
   std::vector<BoxHit> hits;
@@ -43,7 +57,7 @@ std::vector<BoxHit> select_keyframes_in_box(Database& db, MapId map, const BBox&
   return hits;
 }
 
-RegionPoints read_points(Database& db, const std::vector<BoxHit>& hits, const BBox& box,
+RegionPoints read_points(SqlConnection& db, const std::vector<BoxHit>& hits, const BBox& box,
                          const std::function<bool(const Eigen::Vector3d&)>& inside, double voxel) {
   RegionPoints out;
   std::optional<VoxelMap> voxels;

@@ -10,7 +10,7 @@ namespace artslam::storage {
 
 namespace {
 
-Scan read_scan(Statement& q, SessionId session) {
+Scan read_scan(SqlStatement& q, SessionId session) {
   Scan scan;
   scan.seq = static_cast<std::uint64_t>(q.column_int(0));
   scan.stamp = q.column_double(1);
@@ -21,7 +21,7 @@ Scan read_scan(Statement& q, SessionId session) {
 
 }  // namespace
 
-bool insert_scan(Database& db, SessionId session, std::uint64_t seq, double stamp, std::size_t points,
+bool insert_scan(SqlConnection& db, SessionId session, std::uint64_t seq, double stamp, std::size_t points,
                  const std::vector<std::uint8_t>& cloud_blob) {
   auto q = db.cached(
       "INSERT INTO scans (session_id, seq, stamp, points, cloud, received_at) VALUES (?, ?, ?, ?, ?, ?) "
@@ -36,38 +36,38 @@ bool insert_scan(Database& db, SessionId session, std::uint64_t seq, double stam
   return true;
 }
 
-bool scan_exists(Database& db, SessionId session, std::uint64_t seq) {
+bool scan_exists(SqlConnection& db, SessionId session, std::uint64_t seq) {
   auto q = db.cached("SELECT 1 FROM scans WHERE session_id = ? AND seq = ?");
   q->bind(1, session).bind(2, static_cast<std::int64_t>(seq));
   return q->step();
 }
 
-std::optional<Scan> select_scan(Database& db, SessionId session, std::uint64_t seq) {
+std::optional<Scan> select_scan(SqlConnection& db, SessionId session, std::uint64_t seq) {
   auto q = db.cached("SELECT seq, stamp, cloud FROM scans WHERE session_id = ? AND seq = ?");
   q->bind(1, session).bind(2, static_cast<std::int64_t>(seq));
   if (!q->step()) return std::nullopt;
   return read_scan(*q, session);
 }
 
-MissingScans select_missing_seqs(Database& db, SessionId session, std::optional<std::uint64_t> expected,
+MissingScans select_missing_seqs(SqlConnection& db, SessionId session, std::optional<std::uint64_t> expected,
                                  std::uint64_t from, std::size_t limit) {
   // A scan counts as received while in the inbox or once it has a pose (the inbox empties when done).
   const char* received_sql =
       "SELECT seq FROM scans WHERE session_id = ?1 UNION SELECT seq FROM frame_poses WHERE session_id = ?1";
-  auto highest = db.cached(std::string("SELECT MAX(seq), COUNT(*) FROM (") + received_sql + ")");
+  auto highest = db.cached(std::string("SELECT MAX(seq), COUNT(*) FROM (") + received_sql + ") AS received");
   highest->bind(1, session);
   highest->step();
   const bool any = highest->column_int(1) > 0;
   const std::uint64_t end =
       expected ? *expected : (any ? static_cast<std::uint64_t>(highest->column_int(0)) + 1 : 0);
-  auto below = db.cached(std::string("SELECT COUNT(*) FROM (") + received_sql + ") WHERE seq < ?2");
+  auto below = db.cached(std::string("SELECT COUNT(*) FROM (") + received_sql + ") AS received WHERE seq < ?2");
   below->bind(1, session).bind(2, static_cast<std::int64_t>(std::min<std::uint64_t>(end, std::numeric_limits<std::int64_t>::max())));
   below->step();
   MissingScans out;
   if (any) out.highest_received = static_cast<std::uint64_t>(highest->column_int(0));
   out.count = end - static_cast<std::uint64_t>(below->column_int(0));
 
-  auto q = db.cached(std::string("SELECT seq FROM (") + received_sql + ") WHERE seq >= ?2 ORDER BY seq");
+  auto q = db.cached(std::string("SELECT seq FROM (") + received_sql + ") AS received WHERE seq >= ?2 ORDER BY seq");
   q->bind(1, session).bind(2, static_cast<std::int64_t>(std::min<std::uint64_t>(from, std::numeric_limits<std::int64_t>::max())));
   std::uint64_t next = from;
   const auto gap = [&](std::uint64_t until) {  // [next, until) is missing
@@ -88,7 +88,7 @@ MissingScans select_missing_seqs(Database& db, SessionId session, std::optional<
   return out;
 }
 
-std::vector<Scan> select_pending_scans(Database& db, SessionId session, std::size_t limit) {
+std::vector<Scan> select_pending_scans(SqlConnection& db, SessionId session, std::size_t limit) {
   auto q = db.cached(
       "SELECT s.seq, s.stamp, s.cloud FROM scans s WHERE s.session_id = ?1 AND NOT EXISTS "
       "(SELECT 1 FROM frame_poses f WHERE f.session_id = ?1 AND f.seq = s.seq) ORDER BY s.seq LIMIT ?2");

@@ -13,7 +13,7 @@ namespace {
 }
 }  // namespace
 
-std::size_t insert_gps(Database& db, SessionId session, std::span<const GpsFix> fixes) {
+std::size_t insert_gps(SqlConnection& db, SessionId session, std::span<const GpsFix> fixes) {
   auto q = db.cached(
       "INSERT INTO gps_fixes (session_id, stamp, latitude, longitude, altitude, covariance, status, satellites) "
       "VALUES (?, ?, ?, ?, ?, ?, ?, ?) ON CONFLICT (session_id, stamp) DO NOTHING");
@@ -31,7 +31,7 @@ std::size_t insert_gps(Database& db, SessionId session, std::span<const GpsFix> 
   return added;
 }
 
-std::vector<GpsFix> select_gps(Database& db, SessionId session, std::optional<double> after) {
+std::vector<GpsFix> select_gps(SqlConnection& db, SessionId session, std::optional<double> after) {
   auto q = db.cached(
       "SELECT stamp, latitude, longitude, altitude, covariance, status, satellites FROM gps_fixes "
       "WHERE session_id = ? AND stamp > ? ORDER BY stamp");
@@ -53,7 +53,7 @@ std::vector<GpsFix> select_gps(Database& db, SessionId session, std::optional<do
   return out;
 }
 
-std::size_t insert_imu(Database& db, SessionId session, std::span<const ImuSample> samples) {
+std::size_t insert_imu(SqlConnection& db, SessionId session, std::span<const ImuSample> samples) {
   auto q = db.cached(
       "INSERT INTO imu_samples (session_id, stamp, ax, ay, az, wx, wy, wz, qw, qx, qy, qz) "
       "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?) ON CONFLICT (session_id, stamp) DO NOTHING");
@@ -73,7 +73,7 @@ std::size_t insert_imu(Database& db, SessionId session, std::span<const ImuSampl
   return added;
 }
 
-std::vector<ImuSample> select_imu(Database& db, SessionId session, std::optional<double> after) {
+std::vector<ImuSample> select_imu(SqlConnection& db, SessionId session, std::optional<double> after) {
   auto q = db.cached(
       "SELECT stamp, ax, ay, az, wx, wy, wz, qw, qx, qy, qz FROM imu_samples WHERE session_id = ? AND stamp > ? "
       "ORDER BY stamp");

@@ -19,7 +19,7 @@ constexpr std::string_view kSelect =
     "s.created_at, s.updated_at, "
     "(SELECT count(*) FROM ground_truth WHERE session_id = s.id) FROM sessions s ";
 
-SessionInfo read_session(Statement& q) {
+SessionInfo read_session(SqlStatement& q) {
   SessionInfo s;
   s.id = q.column_int(0);
   s.map_id = q.column_int(1);
@@ -45,13 +45,13 @@ SessionInfo read_session(Statement& q) {
   return s;
 }
 
-std::vector<SessionInfo> read_all(Statement& q) {
+std::vector<SessionInfo> read_all(SqlStatement& q) {
   std::vector<SessionInfo> out;
   while (q.step()) out.push_back(read_session(q));
   return out;
 }
 
-void run_for_session(Database& db, std::string_view sql, SessionId session) {
+void run_for_session(SqlConnection& db, std::string_view sql, SessionId session) {
   auto q = db.cached(sql);
   q->bind(1, session);
   q->run();
@@ -61,57 +61,63 @@ void run_for_session(Database& db, std::string_view sql, SessionId session) {
 
 std::string describe(const SessionInfo& s) { return "session '" + s.name + "' (id " + std::to_string(s.id) + ")"; }
 
-SessionId insert_session(Database& db, MapId map, const SessionSpec& spec, bool default_keep_raw) {
+SessionId insert_session(SqlConnection& db, MapId map, const SessionSpec& spec, bool default_keep_raw) {
   if (spec.name.empty()) throw StoreError("a session needs a name", StoreErrc::kInvalid);
   if (select_session(db, map, spec.name))
     throw StoreError("map id " + std::to_string(map) + " has a session named '" + spec.name + "' already",
                      StoreErrc::kConflict);
   auto q = db.cached(
       "INSERT INTO sessions (map_id, name, keep_raw, config, dataset, expected_scans, created_at, updated_at) "
-      "VALUES (?, ?, ?, ?, ?, ?, ?, ?)");
+      "VALUES (?, ?, ?, ?, ?, ?, ?, ?) RETURNING id");
   const double now = unix_now();
   q->bind(1, map).bind(2, spec.name).bind(3, spec.keep_raw.value_or(default_keep_raw) ? 1 : 0);
   q->bind(4, spec.config).bind(5, spec.dataset);
   if (spec.expected_scans) q->bind(6, static_cast<std::int64_t>(*spec.expected_scans));
   q->bind(7, now).bind(8, now);
-  q->run();
-  return db.last_insert_rowid();
+  if (!q->step()) throw StoreError("inserting session '" + spec.name + "' returned no row");
+  const SessionId id = q->column_int(0);
+  q->run();  // RETURNING rows are stepped to the end
+  return id;
 }
 
-std::optional<SessionInfo> select_session(Database& db, SessionId session) {
+std::optional<SessionInfo> select_session(SqlConnection& db, SessionId session) {
   auto q = db.cached(std::string(kSelect) + "WHERE s.id = ?");
   q->bind(1, session);
   if (!q->step()) return std::nullopt;
   return read_session(*q);
 }
 
-std::optional<SessionInfo> select_session(Database& db, MapId map, const std::string& name) {
+std::optional<SessionInfo> select_session(SqlConnection& db, MapId map, const std::string& name) {
   auto q = db.cached(std::string(kSelect) + "WHERE s.map_id = ? AND s.name = ?");
   q->bind(1, map).bind(2, name);
   if (!q->step()) return std::nullopt;
   return read_session(*q);
 }
 
-std::vector<SessionInfo> select_sessions(Database& db, MapId map) {
+std::vector<SessionInfo> select_sessions(SqlConnection& db, MapId map) {
   auto q = db.cached(std::string(kSelect) + "WHERE s.map_id = ? ORDER BY s.id");
   q->bind(1, map);
   return read_all(*q);
 }
 
-std::vector<SessionInfo> select_sessions(Database& db, SessionState state) {
+std::vector<SessionInfo> select_sessions(SqlConnection& db, SessionState state) {
   auto q = db.cached(std::string(kSelect) + "WHERE s.state = ? ORDER BY s.id");
   q->bind(1, to_string(state));
   return read_all(*q);
 }
 
-SessionInfo require_session(Database& db, SessionId session) {
+SessionInfo require_session(SqlConnection& db, SessionId session) {
   auto s = select_session(db, session);
   if (!s) throw StoreError("no session with id " + std::to_string(session), StoreErrc::kNotFound);
   return *s;
 }
 
-SessionHead require_session_head(Database& db, SessionId session) {
-  auto q = db.cached("SELECT map_id, name, state, keep_raw FROM sessions WHERE id = ?");
+SessionHead require_session_head(SqlConnection& db, SessionId session) {
+  // On PostgreSQL other processes write too: a writer locks the session's row, so the checks it makes on it
+  // (state, names) hold until it commits. SQLite's writer holds the whole file already.
+  const bool lock = db.dialect() == SqlDialect::kPostgres && db.in_write_transaction();
+  auto q = db.cached(lock ? "SELECT map_id, name, state, keep_raw FROM sessions WHERE id = ? FOR UPDATE"
+                          : "SELECT map_id, name, state, keep_raw FROM sessions WHERE id = ?");
   q->bind(1, session);
   if (!q->step()) throw StoreError("no session with id " + std::to_string(session), StoreErrc::kNotFound);
   return SessionHead{session, q->column_int(0), q->column_text(1), parse_session_state(q->column_text(2)),
@@ -120,7 +126,7 @@ SessionHead require_session_head(Database& db, SessionId session) {
 
 std::string describe(const SessionHead& s) { return "session '" + s.name + "' (id " + std::to_string(s.id) + ")"; }
 
-bool update_session_state(Database& db, SessionId session, SessionState to, const std::string& error) {
+bool update_session_state(SqlConnection& db, SessionId session, SessionState to, const std::string& error) {
   const SessionHead s = require_session_head(db, session);
   if (s.state == to) return false;
   if (!transition_allowed(s.state, to))
@@ -136,7 +142,7 @@ bool update_session_state(Database& db, SessionId session, SessionState to, cons
   return true;
 }
 
-void clear_session_results(Database& db, SessionId session) {
+void clear_session_results(SqlConnection& db, SessionId session) {
   // Edges first: deleting keyframes would otherwise look up each one's edges.
   run_for_session(db, "DELETE FROM edges WHERE session_id = ?", session);
   run_for_session(db, "DELETE FROM frame_poses WHERE session_id = ?", session);
@@ -144,25 +150,25 @@ void clear_session_results(Database& db, SessionId session) {
   run_for_session(db, "DELETE FROM keyframes WHERE session_id = ?", session);  // data and bounds follow
 }
 
-void update_session_config(Database& db, SessionId session, const std::string& config) {
+void update_session_config(SqlConnection& db, SessionId session, const std::string& config) {
   auto q = db.cached("UPDATE sessions SET config = ?, updated_at = ? WHERE id = ?");
   q->bind(1, config).bind(2, unix_now()).bind(3, session);
   q->run();
 }
 
-void update_expected_scans(Database& db, SessionId session, std::uint64_t count) {
+void update_expected_scans(SqlConnection& db, SessionId session, std::uint64_t count) {
   auto q = db.cached("UPDATE sessions SET expected_scans = ?, updated_at = ? WHERE id = ?");
   q->bind(1, static_cast<std::int64_t>(count)).bind(2, unix_now()).bind(3, session);
   q->run();
 }
 
-void touch_session(Database& db, SessionId session) {
+void touch_session(SqlConnection& db, SessionId session) {
   auto q = db.cached("UPDATE sessions SET updated_at = ? WHERE id = ?");
   q->bind(1, unix_now()).bind(2, session);
   q->run();
 }
 
-void delete_session_row(Database& db, SessionId session) {
+void delete_session_row(SqlConnection& db, SessionId session) {
   require_session_head(db, session);
   clear_session_results(db, session);
   run_for_session(db, "DELETE FROM sessions WHERE id = ?", session);  // inbox, GPS, IMU cascade

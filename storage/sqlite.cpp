@@ -30,27 +30,27 @@ void Statement::fail(const char* what) const {
   throw StoreError(std::string("sqlite ") + what + " failed: " + sqlite3_errmsg(db_) + " [" + sql_ + "]");
 }
 
-Statement& Statement::bind(int index, std::int64_t value) {
+SqlStatement& Statement::bind(int index, std::int64_t value) {
   if (sqlite3_bind_int64(stmt_, index, value) != SQLITE_OK) fail("bind");
   return *this;
 }
-Statement& Statement::bind(int index, double value) {
+SqlStatement& Statement::bind(int index, double value) {
   if (sqlite3_bind_double(stmt_, index, value) != SQLITE_OK) fail("bind");
   return *this;
 }
-Statement& Statement::bind(int index, std::string_view text) {
+SqlStatement& Statement::bind(int index, std::string_view text) {
   if (sqlite3_bind_text(stmt_, index, text.data(), static_cast<int>(text.size()), SQLITE_TRANSIENT) != SQLITE_OK)
     fail("bind");
   return *this;
 }
-Statement& Statement::bind_blob(int index, const void* data, std::size_t bytes) {
+SqlStatement& Statement::bind_blob(int index, const void* data, std::size_t bytes) {
   // A null pointer would bind NULL; an empty blob is a blob of zero bytes.
   const int rc = bytes == 0 ? sqlite3_bind_zeroblob(stmt_, index, 0)
                             : sqlite3_bind_blob64(stmt_, index, data, bytes, SQLITE_TRANSIENT);
   if (rc != SQLITE_OK) fail("bind");
   return *this;
 }
-Statement& Statement::bind_null(int index) {
+SqlStatement& Statement::bind_null(int index) {
   if (sqlite3_bind_null(stmt_, index) != SQLITE_OK) fail("bind");
   return *this;
 }
@@ -78,11 +78,6 @@ std::string Statement::column_text(int index) const {
   const auto* text = sqlite3_column_text(stmt_, index);
   return text ? std::string(reinterpret_cast<const char*>(text), static_cast<std::size_t>(sqlite3_column_bytes(stmt_, index)))
               : std::string();
-}
-std::vector<std::uint8_t> Statement::column_blob(int index) const {
-  const auto* data = static_cast<const std::uint8_t*>(sqlite3_column_blob(stmt_, index));
-  const auto bytes = static_cast<std::size_t>(sqlite3_column_bytes(stmt_, index));
-  return data ? std::vector<std::uint8_t>(data, data + bytes) : std::vector<std::uint8_t>();
 }
 std::span<const std::uint8_t> Statement::column_blob_view(int index) const {
   const auto* data = static_cast<const std::uint8_t*>(sqlite3_column_blob(stmt_, index));
@@ -133,33 +128,24 @@ std::int64_t Database::query_int(std::string_view sql) {
   return s.step() ? s.column_int(0) : 0;
 }
 
-std::int64_t Database::last_insert_rowid() const { return sqlite3_last_insert_rowid(db_); }
 int Database::changes() const { return sqlite3_changes(db_); }
 
-Transaction::Transaction(Database& db) : db_(db) { db_.exec_script("BEGIN IMMEDIATE"); }
-
-Transaction::~Transaction() {
-  if (open_) {
-    try {
-      db_.exec_script("ROLLBACK");
-    } catch (...) {
-      // A failed rollback leaves SQLite to roll back on close; nothing more can be done here.
-    }
-  }
+void Database::begin(bool write) {
+  exec_script(write ? "BEGIN IMMEDIATE" : "BEGIN DEFERRED");
+  writing_ = write;
 }
 
-void Transaction::commit() {
-  db_.exec_script("COMMIT");
-  open_ = false;
+void Database::commit() {
+  exec_script("COMMIT");
+  writing_ = false;
 }
 
-ReadTransaction::ReadTransaction(Database& db) : db_(db) { db_.exec_script("BEGIN DEFERRED"); }
-
-ReadTransaction::~ReadTransaction() {
+void Database::rollback() noexcept {
+  writing_ = false;
   try {
-    db_.exec_script("COMMIT");  // nothing was written; this only ends the snapshot
+    exec_script("ROLLBACK");
   } catch (...) {
-    // Ending a read transaction cannot lose data; the connection ends it when closed.
+    // No transaction left to end (SQLite rolled back on an error itself), or the connection ends it on close.
   }
 }
 

@@ -1,405 +1,42 @@
 #include "storage/sqlite_map_store.hpp"
 
-#include <cmath>
-#include <map>
-
-#include "core/graph/scan_correction.hpp"
 #include "storage/backup.hpp"
-#include "storage/edge_repository.hpp"
-#include "storage/frontend_repository.hpp"
-#include "storage/keyframe_repository.hpp"
-#include "storage/map_repository.hpp"
-#include "storage/region_query.hpp"
-#include "storage/scan_inbox.hpp"
-#include "storage/sensor_repository.hpp"
-#include "storage/session_repository.hpp"
-#include "storage/truth_repository.hpp"
+#include "storage/store_open.hpp"
 
 namespace artslam::storage {
 
-SqliteMapStore::SqliteMapStore(const std::filesystem::path& path, StoreOptions options)
-    : options_(options), pool_(path, options.create_if_missing, options.busy_timeout_ms) {}
-
-std::string SqliteMapStore::location() const { return pool_.path().string(); }
-const StoreOptions& SqliteMapStore::options() const { return options_; }
-
-// --- Maps ------------------------------------------------------------------------------------------
-
-MapInfo SqliteMapStore::create_map(const std::string& name, std::optional<GeoPoint> origin) {
-  auto w = pool_.writer();
-  Transaction tx(w.db());
-  const MapId id = insert_map(w.db(), name, origin);
-  MapInfo info = require_map(w.db(), id);
-  tx.commit();
-  return info;
-}
-
-std::optional<MapInfo> SqliteMapStore::find_map(const std::string& name) const {
-  auto r = pool_.reader();
-  return select_map(r.db(), name);
-}
-
-MapInfo SqliteMapStore::get_map(MapId map) const {
-  auto r = pool_.reader();
-  return require_map(r.db(), map);
-}
-
-std::vector<MapInfo> SqliteMapStore::list_maps() const {
-  auto r = pool_.reader();
-  return select_maps(r.db());
-}
-
-bool SqliteMapStore::set_map_origin(MapId map, const GeoPoint& origin) {
-  auto w = pool_.writer();
-  Transaction tx(w.db());
-  const bool set = update_map_origin(w.db(), map, origin);
-  tx.commit();
-  return set;
-}
-
-void SqliteMapStore::delete_map(MapId map) {
-  auto w = pool_.writer();
-  Transaction tx(w.db());
-  for (const SessionInfo& s : select_sessions(w.db(), map)) delete_session_row(w.db(), s.id);
-  delete_map_row(w.db(), map);
-  tx.commit();
-}
-
-MapExtent SqliteMapStore::map_extent(MapId map) const {
-  auto r = pool_.reader();
-  ReadTransaction snapshot(r.db());
-  require_map(r.db(), map);
-  return select_map_extent(r.db(), map);
-}
-
-// --- Sessions --------------------------------------------------------------------------------------
-
-SessionInfo SqliteMapStore::create_session(MapId map, const SessionSpec& spec) {
-  auto w = pool_.writer();
-  Transaction tx(w.db());
-  require_map(w.db(), map);
-  const SessionId id = insert_session(w.db(), map, spec, options_.keep_raw);
-  SessionInfo info = require_session(w.db(), id);
-  tx.commit();
-  return info;
-}
-
-std::optional<SessionInfo> SqliteMapStore::find_session(MapId map, const std::string& name) const {
-  auto r = pool_.reader();
-  return select_session(r.db(), map, name);
-}
-
-SessionInfo SqliteMapStore::get_session(SessionId session) const {
-  auto r = pool_.reader();
-  return require_session(r.db(), session);
-}
-
-std::vector<SessionInfo> SqliteMapStore::list_sessions(MapId map) const {
-  auto r = pool_.reader();
-  ReadTransaction snapshot(r.db());
-  require_map(r.db(), map);
-  return select_sessions(r.db(), map);
-}
-
-std::vector<SessionInfo> SqliteMapStore::list_sessions(SessionState state) const {
-  auto r = pool_.reader();
-  return select_sessions(r.db(), state);
-}
-
-bool SqliteMapStore::transition(SessionId session, SessionState to, const std::string& error) {
-  auto w = pool_.writer();
-  Transaction tx(w.db());
-  const bool changed = update_session_state(w.db(), session, to, error);
-  tx.commit();
-  return changed;
-}
-
-void SqliteMapStore::reprocess_session(SessionId session, const std::string& config) {
-  auto w = pool_.writer();
-  Transaction tx(w.db());
-  const SessionInfo s = require_session(w.db(), session);
-  if (s.state != SessionState::kDone && s.state != SessionState::kFailed)
-    throw StoreError(describe(s) + " is " + std::string(to_string(s.state)) + "; only a done or failed session is reprocessed",
-                     StoreErrc::kConflict);
-  if (s.scans_in_inbox < s.scans_received)
-    throw StoreError(describe(s) + " keeps " + std::to_string(s.scans_in_inbox) + " of its " +
-                         std::to_string(s.scans_received) + " raw scans (keep_raw was off): it cannot be reprocessed",
-                     StoreErrc::kConflict);
-  clear_session_results(w.db(), session);
-  update_session_config(w.db(), session, config);
-  update_session_state(w.db(), session, SessionState::kProcessing, "");
-  tx.commit();
-}
-
-void SqliteMapStore::set_expected_scans(SessionId session, std::uint64_t count) {
-  auto w = pool_.writer();
-  Transaction tx(w.db());
-  require_session_head(w.db(), session);
-  update_expected_scans(w.db(), session, count);
-  tx.commit();
-}
-
-void SqliteMapStore::delete_session(SessionId session) {
-  auto w = pool_.writer();
-  Transaction tx(w.db());
-  delete_session_row(w.db(), session);
-  tx.commit();
-}
-
-// --- Scan inbox ------------------------------------------------------------------------------------
-
-bool SqliteMapStore::put_scan(SessionId session, const Scan& scan) {
-  if (!std::isfinite(scan.stamp))
-    throw StoreError("scan " + std::to_string(scan.seq) + ": the stamp is not finite", StoreErrc::kInvalid);
-  static const PointCloud kEmpty;
-  const PointCloud& cloud = scan.cloud ? *scan.cloud : kEmpty;
-  const auto blob = encode_cloud_exact(cloud);  // as uploaded, bit for bit; outside the writer's lock
-  auto w = pool_.writer();
-  Transaction tx(w.db());
-  const SessionHead s = require_session_head(w.db(), session);
-  if (scan_exists(w.db(), session, scan.seq)) return false;  // idempotent: the first copy stands
-  if (s.state != SessionState::kReceiving)
-    throw StoreError(describe(s) + " is " + std::string(to_string(s.state)) + ": it accepts no new scans (scan " +
-                         std::to_string(scan.seq) + ")",
-                     StoreErrc::kConflict);
-  const bool stored = insert_scan(w.db(), session, scan.seq, scan.stamp, cloud.size(), blob);
-  tx.commit();
-  return stored;
-}
-
-std::optional<Scan> SqliteMapStore::get_scan(SessionId session, std::uint64_t seq) const {
-  auto r = pool_.reader();
-  return select_scan(r.db(), session, seq);
-}
-
-MissingScans SqliteMapStore::missing_scans(SessionId session, std::uint64_t from, std::size_t limit) const {
-  auto r = pool_.reader();
-  ReadTransaction snapshot(r.db());
-  const SessionInfo s = require_session(r.db(), session);
-  return select_missing_seqs(r.db(), session, s.expected_scans, from, limit);
-}
-
-std::vector<Scan> SqliteMapStore::pending_scans(SessionId session, std::size_t limit) const {
-  auto r = pool_.reader();
-  return select_pending_scans(r.db(), session, limit);
-}
-
-// --- GPS and IMU -----------------------------------------------------------------------------------
-
-std::size_t SqliteMapStore::put_gps(SessionId session, std::span<const GpsFix> fixes) {
-  auto w = pool_.writer();
-  Transaction tx(w.db());
-  require_session_head(w.db(), session);
-  const std::size_t added = insert_gps(w.db(), session, fixes);
-  tx.commit();
-  return added;
-}
-
-std::vector<GpsFix> SqliteMapStore::get_gps(SessionId session, std::optional<double> after) const {
-  auto r = pool_.reader();
-  return select_gps(r.db(), session, after);
-}
-
-std::size_t SqliteMapStore::put_imu(SessionId session, std::span<const ImuSample> samples) {
-  auto w = pool_.writer();
-  Transaction tx(w.db());
-  require_session_head(w.db(), session);
-  const std::size_t added = insert_imu(w.db(), session, samples);
-  tx.commit();
-  return added;
-}
-
-std::vector<ImuSample> SqliteMapStore::get_imu(SessionId session, std::optional<double> after) const {
-  auto r = pool_.reader();
-  return select_imu(r.db(), session, after);
-}
-
-// --- Ground truth ----------------------------------------------------------------------------------
-
-void SqliteMapStore::put_ground_truth(SessionId session, const Trajectory& truth) {
-  auto w = pool_.writer();
-  Transaction tx(w.db());
-  require_session_head(w.db(), session);
-  replace_ground_truth(w.db(), session, truth);
-  touch_session(w.db(), session);
-  tx.commit();
-}
-
-Trajectory SqliteMapStore::get_ground_truth(SessionId session) const {
-  auto r = pool_.reader();
-  return select_ground_truth(r.db(), session);
-}
-
-// --- Pipeline results ------------------------------------------------------------------------------
-
-void SqliteMapStore::put_results(SessionId session, const ResultBatch& batch) {
-  std::vector<EncodedKeyframe> encoded;  // outside the writer's lock
-  encoded.reserve(batch.keyframes.size());
-  for (const KeyframeRecord& k : batch.keyframes) encoded.push_back(encode_keyframe(k, options_.cloud));
-  auto w = pool_.writer();
-  Transaction tx(w.db());
-  const SessionHead s = require_session_head(w.db(), session);
-  if (s.state == SessionState::kDone || s.state == SessionState::kFailed)
-    throw StoreError(describe(s) + " is " + std::string(to_string(s.state)) +
-                         ": its results are final (reprocess it to start over)",
-                     StoreErrc::kConflict);
-  upsert_keyframes(w.db(), s, encoded);
-  update_optimized(w.db(), s, batch.optimized);
-  upsert_edges(w.db(), session, batch.edges);
-  upsert_frame_poses(w.db(), session, batch.frames);
-  if (batch.frontend) upsert_frontend_state(w.db(), session, *batch.frontend);
-  touch_session(w.db(), session);
-  tx.commit();
-}
-
-void SqliteMapStore::put_keyframes(SessionId session, std::span<const KeyframeRecord> keyframes) {
-  ResultBatch batch;
-  batch.keyframes.assign(keyframes.begin(), keyframes.end());
-  put_results(session, batch);
-}
-
-void SqliteMapStore::update_optimized_poses(SessionId session, std::span<const KeyframePose> poses) {
-  ResultBatch batch;
-  batch.optimized.assign(poses.begin(), poses.end());
-  put_results(session, batch);
-}
-
-void SqliteMapStore::put_edges(SessionId session, std::span<const EdgeRecord> edges) {
-  ResultBatch batch;
-  batch.edges.assign(edges.begin(), edges.end());
-  put_results(session, batch);
-}
-
-void SqliteMapStore::put_frame_poses(SessionId session, std::span<const FramePose> frames) {
-  ResultBatch batch;
-  batch.frames.assign(frames.begin(), frames.end());
-  put_results(session, batch);
-}
-
-void SqliteMapStore::save_frontend_state(SessionId session, const FrontEndState& state) {
-  ResultBatch batch;
-  batch.frontend = state;
-  put_results(session, batch);
-}
-
-std::optional<FrontEndState> SqliteMapStore::load_frontend_state(SessionId session) const {
-  auto r = pool_.reader();
-  return select_frontend_state(r.db(), session);
-}
-
-std::optional<KeyframeRecord> SqliteMapStore::get_keyframe(SessionId session, std::uint64_t id) const {
-  auto r = pool_.reader();
-  return select_keyframe(r.db(), session, id);
-}
-
-std::vector<KeyframeSummary> SqliteMapStore::list_keyframes(SessionId session) const {
-  auto r = pool_.reader();
-  return select_keyframe_summaries(r.db(), session);
-}
-
-std::vector<KeyframeRecord> SqliteMapStore::load_keyframes(SessionId session) const {
-  auto r = pool_.reader();
-  return select_keyframes(r.db(), session);
-}
-
-std::vector<EdgeRecord> SqliteMapStore::get_edges(SessionId session) const {
-  auto r = pool_.reader();
-  return select_edges(r.db(), session);
-}
-
-std::vector<FramePose> SqliteMapStore::get_frame_poses(SessionId session) const {
-  auto r = pool_.reader();
-  return select_frame_poses(r.db(), session);
-}
-
-std::vector<FramePose> SqliteMapStore::optimized_frame_poses(SessionId session) const {
-  std::vector<FramePose> frames;
-  std::vector<KeyframeAnchor> anchors;
-  {
-    auto r = pool_.reader();
-    ReadTransaction snapshot(r.db());
-    frames = select_frame_poses(r.db(), session);
-    for (const KeyframeSummary& k : select_keyframe_summaries(r.db(), session))
-      anchors.push_back(KeyframeAnchor{k.scan_seq, k.odom, k.optimized});
-  }
-  return corrected_scan_poses(std::move(frames), anchors);
-}
-
-std::vector<LoopEdge> SqliteMapStore::loop_edges(MapId map, std::optional<SessionId> session) const {
-  auto r = pool_.reader();
-  ReadTransaction snapshot(r.db());
-  require_map(r.db(), map);
-  return select_loop_edges(r.db(), map, session);
-}
-
-// --- Region queries --------------------------------------------------------------------------------
-
 namespace {
 
-std::vector<KeyframeSummary> summaries(std::vector<BoxHit> hits) {
-  std::vector<KeyframeSummary> out;
-  out.reserve(hits.size());
-  for (BoxHit& h : hits) out.push_back(std::move(h.summary));
-  return out;
+ConnectionPool::Opener sqlite_reader(const std::filesystem::path& path, int timeout) {
+  return [path, timeout]() -> std::unique_ptr<SqlConnection> {
+    auto db = std::make_unique<Database>(path.string(), OpenMode::kExisting, timeout);
+    db->exec_script("PRAGMA query_only = ON");
+    return db;
+  };
 }
 
-EnuFrame frame_of(const MapInfo& m) {
-  if (!m.origin)
-    throw StoreError("map '" + m.name + "' has no geodetic origin yet: WGS84 boxes need one", StoreErrc::kConflict);
-  return EnuFrame(*m.origin);
-}
+Database& sqlite(SqlConnection& c) { return static_cast<Database&>(c); }  // this store's pool holds only these
 
 }  // namespace
 
-std::vector<KeyframeSummary> SqliteMapStore::keyframes_in_box(MapId map, const BBox& box,
-                                                        std::optional<SessionId> session) const {
-  auto r = pool_.reader();
-  ReadTransaction snapshot(r.db());
-  require_map(r.db(), map);
-  return summaries(select_keyframes_in_box(r.db(), map, box, session));
-}
-
-std::vector<KeyframeSummary> SqliteMapStore::keyframes_in_box(MapId map, const BBoxWgs84& box,
-                                                        std::optional<SessionId> session) const {
-  validate(box);
-  auto r = pool_.reader();
-  ReadTransaction snapshot(r.db());
-  const EnuFrame frame = frame_of(require_map(r.db(), map));
-  return summaries(select_keyframes_in_box(r.db(), map, enu_bounds(box, frame), session));
-}
-
-RegionPoints SqliteMapStore::points_in_box(MapId map, const BBox& box, const PointsOptions& options) const {
-  auto r = pool_.reader();
-  ReadTransaction snapshot(r.db());
-  require_map(r.db(), map);
-  return read_points(r.db(), select_keyframes_in_box(r.db(), map, box, options.session), box, {}, options.voxel);
-}
-
-RegionPoints SqliteMapStore::points_in_box(MapId map, const BBoxWgs84& box, const PointsOptions& options) const {
-  validate(box);
-  auto r = pool_.reader();
-  ReadTransaction snapshot(r.db());
-  const EnuFrame frame = frame_of(require_map(r.db(), map));
-  const BBox enu = enu_bounds(box, frame);
-  const auto inside = [&](const Eigen::Vector3d& p) { return box.contains(frame.to_geodetic(p)); };
-  return read_points(r.db(), select_keyframes_in_box(r.db(), map, enu, options.session), enu, inside, options.voxel);
-}
-
-// --- Maintenance -----------------------------------------------------------------------------------
+SqliteMapStore::SqliteMapStore(const std::filesystem::path& path, StoreOptions options)
+    : SqlMapStore(options, open_store(path, options.create_if_missing, options.busy_timeout_ms),
+                  sqlite_reader(path, options.busy_timeout_ms), path.string()),
+      path_(path) {}
 
 void SqliteMapStore::backup(const std::filesystem::path& target) const {
-  auto r = pool_.reader();
-  backup_database(r.db(), target);
+  auto r = pool().reader();
+  backup_database(sqlite(r.db()), target);
 }
 
 void SqliteMapStore::reclaim_space() {
-  auto w = pool_.writer();
+  auto w = pool().writer();
   w->exec_script("PRAGMA incremental_vacuum");
 }
 
 std::string SqliteMapStore::integrity_check() const {
-  auto r = pool_.reader();
-  return storage::integrity_check(r.db());
+  auto r = pool().reader();
+  return storage::integrity_check(sqlite(r.db()));
 }
 
 }  // namespace artslam::storage

@@ -1,70 +1,19 @@
 #pragma once
 #include <filesystem>
 
-#include "storage/connection_pool.hpp"
-#include "storage/map_store.hpp"
+#include "storage/sql_map_store.hpp"
 
 namespace artslam::storage {
 
 // The map store in one SQLite file (the embedded default): an R*Tree of keyframe bounds for region queries,
 // the session state machine in triggers, the schema version in PRAGMA user_version (storage/schema.cpp).
-// Writes go through one writer connection, one at a time; reads take a reader connection of their own and see
-// the last committed state (WAL), so they run in parallel with writes and with each other. Clouds are encoded
-// and decoded outside the writer's lock. Commits use synchronous=FULL.
-class SqliteMapStore final : public MapStore {
+// Readers see the last committed state through WAL; the one writer's transactions are BEGIN IMMEDIATE, so
+// other processes on the same file wait up to the busy timeout. Commits use synchronous=FULL.
+class SqliteMapStore final : public SqlMapStore {
  public:
   explicit SqliteMapStore(const std::filesystem::path& path, StoreOptions options = {});
 
-  const std::filesystem::path& path() const { return pool_.path(); }
-  std::string location() const override;
-  const StoreOptions& options() const override;
-  MapInfo create_map(const std::string& name, std::optional<GeoPoint> origin = {}) override;
-  std::optional<MapInfo> find_map(const std::string& name) const override;
-  MapInfo get_map(MapId map) const override;
-  std::vector<MapInfo> list_maps() const override;
-  bool set_map_origin(MapId map, const GeoPoint& origin) override;
-  void delete_map(MapId map) override;
-  MapExtent map_extent(MapId map) const override;
-  SessionInfo create_session(MapId map, const SessionSpec& spec) override;
-  std::optional<SessionInfo> find_session(MapId map, const std::string& name) const override;
-  SessionInfo get_session(SessionId session) const override;
-  std::vector<SessionInfo> list_sessions(MapId map) const override;
-  std::vector<SessionInfo> list_sessions(SessionState state) const override;
-  bool transition(SessionId session, SessionState to, const std::string& error = "") override;
-  void reprocess_session(SessionId session, const std::string& config) override;
-  void set_expected_scans(SessionId session, std::uint64_t count) override;
-  void delete_session(SessionId session) override;
-  bool put_scan(SessionId session, const Scan& scan) override;
-  std::optional<Scan> get_scan(SessionId session, std::uint64_t seq) const override;
-  MissingScans missing_scans(SessionId session, std::uint64_t from = 0,
-                                     std::size_t limit = std::numeric_limits<std::size_t>::max()) const override;
-  std::vector<Scan> pending_scans(SessionId session, std::size_t limit) const override;
-  std::size_t put_gps(SessionId session, std::span<const GpsFix> fixes) override;
-  std::vector<GpsFix> get_gps(SessionId session, std::optional<double> after = {}) const override;
-  std::size_t put_imu(SessionId session, std::span<const ImuSample> samples) override;
-  std::vector<ImuSample> get_imu(SessionId session, std::optional<double> after = {}) const override;
-  void put_ground_truth(SessionId session, const Trajectory& truth) override;
-  Trajectory get_ground_truth(SessionId session) const override;
-  void put_results(SessionId session, const ResultBatch& batch) override;
-  void put_keyframes(SessionId session, std::span<const KeyframeRecord> keyframes) override;
-  void update_optimized_poses(SessionId session, std::span<const KeyframePose> poses) override;
-  void put_edges(SessionId session, std::span<const EdgeRecord> edges) override;
-  void put_frame_poses(SessionId session, std::span<const FramePose> frames) override;
-  void save_frontend_state(SessionId session, const FrontEndState& state) override;
-  std::optional<FrontEndState> load_frontend_state(SessionId session) const override;
-  std::optional<KeyframeRecord> get_keyframe(SessionId session, std::uint64_t id) const override;
-  std::vector<KeyframeSummary> list_keyframes(SessionId session) const override;
-  std::vector<KeyframeRecord> load_keyframes(SessionId session) const override;
-  std::vector<EdgeRecord> get_edges(SessionId session) const override;
-  std::vector<FramePose> get_frame_poses(SessionId session) const override;
-  std::vector<FramePose> optimized_frame_poses(SessionId session) const override;
-  std::vector<LoopEdge> loop_edges(MapId map, std::optional<SessionId> session = {}) const override;
-  std::vector<KeyframeSummary> keyframes_in_box(MapId map, const BBox& box,
-                                                std::optional<SessionId> session = {}) const override;
-  std::vector<KeyframeSummary> keyframes_in_box(MapId map, const BBoxWgs84& box,
-                                                std::optional<SessionId> session = {}) const override;
-  RegionPoints points_in_box(MapId map, const BBox& box, const PointsOptions& options = {}) const override;
-  RegionPoints points_in_box(MapId map, const BBoxWgs84& box, const PointsOptions& options = {}) const override;
+  const std::filesystem::path& path() const { return path_; }
   void reclaim_space() override;
   std::string integrity_check() const override;
 
@@ -73,8 +22,7 @@ class SqliteMapStore final : public MapStore {
   void backup(const std::filesystem::path& target) const;
 
  private:
-  StoreOptions options_;
-  ConnectionPool pool_;
+  std::filesystem::path path_;
 };
 
 }  // namespace artslam::storage

@@ -5,7 +5,7 @@
 
 namespace artslam::storage {
 
-void replace_ground_truth(Database& db, SessionId session, const Trajectory& truth) {
+void replace_ground_truth(SqlConnection& db, SessionId session, const Trajectory& truth) {
   {
     auto q = db.cached("DELETE FROM ground_truth WHERE session_id = ?");
     q->bind(1, session);
@@ -21,7 +21,7 @@ void replace_ground_truth(Database& db, SessionId session, const Trajectory& tru
   }
 }
 
-Trajectory select_ground_truth(Database& db, SessionId session) {
+Trajectory select_ground_truth(SqlConnection& db, SessionId session) {
   auto q = db.cached("SELECT pose FROM ground_truth WHERE session_id = ? ORDER BY seq");
   q->bind(1, session);
   Trajectory truth;

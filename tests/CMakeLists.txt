@@ -11,6 +11,18 @@ else()
   set(ARTSLAM_TEST_SLOWDOWN 1)
 endif()
 
+# A throwaway PostgreSQL 15 + PostGIS for the suites that run on both store engines (issue 16): started once
+# per test run (a CTest fixture), on a Unix socket in a private folder only, stopped and removed at the end.
+string(MD5 ARTSLAM_BUILD_HASH "${CMAKE_BINARY_DIR}")
+string(SUBSTRING "${ARTSLAM_BUILD_HASH}" 0 10 ARTSLAM_BUILD_HASH)
+set(ARTSLAM_TEST_PG_DIR "/tmp/artslam-pg-${ARTSLAM_BUILD_HASH}")  # short: a socket path has ~100 bytes
+set(ARTSLAM_TEST_PG_URL "postgresql://artslam@/artslam?host=${ARTSLAM_TEST_PG_DIR}&port=5432")
+add_test(NAME postgres_start COMMAND ${PROJECT_SOURCE_DIR}/tools/postgres/test_server.sh start ${ARTSLAM_TEST_PG_DIR} 5432)
+add_test(NAME postgres_stop COMMAND ${PROJECT_SOURCE_DIR}/tools/postgres/test_server.sh stop ${ARTSLAM_TEST_PG_DIR})
+set_tests_properties(postgres_start PROPERTIES FIXTURES_SETUP postgres LABELS postgres)
+set_tests_properties(postgres_stop PROPERTIES FIXTURES_CLEANUP postgres LABELS postgres)
+set(ARTSLAM_POSTGRES_SUITES storage server cli)
+
 # One test program per library keeps link time low; every .cpp in the folder is a test file.
 # Helper programs (tests/<dir>/*_writer.cpp, with their own main) are not test files.
 function(artslam_test_suite name dir)
@@ -21,7 +33,11 @@ function(artslam_test_suite name dir)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE ARTSLAM_TEST_SLOWDOWN=${ARTSLAM_TEST_SLOWDOWN}
     ARTSLAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}" ARTSLAM_FIXTURES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fixtures")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120 PROPERTIES LABELS ${dir})
+  set(extra)
+  if(dir IN_LIST ARTSLAM_POSTGRES_SUITES)
+    set(extra FIXTURES_REQUIRED postgres ENVIRONMENT "ARTSLAM_TEST_POSTGRES=${ARTSLAM_TEST_PG_URL}")
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120 NO_PRETTY_VALUES PROPERTIES LABELS ${dir} ${extra})
 endfunction()
 
 # OctoMap too: the octree test reads the .bt back with OctoMap itself.

@@ -15,6 +15,8 @@ PACKAGES=(
   python3-rosbag python3-sensor-msgs python3-geometry-msgs python3-tf2-msgs
   # ROS 2 bags: MCAP chunk and rosbag2 message compression, chunk CRCs.
   libzstd-dev liblz4-dev zlib1g-dev
+  # The PostgreSQL store (issue 16): libpq for the build; the server and PostGIS for the tests' throwaway server.
+  libpq-dev postgresql-15 postgresql-15-postgis-3 postgresql-client-15
 )
 # The web viewer is built with Node.js and npm (server/web/package.json). A machine that has them already
 # (NodeSource's nodejs bundles npm and conflicts with Debian's npm package) keeps its own.

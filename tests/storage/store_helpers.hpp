@@ -10,7 +10,18 @@
 #include <string>
 #include <vector>
 
+#include <atomic>
+#include <cstdlib>
+#include <optional>
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+
+#include "core/temp_dir.hpp"
 #include "core/types/keyframe.hpp"
+#include "storage/map_store.hpp"
+#include "storage/open_map_store.hpp"
+#include "storage/postgres.hpp"
 #include "storage/records.hpp"
 #include "storage/sqlite.hpp"
 
@@ -82,4 +93,91 @@ inline Failure failure_of(const std::function<void()>& f) {
   return {};
 }
 
+// The engines the storage suite runs on: one suite, both backends (issue 16).
+enum class Engine { kSqlite, kPostgres };
+
+inline std::string engine_name(const ::testing::TestParamInfo<Engine>& info) {
+  return info.param == Engine::kSqlite ? "Sqlite" : "Postgres";
+}
+
+// The test PostgreSQL server's URL: the test command starts one (tools/postgres/test_server.sh, a CTest
+// fixture) and names it in ARTSLAM_TEST_POSTGRES. A test on PostgreSQL without it fails: it does not skip.
+inline std::string test_postgres_url() {
+  const char* url = std::getenv("ARTSLAM_TEST_POSTGRES");
+  if (!url || !*url)
+    throw std::runtime_error("ARTSLAM_TEST_POSTGRES is not set: run the tests with ctest (it starts the test server)");
+  return url;
+}
+
+// A fresh, empty store location of an engine: a file in a temporary folder, or a schema of its own in the test
+// server's database (dropped at the end), so tests running at once never meet.
+class StoreLocation {
+ public:
+  explicit StoreLocation(Engine engine, const std::string& file = "store.db") : engine_(engine) {
+    if (engine == Engine::kSqlite) {
+      location_ = (dir_ / file).string();
+      return;
+    }
+    static std::atomic<int> counter{0};
+    schema_ = "t" + std::to_string(::getpid()) + "_" + std::to_string(counter++);
+    const std::string base = test_postgres_url();
+    storage::PgConnection admin(base);
+    admin.exec_script("DROP SCHEMA IF EXISTS " + schema_ + " CASCADE; CREATE SCHEMA " + schema_);  // our names
+    location_ = base + (base.find('?') == std::string::npos ? "?" : "&") + "options=-csearch_path%3D" + schema_ +
+                "%2Cpublic";
+  }
+  ~StoreLocation() {
+    if (engine_ != Engine::kPostgres) return;
+    try {
+      storage::PgConnection admin(test_postgres_url());
+      admin.exec_script("DROP SCHEMA IF EXISTS " + schema_ + " CASCADE");
+    } catch (...) {
+      // the server is gone: the test command removes it whole
+    }
+  }
+  StoreLocation(const StoreLocation&) = delete;
+  StoreLocation& operator=(const StoreLocation&) = delete;
+
+  Engine engine() const { return engine_; }
+  const std::string& location() const { return location_; }
+  const TempDir& dir() const { return dir_; }
+  std::unique_ptr<storage::MapStore> open(storage::StoreOptions options = {}) const {
+    return storage::open_map_store(location_, options);
+  }
+  // A connection of its own to the store's database, going behind the store's API (as another tool would).
+  std::unique_ptr<storage::SqlConnection> raw_connection() const {
+    if (engine_ == Engine::kSqlite)
+      return std::make_unique<storage::Database>(location_, storage::OpenMode::kExisting);
+    return std::make_unique<storage::PgConnection>(location_);
+  }
+  // The first column of a fixed query's first row, read behind the store's API.
+  std::int64_t query_int(const std::string& sql) const {
+    auto db = raw_connection();
+    auto q = db->cached(sql);
+    return q->step() ? q->column_int(0) : 0;
+  }
+
+ private:
+  Engine engine_;
+  TempDir dir_;
+  std::string schema_, location_;
+};
+
+// A store on a fresh location of the engine.
+struct EngineStore {
+  explicit EngineStore(Engine engine, storage::StoreOptions options = {})
+      : location(engine), owned(location.open(options)), store(*owned) {}
+  StoreLocation location;
+  std::unique_ptr<storage::MapStore> owned;
+  storage::MapStore& store;
+};
+
 }  // namespace artslam::test
+
+// A storage test suite run on every engine: TEST_P(Suite, Name) bodies read the engine from GetParam().
+#define ARTSLAM_STORE_SUITE(Suite)                                                               \
+  class Suite : public ::testing::TestWithParam<::artslam::test::Engine> {};                     \
+  INSTANTIATE_TEST_SUITE_P(Engines, Suite,                                                       \
+                           ::testing::Values(::artslam::test::Engine::kSqlite,                   \
+                                             ::artslam::test::Engine::kPostgres),                \
+                           ::artslam::test::engine_name)

@@ -10,7 +10,6 @@
 using artslam::Scan;
 using artslam::storage::BBox;
 using artslam::storage::MapStore;
-using artslam::storage::SqliteMapStore;
 using artslam::test::keyframe_record;
 using artslam::test::pose_xyz_yaw;
 using artslam::test::random_cloud;
@@ -19,9 +18,11 @@ using artslam::test::TempDir;
 
 // Two writer threads (uploads and pipeline results) and two reader threads (region queries, status) on one
 // store, as the HTTP server will use it: no errors, readers see counts only grow, and every write lands.
-TEST(Concurrency, WritersAndReadersShareOneStore) {
-  TempDir dir;
-  SqliteMapStore store(dir / "c.db");
+ARTSLAM_STORE_SUITE(Concurrency);
+
+TEST_P(Concurrency, WritersAndReadersShareOneStore) {
+  artslam::test::EngineStore es(GetParam());
+  MapStore& store = es.store;
   const auto map = store.create_map("m");
   const auto uploads = store.create_session(map.id, session_named("uploads"));
   const auto results = store.create_session(map.id, session_named("results"));
@@ -80,11 +81,12 @@ TEST(Concurrency, WritersAndReadersShareOneStore) {
   EXPECT_EQ(store.integrity_check(), "ok");
 }
 
-// Two stores (processes, in effect) on one file: the second's writes wait for the first's, none fails.
-TEST(Concurrency, TwoConnectionsOnOneFileTakeTurns) {
-  TempDir dir;
-  SqliteMapStore a(dir / "two.db");
-  SqliteMapStore b(dir / "two.db");
+// Two stores (processes, in effect) on one database: SQLite's second writer waits for the first's, PostgreSQL's
+// write at once; none fails.
+TEST_P(Concurrency, TwoConnectionsOnOneFileTakeTurns) {
+  artslam::test::StoreLocation location(GetParam());
+  auto store_a = location.open(), store_b = location.open();
+  MapStore &a = *store_a, &b = *store_b;
   const auto map = a.create_map("m");
   const auto sa = a.create_session(map.id, session_named("a"));
   const auto sb = b.create_session(map.id, session_named("b"));

@@ -34,16 +34,17 @@ Trajectory truth_of(int n, double step) {
   return t;
 }
 
-std::int64_t truth_rows(const std::filesystem::path& path) {
-  Database db(path.string(), OpenMode::kReadOnly);
-  return db.query_int("SELECT count(*) FROM ground_truth");
+std::int64_t truth_rows(const artslam::test::StoreLocation& location) {
+  return location.query_int("SELECT count(*) FROM ground_truth");
 }
 
 }  // namespace
 
-TEST(GroundTruth, IsReplacedAsAWholeInAnyStateAndCounted) {
-  TempDir dir;
-  SqliteMapStore store(dir / "t.db");
+ARTSLAM_STORE_SUITE(GroundTruth);
+
+TEST_P(GroundTruth, IsReplacedAsAWholeInAnyStateAndCounted) {
+  artslam::test::EngineStore es(GetParam());
+  MapStore& store = es.store;
   const auto map = store.create_map("m");
   const auto s = store.create_session(map.id, session_named("s"));
   EXPECT_EQ(store.get_session(s.id).ground_truth, 0u);
@@ -62,9 +63,9 @@ TEST(GroundTruth, IsReplacedAsAWholeInAnyStateAndCounted) {
   EXPECT_DOUBLE_EQ(store.get_ground_truth(s.id).poses[2].translation().x(), 2.0);
 }
 
-TEST(GroundTruth, ANonFinitePoseIsRefusedNamingItsSeqAndTheOldTruthStands) {
-  TempDir dir;
-  SqliteMapStore store(dir / "t.db");
+TEST_P(GroundTruth, ANonFinitePoseIsRefusedNamingItsSeqAndTheOldTruthStands) {
+  artslam::test::EngineStore es(GetParam());
+  MapStore& store = es.store;
   const auto s = store.create_session(store.create_map("m").id, session_named("s"));
   store.put_ground_truth(s.id, truth_of(4, 1.0));
   Trajectory bad = truth_of(6, 3.0);
@@ -77,12 +78,11 @@ TEST(GroundTruth, ANonFinitePoseIsRefusedNamingItsSeqAndTheOldTruthStands) {
   EXPECT_EQ(failure_of([&] { store.put_ground_truth(999, truth_of(2, 1.0)); }).code, StoreErrc::kNotFound);
 }
 
-TEST(GroundTruth, GoesWithItsSessionAndItsMapButStaysThroughAReprocess) {
-  TempDir dir;
-  const auto path = dir / "t.db";
+TEST_P(GroundTruth, GoesWithItsSessionAndItsMapButStaysThroughAReprocess) {
   artslam::storage::StoreOptions options;
   options.keep_raw = true;  // a reprocess needs the raw scans
-  SqliteMapStore store(path, options);
+  artslam::test::EngineStore es(GetParam(), options);
+  MapStore& store = es.store;
   const auto map = store.create_map("m");
   const auto a = store.create_session(map.id, session_named("a"));
   const auto b = store.create_session(map.id, session_named("b"));
@@ -95,9 +95,9 @@ TEST(GroundTruth, GoesWithItsSessionAndItsMapButStaysThroughAReprocess) {
   EXPECT_EQ(store.get_session(a.id).ground_truth, 3u);
 
   store.delete_session(b.id);
-  EXPECT_EQ(truth_rows(path), 6);
+  EXPECT_EQ(truth_rows(es.location), 6);
   store.delete_map(map.id);
-  EXPECT_EQ(truth_rows(path), 3);
+  EXPECT_EQ(truth_rows(es.location), 3);
   EXPECT_EQ(store.get_session(other.id).ground_truth, 3u);
 }
 

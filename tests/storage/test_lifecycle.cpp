@@ -25,10 +25,9 @@ namespace {
 constexpr const char* kTables[] = {"maps",      "sessions",      "scans", "gps_fixes",   "imu_samples",   "keyframes",
                                    "keyframe_data", "keyframe_bounds", "edges", "frame_poses", "frontend_state"};
 
-std::map<std::string, std::int64_t> row_counts(const std::filesystem::path& path) {
-  Database db(path.string(), OpenMode::kReadOnly);
+std::map<std::string, std::int64_t> row_counts(const artslam::test::StoreLocation& location) {
   std::map<std::string, std::int64_t> out;
-  for (const char* t : kTables) out[t] = db.query_int(std::string("SELECT count(*) FROM ") + t);  // our table names
+  for (const char* t : kTables) out[t] = location.query_int(std::string("SELECT count(*) FROM ") + t);  // our names
   return out;
 }
 
@@ -56,18 +55,20 @@ void fill(MapStore& store, artslam::storage::SessionId s, std::uint64_t seed) {
 
 }  // namespace
 
-TEST(Lifecycle, DeletingASessionTakesAllItsRowsAndNoOthers) {
-  TempDir dir;
-  SqliteMapStore store(dir / "d.db");
+ARTSLAM_STORE_SUITE(Lifecycle);
+
+TEST_P(Lifecycle, DeletingASessionTakesAllItsRowsAndNoOthers) {
+  artslam::test::EngineStore es(GetParam());
+  MapStore& store = es.store;
   const auto m = store.create_map("m");
   const auto gone = store.create_session(m.id, session_named("gone"));
   const auto kept = store.create_session(m.id, session_named("kept"));
   fill(store, gone.id, 0);
   fill(store, kept.id, 100);
-  const auto before = row_counts(dir / "d.db");
+  const auto before = row_counts(es.location);
   EXPECT_EQ(before.at("keyframe_bounds"), 6);
   store.delete_session(gone.id);
-  const auto after = row_counts(dir / "d.db");
+  const auto after = row_counts(es.location);
   for (const char* t : kTables) {
     const std::int64_t per_session = std::string(t) == "maps" ? 0 : before.at(t) / 2;
     EXPECT_EQ(after.at(t), before.at(t) - per_session) << t;
@@ -78,16 +79,16 @@ TEST(Lifecycle, DeletingASessionTakesAllItsRowsAndNoOthers) {
   EXPECT_EQ(store.integrity_check(), "ok");
 }
 
-TEST(Lifecycle, DeletingAMapCascadesToEverything) {
-  TempDir dir;
-  SqliteMapStore store(dir / "d.db");
+TEST_P(Lifecycle, DeletingAMapCascadesToEverything) {
+  artslam::test::EngineStore es(GetParam());
+  MapStore& store = es.store;
   const auto m = store.create_map("m");
   const auto other = store.create_map("other");
   fill(store, store.create_session(m.id, session_named("a")).id, 0);
   fill(store, store.create_session(m.id, session_named("b")).id, 50);
   fill(store, store.create_session(other.id, session_named("c")).id, 100);
   store.delete_map(m.id);
-  const auto after = row_counts(dir / "d.db");
+  const auto after = row_counts(es.location);
   EXPECT_EQ(after.at("maps"), 1);
   EXPECT_EQ(after.at("sessions"), 1);
   EXPECT_EQ(after.at("keyframes"), 3);

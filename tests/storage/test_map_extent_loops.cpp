@@ -40,9 +40,12 @@ void expect_holds_tightly(const artslam::storage::BBox& outer, const artslam::st
 
 }  // namespace
 
-TEST(MapExtent, CountsEveryKeyframeAndSpansTheirBoundsFollowingNewPoses) {
-  TempDir dir;
-  SqliteMapStore store(dir / "e.db");
+ARTSLAM_STORE_SUITE(LoopEdges);
+ARTSLAM_STORE_SUITE(MapExtent);
+
+TEST_P(MapExtent, CountsEveryKeyframeAndSpansTheirBoundsFollowingNewPoses) {
+  artslam::test::EngineStore es(GetParam());
+  MapStore& store = es.store;
   const auto map = store.create_map("m");
   const auto other = store.create_map("other");
   EXPECT_EQ(store.map_extent(map.id).keyframes, 0u);
@@ -70,9 +73,9 @@ TEST(MapExtent, CountsEveryKeyframeAndSpansTheirBoundsFollowingNewPoses) {
   EXPECT_EQ(failure_of([&] { store.map_extent(99); }).code, StoreErrc::kNotFound);
 }
 
-TEST(LoopEdges, ListLoopsOfAMapOrASessionWithTheirKeyframesPositions) {
-  TempDir dir;
-  SqliteMapStore store(dir / "l.db");
+TEST_P(LoopEdges, ListLoopsOfAMapOrASessionWithTheirKeyframesPositions) {
+  artslam::test::EngineStore es(GetParam());
+  MapStore& store = es.store;
   const auto map = store.create_map("m");
   const auto a = store.create_session(map.id, session_named("a")).id;
   const auto b = store.create_session(map.id, session_named("b")).id;

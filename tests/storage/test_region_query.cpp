@@ -16,7 +16,6 @@ using artslam::storage::BBoxWgs84;
 using artslam::storage::KeyframeRecord;
 using artslam::storage::KeyframeSummary;
 using artslam::storage::MapStore;
-using artslam::storage::SqliteMapStore;
 using artslam::storage::PointsOptions;
 using artslam::storage::StoreErrc;
 using artslam::test::failure_of;
@@ -55,12 +54,10 @@ std::vector<std::pair<std::int64_t, std::uint64_t>> ids(const std::vector<Keyfra
   return out;
 }
 
-struct Fixture {
-  TempDir dir;
-  SqliteMapStore store{dir / "q.db"};
+struct Fixture : artslam::test::EngineStore {
   artslam::storage::MapId map = 0;
   artslam::storage::SessionId a = 0, b = 0;
-  Fixture() {
+  explicit Fixture(artslam::test::Engine engine) : EngineStore(engine) {
     map = store.create_map("m", GeoPoint{45.478, 9.227, 130.0}).id;
     a = store.create_session(map, session_named("a")).id;
     b = store.create_session(map, session_named("b")).id;
@@ -69,8 +66,10 @@ struct Fixture {
 
 }  // namespace
 
-TEST(RegionQuery, KnownAnswersOnCubes) {
-  Fixture f;
+ARTSLAM_STORE_SUITE(RegionQuery);
+
+TEST_P(RegionQuery, KnownAnswersOnCubes) {
+  Fixture f(GetParam());
   // Cubes of half-edge 1 at x = 0 (turned 45°: its box grows to ±√2), 10 and 20.
   f.store.put_keyframes(f.a, std::vector{keyframe_record(0, pose_xyz_yaw(0, 0, 0, M_PI / 4), cube(1.0)),
                                          keyframe_record(1, pose_xyz_yaw(10, 0, 0, 0), cube(1.0)),
@@ -88,8 +87,8 @@ TEST(RegionQuery, KnownAnswersOnCubes) {
   EXPECT_EQ(failure_of([&] { f.store.keyframes_in_box(4242, BBox::xy(0, 0, 1, 1)); }).code, StoreErrc::kNotFound);
 }
 
-TEST(RegionQuery, ExactlyTheKeyframesWhoseBoundsIntersectAcrossSessions) {
-  Fixture f;
+TEST_P(RegionQuery, ExactlyTheKeyframesWhoseBoundsIntersectAcrossSessions) {
+  Fixture f(GetParam());
   std::mt19937_64 rng(11);
   std::uniform_real_distribution<double> pos(-500, 500), yaw(-M_PI, M_PI), size(1, 60);
   std::vector<KeyframeRecord> in_a_batch, in_b_batch;
@@ -120,8 +119,8 @@ TEST(RegionQuery, ExactlyTheKeyframesWhoseBoundsIntersectAcrossSessions) {
   EXPECT_GT(nonempty, 50u) << "the test should have hits to compare";
 }
 
-TEST(RegionQuery, MapsDoNotSeeEachOther) {
-  Fixture f;
+TEST_P(RegionQuery, MapsDoNotSeeEachOther) {
+  Fixture f(GetParam());
   const auto other = f.store.create_map("other");
   const auto s = f.store.create_session(other.id, session_named("s"));
   f.store.put_keyframes(f.a, std::vector{keyframe_record(0, pose_xyz_yaw(0, 0, 0, 0), cube(1))});
@@ -131,8 +130,8 @@ TEST(RegionQuery, MapsDoNotSeeEachOther) {
   EXPECT_EQ(hits[0].session_id, s.id);
 }
 
-TEST(RegionQuery, MergedPointsAreCroppedAcrossSessions) {
-  Fixture f;
+TEST_P(RegionQuery, MergedPointsAreCroppedAcrossSessions) {
+  Fixture f(GetParam());
   // Session a: a 1 m grid over [0, 20) × [0, 10) in a keyframe at the origin; session b: the same grid in
   // its sensor frame, at x = 20 in the map.
   f.store.put_keyframes(f.a, std::vector{keyframe_record(0, pose_xyz_yaw(0, 0, 0, 0), grid(0, 20, 0, 10, 1.0))});
@@ -154,8 +153,8 @@ TEST(RegionQuery, MergedPointsAreCroppedAcrossSessions) {
   EXPECT_EQ(f.store.points_in_box(f.map, BBox::xy(15, 2, 25, 5), only_b).cloud.size(), 15u);
 }
 
-TEST(RegionQuery, VoxelDownsamplingKeepsOnePointPerOccupiedVoxel) {
-  Fixture f;
+TEST_P(RegionQuery, VoxelDownsamplingKeepsOnePointPerOccupiedVoxel) {
+  Fixture f(GetParam());
   f.store.put_keyframes(f.a, std::vector{keyframe_record(0, pose_xyz_yaw(0, 0, 0, 0), grid(0, 20, 0, 10, 0.25))});
   f.store.put_keyframes(f.b, std::vector{keyframe_record(0, pose_xyz_yaw(0, 0, 0, 0), grid(0, 20, 0, 10, 0.25))});
   PointsOptions options;
@@ -170,8 +169,8 @@ TEST(RegionQuery, VoxelDownsamplingKeepsOnePointPerOccupiedVoxel) {
   }
 }
 
-TEST(RegionQuery, Wgs84BoxGivesTheSameAsTheEquivalentEnuBox) {
-  Fixture f;
+TEST_P(RegionQuery, Wgs84BoxGivesTheSameAsTheEquivalentEnuBox) {
+  Fixture f(GetParam());
   const GeoPoint origin = *f.store.get_map(f.map).origin;
   const artslam::EnuFrame frame(origin);
   // Keyframes of 1 m grids every 30 m over a 600 m square, the clouds 10 m wide.

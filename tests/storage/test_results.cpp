@@ -13,7 +13,6 @@ using artslam::storage::EdgeType;
 using artslam::storage::KeyframePose;
 using artslam::storage::KeyframeRecord;
 using artslam::storage::MapStore;
-using artslam::storage::SqliteMapStore;
 using artslam::storage::ResultBatch;
 using artslam::storage::StoreErrc;
 using artslam::test::failure_of;
@@ -25,26 +24,31 @@ using artslam::test::TempDir;
 
 namespace {
 
-struct Fixture {
-  TempDir dir;
-  SqliteMapStore store{dir / "r.db"};
+struct Fixture : artslam::test::EngineStore {
   artslam::storage::MapId map = 0;
   artslam::storage::SessionId session = 0;
-  Fixture() {
+  explicit Fixture(artslam::test::Engine engine) : EngineStore(engine) {
     map = store.create_map("m").id;
     session = store.create_session(map, session_named("s")).id;
   }
+  // Rows of the spatial index (SQLite's R*Tree, PostgreSQL's GiST-indexed table).
+  std::size_t index_rows() const {
+    auto db = location.raw_connection();
+    auto q = db->cached("SELECT count(*) FROM keyframe_bounds");
+    return q->step() ? static_cast<std::size_t>(q->column_int(0)) : 0;
+  }
 };
-
-std::size_t rtree_rows(const std::filesystem::path& path) {
-  artslam::storage::Database db(path.string(), artslam::storage::OpenMode::kReadOnly);
-  return static_cast<std::size_t>(db.query_int("SELECT count(*) FROM keyframe_bounds"));
-}
 
 }  // namespace
 
-TEST(Keyframes, EveryFieldRoundTrips) {
-  Fixture f;
+ARTSLAM_STORE_SUITE(Keyframes);
+ARTSLAM_STORE_SUITE(Edges);
+ARTSLAM_STORE_SUITE(FramePoses);
+ARTSLAM_STORE_SUITE(FrontEndState);
+ARTSLAM_STORE_SUITE(Results);
+
+TEST_P(Keyframes, EveryFieldRoundTrips) {
+  Fixture f(GetParam());
   auto record = keyframe_record(3, pose_xyz_yaw(10, -4, 1, 0.7), random_cloud(1500, 9, 30.0));
   auto kf = std::make_shared<artslam::Keyframe>(*record.keyframe);
   kf->floor = artslam::FloorCoeffs{kf->stamp, kf->scan_seq, Eigen::Vector4d(0.01, -0.02, 0.9997, 1.71)};
@@ -89,20 +93,20 @@ TEST(Keyframes, EveryFieldRoundTrips) {
   for (const auto& p : k.cloud->points) ASSERT_TRUE(list[0].bounds.contains(back->optimized * p.cast<double>()));
 }
 
-TEST(Keyframes, PuttingAgainOverwritesOneRow) {
-  Fixture f;
+TEST_P(Keyframes, PuttingAgainOverwritesOneRow) {
+  Fixture f(GetParam());
   f.store.put_keyframes(f.session, std::vector{keyframe_record(0, pose_xyz_yaw(0, 0, 0, 0), random_cloud(100, 1, 5.0))});
   f.store.put_keyframes(f.session, std::vector{keyframe_record(0, pose_xyz_yaw(100, 0, 0, 0), random_cloud(200, 2, 5.0))});
   const auto list = f.store.list_keyframes(f.session);
   ASSERT_EQ(list.size(), 1u);
   EXPECT_EQ(list[0].points, 200u);
-  EXPECT_EQ(rtree_rows(f.dir / "r.db"), 1u);
+  EXPECT_EQ(f.index_rows(), 1u);
   EXPECT_TRUE(f.store.keyframes_in_box(f.map, artslam::storage::BBox::xy(90, -10, 110, 10)).size() == 1);
   EXPECT_TRUE(f.store.keyframes_in_box(f.map, artslam::storage::BBox::xy(-10, -10, 10, 10)).empty());
 }
 
-TEST(Keyframes, OptimisedPosesMoveTheirBoundsAndUnknownIdsChangeNothing) {
-  Fixture f;
+TEST_P(Keyframes, OptimisedPosesMoveTheirBoundsAndUnknownIdsChangeNothing) {
+  Fixture f(GetParam());
   std::vector<KeyframeRecord> kfs;
   for (std::uint64_t i = 0; i < 3; ++i)
     kfs.push_back(keyframe_record(i, pose_xyz_yaw(20.0 * static_cast<double>(i), 0, 0, 0), random_cloud(100, i, 2.0)));
@@ -128,8 +132,8 @@ TEST(Keyframes, OptimisedPosesMoveTheirBoundsAndUnknownIdsChangeNothing) {
             StoreErrc::kInvalid);
 }
 
-TEST(Edges, RoundTripUpsertAndEndpointsMustExist) {
-  Fixture f;
+TEST_P(Edges, RoundTripUpsertAndEndpointsMustExist) {
+  Fixture f(GetParam());
   std::vector<KeyframeRecord> kfs;
   for (std::uint64_t i = 0; i < 3; ++i) kfs.push_back(keyframe_record(i, pose_xyz_yaw(5.0 * i, 0, 0, 0), random_cloud(10, i)));
   f.store.put_keyframes(f.session, kfs);
@@ -169,8 +173,8 @@ TEST(Edges, RoundTripUpsertAndEndpointsMustExist) {
   EXPECT_NE(dangling.message.find("not a stored keyframe"), std::string::npos) << dangling.message;
 }
 
-TEST(FramePoses, RoundTripWithFlags) {
-  Fixture f;
+TEST_P(FramePoses, RoundTripWithFlags) {
+  Fixture f(GetParam());
   std::vector<FramePose> frames(3);
   for (std::uint64_t i = 0; i < 3; ++i) {
     frames[i].seq = i;
@@ -194,8 +198,8 @@ TEST(FramePoses, RoundTripWithFlags) {
   EXPECT_EQ(back[2].pose.matrix(), frames[2].pose.matrix());
 }
 
-TEST(FrontEndState, SaveReplacesAndLoads) {
-  Fixture f;
+TEST_P(FrontEndState, SaveReplacesAndLoads) {
+  Fixture f(GetParam());
   EXPECT_FALSE(f.store.load_frontend_state(f.session));
   f.store.save_frontend_state(f.session, {5, {1, 2, 3}});
   f.store.save_frontend_state(f.session, {9, {4, 5}});
@@ -208,8 +212,8 @@ TEST(FrontEndState, SaveReplacesAndLoads) {
   EXPECT_TRUE(f.store.load_frontend_state(f.session)->bytes.empty());
 }
 
-TEST(Results, ABatchIsAllOrNothing) {
-  Fixture f;
+TEST_P(Results, ABatchIsAllOrNothing) {
+  Fixture f(GetParam());
   ResultBatch batch;
   batch.keyframes.push_back(keyframe_record(0, pose_xyz_yaw(0, 0, 0, 0), random_cloud(50, 1)));
   batch.frames.resize(1);
@@ -221,15 +225,15 @@ TEST(Results, ABatchIsAllOrNothing) {
   EXPECT_EQ(s.keyframes, 0u);
   EXPECT_EQ(s.frames, 0u);
   EXPECT_FALSE(f.store.load_frontend_state(f.session));
-  EXPECT_EQ(rtree_rows(f.dir / "r.db"), 0u);
+  EXPECT_EQ(f.index_rows(), 0u);
   batch.edges.clear();
   f.store.put_results(f.session, batch);
   EXPECT_EQ(f.store.get_session(f.session).keyframes, 1u);
   EXPECT_EQ(f.store.load_frontend_state(f.session)->bytes, std::vector<std::uint8_t>{42});
 }
 
-TEST(Results, ScansFollowTheirKeyframeIntoTheMapFrame) {
-  Fixture f;
+TEST_P(Results, ScansFollowTheirKeyframeIntoTheMapFrame) {
+  Fixture f(GetParam());
   auto kf = keyframe_record(0, pose_xyz_yaw(10, 0, 0, 0), random_cloud(10, 1));
   kf.optimized = pose_xyz_yaw(10, 2, 0, 0.1);  // the graph moved it
   f.store.put_keyframes(f.session, std::vector{kf});
@@ -244,8 +248,8 @@ TEST(Results, ScansFollowTheirKeyframeIntoTheMapFrame) {
   EXPECT_TRUE(optimized[1].pose.isApprox(expected, 1e-12));
 }
 
-TEST(Results, ADoneSessionsResultsAreFinal) {
-  Fixture f;
+TEST_P(Results, ADoneSessionsResultsAreFinal) {
+  Fixture f(GetParam());
   f.store.transition(f.session, artslam::storage::SessionState::kProcessing);
   f.store.put_keyframes(f.session, std::vector{keyframe_record(0, pose_xyz_yaw(0, 0, 0, 0), random_cloud(10, 1))});
   f.store.transition(f.session, artslam::storage::SessionState::kDone);

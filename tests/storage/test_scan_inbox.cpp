@@ -9,7 +9,6 @@ using artslam::ImuSample;
 using artslam::Scan;
 using artslam::SeqRange;
 using artslam::storage::MapStore;
-using artslam::storage::SqliteMapStore;
 using artslam::storage::SessionState;
 using artslam::storage::StoreErrc;
 using artslam::test::failure_of;
@@ -19,17 +18,20 @@ using artslam::test::TempDir;
 
 namespace {
 
-struct Fixture {
-  TempDir dir;
-  SqliteMapStore store{dir / "i.db"};
+struct Fixture : artslam::test::EngineStore {
   artslam::storage::SessionId session = 0;
-  Fixture() { session = store.create_session(store.create_map("m").id, session_named("s")).id; }
+  explicit Fixture(artslam::test::Engine engine) : EngineStore(engine) {
+    session = store.create_session(store.create_map("m").id, session_named("s")).id;
+  }
 };
 
 }  // namespace
 
-TEST(ScanInbox, PutIsIdempotentAndTheFirstCopyStands) {
-  Fixture f;
+ARTSLAM_STORE_SUITE(ScanInbox);
+ARTSLAM_STORE_SUITE(SensorRecords);
+
+TEST_P(ScanInbox, PutIsIdempotentAndTheFirstCopyStands) {
+  Fixture f(GetParam());
   const auto first = random_cloud(500, 1);
   EXPECT_TRUE(f.store.put_scan(f.session, Scan{7, 0.7, first}));
   EXPECT_FALSE(f.store.put_scan(f.session, Scan{7, 0.7, first}));            // a retried upload
@@ -45,8 +47,8 @@ TEST(ScanInbox, PutIsIdempotentAndTheFirstCopyStands) {
   EXPECT_FALSE(f.store.get_scan(f.session, 8));
 }
 
-TEST(ScanInbox, RawCloudsComeBackWithinHalfAMillimetre) {
-  Fixture f;
+TEST_P(ScanInbox, RawCloudsComeBackWithinHalfAMillimetre) {
+  Fixture f(GetParam());
   const auto cloud = random_cloud(300, 3, 60.0);
   f.store.put_scan(f.session, Scan{0, 0.0, cloud});
   const auto back = f.store.get_scan(f.session, 0)->cloud;
@@ -59,8 +61,8 @@ TEST(ScanInbox, RawCloudsComeBackWithinHalfAMillimetre) {
   }
 }
 
-TEST(ScanInbox, MissingSeqsAreTheGapsUpToTheExpectedCountAsPagedRanges) {
-  Fixture f;
+TEST_P(ScanInbox, MissingSeqsAreTheGapsUpToTheExpectedCountAsPagedRanges) {
+  Fixture f(GetParam());
   for (std::uint64_t seq : {0, 1, 3, 6}) f.store.put_scan(f.session, Scan{seq, 0.1 * static_cast<double>(seq), random_cloud(10, seq)});
   auto m = f.store.missing_scans(f.session);
   EXPECT_EQ(m.count, 3u);
@@ -86,8 +88,8 @@ TEST(ScanInbox, MissingSeqsAreTheGapsUpToTheExpectedCountAsPagedRanges) {
   EXPECT_EQ(m.ranges.back(), (SeqRange{7, 99'999'999}));
 }
 
-TEST(ScanInbox, PendingScansAreThoseWithoutAPoseInOrder) {
-  Fixture f;
+TEST_P(ScanInbox, PendingScansAreThoseWithoutAPoseInOrder) {
+  Fixture f(GetParam());
   for (std::uint64_t seq : {4, 0, 2, 1, 3}) f.store.put_scan(f.session, Scan{seq, 0.1 * static_cast<double>(seq), random_cloud(10, seq)});
   std::vector<artslam::FramePose> done(2);
   done[0].seq = 0;
@@ -104,8 +106,8 @@ TEST(ScanInbox, PendingScansAreThoseWithoutAPoseInOrder) {
   EXPECT_TRUE(f.store.missing_scans(f.session).ranges.empty());
 }
 
-TEST(ScanInbox, NewScansOnlyWhileReceiving) {
-  Fixture f;
+TEST_P(ScanInbox, NewScansOnlyWhileReceiving) {
+  Fixture f(GetParam());
   f.store.put_scan(f.session, Scan{0, 0.0, random_cloud(10, 1)});
   f.store.transition(f.session, SessionState::kProcessing);
   EXPECT_FALSE(f.store.put_scan(f.session, Scan{0, 0.0, random_cloud(10, 1)})) << "a late retry is still fine";
@@ -115,14 +117,14 @@ TEST(ScanInbox, NewScansOnlyWhileReceiving) {
   EXPECT_EQ(failure_of([&] { f.store.put_scan(999, Scan{0, 0.0, random_cloud(10, 1)}); }).code, StoreErrc::kNotFound);
 }
 
-TEST(ScanInbox, AnEmptyScanIsStoredToo) {
-  Fixture f;
+TEST_P(ScanInbox, AnEmptyScanIsStoredToo) {
+  Fixture f(GetParam());
   EXPECT_TRUE(f.store.put_scan(f.session, Scan{0, 0.0, nullptr}));
   EXPECT_TRUE(f.store.get_scan(f.session, 0)->cloud->empty());
 }
 
-TEST(SensorRecords, GpsAndImuBatchesAreIdempotentPerStamp) {
-  Fixture f;
+TEST_P(SensorRecords, GpsAndImuBatchesAreIdempotentPerStamp) {
+  Fixture f(GetParam());
   std::vector<GpsFix> fixes(3);
   for (int i = 0; i < 3; ++i) {
     fixes[i].stamp = i;

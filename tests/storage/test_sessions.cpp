@@ -7,7 +7,6 @@
 
 using artslam::Scan;
 using artslam::storage::MapStore;
-using artslam::storage::SqliteMapStore;
 using artslam::storage::SessionSpec;
 using artslam::storage::SessionState;
 using artslam::storage::StoreErrc;
@@ -15,19 +14,18 @@ using artslam::storage::StoreOptions;
 using artslam::test::failure_of;
 using artslam::test::random_cloud;
 using artslam::test::session_named;
-using artslam::test::TempDir;
 
 namespace {
 
-struct Fixture {
-  TempDir dir;
-  SqliteMapStore store{dir / "s.db"};
-};
+using Fixture = artslam::test::EngineStore;
 
 }  // namespace
 
-TEST(Maps, CreateFindListAndNamesAreUnique) {
-  Fixture f;
+ARTSLAM_STORE_SUITE(Maps);
+ARTSLAM_STORE_SUITE(Sessions);
+
+TEST_P(Maps, CreateFindListAndNamesAreUnique) {
+  Fixture f(GetParam());
   const auto a = f.store.create_map("alpha");
   const auto b = f.store.create_map("beta", artslam::GeoPoint{45.0, 9.0, 120.0});
   EXPECT_FALSE(a.origin);
@@ -45,8 +43,8 @@ TEST(Maps, CreateFindListAndNamesAreUnique) {
   EXPECT_EQ(f.store.list_maps().size(), 3u);
 }
 
-TEST(Maps, OriginIsSetOnceFromTheFirstGoodFix) {
-  Fixture f;
+TEST_P(Maps, OriginIsSetOnceFromTheFirstGoodFix) {
+  Fixture f(GetParam());
   const auto m = f.store.create_map("m");
   const artslam::GeoPoint origin{45.478, 9.227, 130.0};
   EXPECT_TRUE(f.store.set_map_origin(m.id, origin));
@@ -58,8 +56,8 @@ TEST(Maps, OriginIsSetOnceFromTheFirstGoodFix) {
   EXPECT_EQ(failure_of([&] { f.store.set_map_origin(m.id, artslam::GeoPoint{95.0, 0, 0}); }).code, StoreErrc::kInvalid);
 }
 
-TEST(Sessions, CreateWithConfigSnapshotAndMetadata) {
-  Fixture f;
+TEST_P(Sessions, CreateWithConfigSnapshotAndMetadata) {
+  Fixture f(GetParam());
   const auto m = f.store.create_map("m");
   artslam::SlamConfig config;
   config.tracker.keyframe_delta_trans = 3.5;
@@ -87,8 +85,8 @@ TEST(Sessions, CreateWithConfigSnapshotAndMetadata) {
   EXPECT_EQ(failure_of([&] { f.store.create_session(12345, spec); }).code, StoreErrc::kNotFound);
 }
 
-TEST(Sessions, StateMachineAllowsOnlyItsSteps) {
-  Fixture f;
+TEST_P(Sessions, StateMachineAllowsOnlyItsSteps) {
+  Fixture f(GetParam());
   const auto m = f.store.create_map("m");
   const auto s = f.store.create_session(m.id, session_named("s"));
   // receiving -> done skips processing.
@@ -108,24 +106,24 @@ TEST(Sessions, StateMachineAllowsOnlyItsSteps) {
   EXPECT_EQ(failure_of([&] { f.store.transition(999, SessionState::kDone); }).code, StoreErrc::kNotFound);
 }
 
-TEST(Sessions, TheSchemaItselfRefusesAnIllegalStep) {
+TEST_P(Sessions, TheSchemaItselfRefusesAnIllegalStep) {
   // Another writer going behind the API meets the trigger.
-  Fixture f;
+  Fixture f(GetParam());
   const auto m = f.store.create_map("m");
   const auto s = f.store.create_session(m.id, session_named("s"));
-  artslam::storage::Database db((f.dir / "s.db").string(), artslam::storage::OpenMode::kExisting);
-  auto q = db.prepare("UPDATE sessions SET state = 'done' WHERE id = ?");
-  q.bind(1, s.id);
+  auto db = f.location.raw_connection();
+  auto q = db->cached("UPDATE sessions SET state = 'done' WHERE id = ?");
+  q->bind(1, s.id);
   try {
-    q.run();
+    q->run();
     FAIL() << "the trigger let receiving -> done through";
   } catch (const artslam::storage::StoreError& e) {
     EXPECT_NE(std::string(e.what()).find("illegal session state transition"), std::string::npos);
   }
 }
 
-TEST(Sessions, RawScansAreDroppedWhenDoneUnlessKept) {
-  Fixture f;
+TEST_P(Sessions, RawScansAreDroppedWhenDoneUnlessKept) {
+  Fixture f(GetParam());
   const auto m = f.store.create_map("m");
   const auto drop = f.store.create_session(m.id, session_named("drop"));
   SessionSpec keep_spec = session_named("keep");
@@ -144,11 +142,11 @@ TEST(Sessions, RawScansAreDroppedWhenDoneUnlessKept) {
   EXPECT_TRUE(f.store.get_scan(keep.id, 2));
 }
 
-TEST(Sessions, StoreWideKeepRawDefault) {
-  TempDir dir;
+TEST_P(Sessions, StoreWideKeepRawDefault) {
   StoreOptions options;
   options.keep_raw = true;
-  SqliteMapStore store(dir / "k.db", options);
+  Fixture f(GetParam(), options);
+  MapStore& store = f.store;
   const auto m = store.create_map("m");
   EXPECT_TRUE(store.create_session(m.id, session_named("s")).keep_raw);
   SessionSpec spec = session_named("t");
@@ -156,8 +154,8 @@ TEST(Sessions, StoreWideKeepRawDefault) {
   EXPECT_FALSE(store.create_session(m.id, spec).keep_raw);
 }
 
-TEST(Sessions, ReprocessClearsResultsAndNeedsTheRawScans) {
-  Fixture f;
+TEST_P(Sessions, ReprocessClearsResultsAndNeedsTheRawScans) {
+  Fixture f(GetParam());
   const auto m = f.store.create_map("m");
   SessionSpec spec = session_named("kept");
   spec.keep_raw = true;

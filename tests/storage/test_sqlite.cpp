@@ -81,7 +81,7 @@ TEST(Sqlite, CachedStatementsArePreparedOnceAndResetAfterUse) {
   TempDb file("cache");
   Database db(file.path);
   db.exec_script("CREATE TABLE t (v INTEGER); INSERT INTO t VALUES (1), (2), (3)");
-  const artslam::storage::Statement* first = nullptr;
+  const artslam::storage::SqlStatement* first = nullptr;
   {
     auto q = db.cached("SELECT v FROM t ORDER BY v");
     first = &*q;

@@ -4,6 +4,7 @@
 #include <filesystem>
 
 #include "core/temp_dir.hpp"
+#include "storage/pg_map_store.hpp"
 #include "storage/sqlite_map_store.hpp"
 #include "storage/open_map_store.hpp"
 #include "storage/schema.hpp"
@@ -185,10 +186,23 @@ TEST(OpenMapStore, TheLocationChoosesTheStoreAndBadOnesAreClearErrors) {
   ASSERT_EQ(prefixed->list_maps().size(), 1u) << "the same file";
   EXPECT_NE(dynamic_cast<SqliteMapStore*>(prefixed.get()), nullptr);
 
-  const auto pg = failure_of([] { artslam::storage::open_map_store("postgresql://mapper:s3cret@db:5432/maps"); });
-  EXPECT_EQ(pg.code, StoreErrc::kInvalid);
-  EXPECT_NE(pg.message.find("postgresql://mapper:***@db:5432/maps"), std::string::npos) << pg.message;
+  // A PostgreSQL URL opens a PgMapStore; a server that is not there is a clear error without the password.
+  const auto pg = failure_of([] { artslam::storage::open_map_store("postgresql://mapper:s3cret@127.0.0.1:1/maps"); });
+  EXPECT_EQ(pg.code, StoreErrc::kSqlite);
+  EXPECT_NE(pg.message.find("postgresql://mapper:***@127.0.0.1:1/maps"), std::string::npos) << pg.message;
   EXPECT_EQ(pg.message.find("s3cret"), std::string::npos) << pg.message;
+  {
+    artslam::test::StoreLocation empty(artslam::test::Engine::kPostgres);
+    StoreOptions no_create;
+    no_create.create_if_missing = false;
+    EXPECT_EQ(failure_of([&] { artslam::storage::open_map_store(empty.location(), no_create); }).code,
+              StoreErrc::kNotFound)
+        << "a database without a store is not made one unasked";
+    const auto store = artslam::storage::open_map_store(empty.location());
+    EXPECT_NE(dynamic_cast<artslam::storage::PgMapStore*>(store.get()), nullptr);
+    EXPECT_EQ(store->location(), empty.location());
+    EXPECT_EQ(store->integrity_check(), "ok");
+  }
   const auto other = failure_of([] { artslam::storage::open_map_store("mongodb://host/x"); });
   EXPECT_EQ(other.code, StoreErrc::kInvalid);
   EXPECT_NE(other.message.find("mongodb://host/x"), std::string::npos) << other.message;
