@@ -26,6 +26,11 @@ workers:
   scans_per_step: 5        # scans a worker maps before another session gets its turn
   idle_release_s: 60       # a session waiting for scans keeps its pipeline (memory) this long; then it resumes from the store
   max_held: 8              # pipelines held at once by sessions waiting for scans; the longest idle is released first
+  # Several artslam-server processes on one PostgreSQL store (docs/deployment.md): sessions are processed under
+  # leases in the store, so one process at a time maps a session, and a dead process's sessions are taken over.
+  instance: ""             # this process's name in leases; "" = <hostname>:<port> (a restart under it resumes at once)
+  lease_s: 10              # a lease not renewed for this long runs out; then another process takes the session over
+  poll_ms: 1000            # how often the store is polled for sessions nobody holds and scans sent to other processes
 
 tokens:
   read_write: []           # bearer tokens that may upload and read (at least 8 characters each)

@@ -19,12 +19,15 @@ int main(int argc, char** argv) {
   CLI::App app{"artslam-server: the ART-SLAM map-building service (docs/api.md)"};
   app.set_version_flag("--version", std::string("artslam-server ") + artslam::kVersion + " (" +
                                         artslam::kGitRevision + ")");
-  std::string config_file, host, store, token, token_file, log_level, web_root;
+  std::string config_file, host, store, token, token_file, log_level, web_root, instance, products_dir;
   int port = -1, workers = 0;
   app.add_option("-c,--config", config_file, "Server config (YAML; configs/server.yaml documents every key)");
   app.add_option("--host", host, "Listen address (default 127.0.0.1; beyond loopback only with a token)");
   app.add_option("--port", port, "Listen port; 0 = any free port")->check(CLI::Range(0, 65535));
-  app.add_option("--store", store, "The map store: a SQLite file (or sqlite:FILE; created if missing)");
+  app.add_option("--store", store,
+                 "The map store: a SQLite file (or sqlite:FILE; created if missing), or postgresql://… (docs/deployment.md)");
+  app.add_option("--instance", instance, "This process's name in session leases (default <hostname>:<port>)");
+  app.add_option("--products-dir", products_dir, "Where finished sessions' map products go (needed with PostgreSQL)");
   app.add_option("--token", token, "A read-write token (prefer --token-file or ARTSLAM_TOKEN: command lines are visible)");
   app.add_option("--token-file", token_file, "A file of read-write tokens, one a line");
   app.add_option("--workers", workers, "Sessions processed at once")->check(CLI::Range(1, 256));
@@ -45,6 +48,8 @@ int main(int argc, char** argv) {
     if (!host.empty()) config.http.host = host;
     if (port >= 0) config.http.port = port;
     if (!store.empty()) config.store.path = store;
+    if (!instance.empty()) config.workers.instance = instance;
+    if (!products_dir.empty()) config.store.products_dir = products_dir;
     if (workers > 0) config.workers.threads = workers;
     if (!log_level.empty()) config.log.level = log_level;
     if (!web_root.empty()) config.http.web_root = web_root;

@@ -1,5 +1,8 @@
 #include "server/server_app.hpp"
 
+#include <unistd.h>
+
+#include <cstdio>
 #include <fstream>
 #include <thread>
 #include <stdexcept>
@@ -32,6 +35,16 @@ std::vector<std::string> tokens_in_file(const std::string& file) {
       throw std::runtime_error(file + ":" + std::to_string(line_no) + ": a token must have at least 8 characters");
   }
   return tokens;
+}
+
+// The name this process holds session leases under: the configured one, else <hostname>:<port> (stable across
+// restarts, so a restarted server resumes its sessions without waiting for their leases), else with the pid when
+// the port is chosen at start.
+std::string instance_name(const ServerConfig& c) {
+  if (!c.workers.instance.empty()) return c.workers.instance;
+  char host[256] = {};
+  if (::gethostname(host, sizeof host - 1) != 0 || !*host) std::snprintf(host, sizeof host, "localhost");
+  return std::string(host) + ":" + (c.http.port ? std::to_string(c.http.port) : "pid" + std::to_string(::getpid()));
 }
 
 // Finished sessions' products: the configured folder, else beside a store that is a file (never beside a
@@ -93,9 +106,13 @@ ServerApp::ServerApp(const ServerConfig& config, Logger& log, RunnerFactoryMaker
   store_ = storage::open_map_store(config_.store.path, store_options);
   log_.info("store " + storage::redacted_location(config_.store.path) + " open");
   RunnerFactory factory = runners ? runners(*store_) : processor_runners(*store_, products_root(config_, *store_));
-  workers_ = std::make_unique<SessionWorkers>(*store_, std::move(factory),
-                                              WorkerOptions{config_.workers.threads, config_.workers.scans_per_step,
-                                                            config_.workers.idle_release_s, config_.workers.max_held}, log_);
+  WorkerOptions workers{config_.workers.threads, config_.workers.scans_per_step, config_.workers.idle_release_s,
+                        config_.workers.max_held};
+  workers.owner = instance_name(config_);
+  workers.lease_s = config_.workers.lease_s;
+  workers.poll_ms = config_.workers.poll_ms;
+  log_.info("instance " + workers.owner + " (session leases of " + std::to_string(workers.lease_s) + " s)");
+  workers_ = std::make_unique<SessionWorkers>(*store_, std::move(factory), workers, log_);
   service_ = std::make_unique<StoreService>(*store_, *workers_, std::move(service), log_);
 
   const auto table = api::bind_routes(*service_, routes_, metrics_);

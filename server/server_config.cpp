@@ -39,6 +39,9 @@ std::vector<Field> fields(ServerConfig& c) {
           {"workers.scans_per_step", &c.workers.scans_per_step},
           {"workers.idle_release_s", &c.workers.idle_release_s},
           {"workers.max_held", &c.workers.max_held},
+          {"workers.instance", &c.workers.instance},
+          {"workers.lease_s", &c.workers.lease_s},
+          {"workers.poll_ms", &c.workers.poll_ms},
           {"tokens.read_write", &c.tokens.read_write},
           {"tokens.read_only", &c.tokens.read_only},
           {"tokens.read_write_file", &c.tokens.read_write_file},
@@ -108,6 +111,9 @@ void validate(const ServerConfig& c, const std::string& source) {
   check_range(source, "workers.scans_per_step", c.workers.scans_per_step, 1, 10000);
   check_range(source, "workers.idle_release_s", c.workers.idle_release_s, 0, 86400);
   check_range(source, "workers.max_held", c.workers.max_held, 1, 10000);
+  check_range(source, "workers.lease_s", c.workers.lease_s, 1, 3600);
+  check_range(source, "workers.poll_ms", c.workers.poll_ms, 10, 60000);
+  if (c.workers.poll_ms >= 1000 * c.workers.lease_s) fail(source, "workers.poll_ms", "must be shorter than the lease");
   if (c.limits.max_scan_bytes < 16) fail(source, "limits.max_scan_bytes", "must be at least 16");
   if (c.limits.max_json_bytes < 1024) fail(source, "limits.max_json_bytes", "must be at least 1024");
   check_range(source, "limits.max_inflight_uploads", c.limits.max_inflight_uploads, 1, 4096);

@@ -30,6 +30,13 @@ struct ServerConfig {
     int scans_per_step = 5;   // scans a worker processes before it lets another session have a turn
     int idle_release_s = 60;  // a session waiting for scans keeps its pipeline this long, then resumes from the store
     int max_held = 8;         // pipelines held at once (sessions waiting for scans); the longest idle goes first
+    // Several processes on one store (issue 16; docs/deployment.md): this process's name in session leases
+    // ("" = <hostname>:<port>; a restart under the same name takes its sessions back at once), how long a
+    // lease lasts without renewal (a dead process's sessions are taken over after it), how often the store is
+    // polled for sessions nobody holds and for scans uploaded to other processes.
+    std::string instance;
+    int lease_s = 10;
+    int poll_ms = 1000;
   } workers;
   struct TokenConfig {
     std::vector<std::string> read_write, read_only;  // bearer tokens; none at all: /v1 open, loopback only

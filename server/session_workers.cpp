@@ -8,6 +8,7 @@ SessionWorkers::SessionWorkers(storage::MapStore& store, RunnerFactory factory, 
     : store_(store), factory_(std::move(factory)), options_(options), log_(log) {
   alive_ = static_cast<std::size_t>(options_.threads);
   for (int i = 0; i < options_.threads; ++i) threads_.emplace_back([this] { work(); });
+  poller_ = std::thread([this] { poll(); });
 }
 
 SessionWorkers::~SessionWorkers() {
@@ -100,6 +101,7 @@ std::vector<std::unique_ptr<SessionRunner>> SessionWorkers::release_locked() {
   std::sort(idle.begin(), idle.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
   for (const auto& [since, slot] : idle) {
     if (now - since < limit && held <= static_cast<std::size_t>(options_.max_held)) break;
+    // Its lease is not renewed without a runner and runs out: another process may then take the session.
     out.push_back(std::move(slot->runner));
     slot->idle_since.reset();
     --held;
@@ -147,10 +149,84 @@ void SessionWorkers::work() {
   idle_.notify_all();
 }
 
+void SessionWorkers::poll() {
+  using Clock = std::chrono::steady_clock;
+  const auto renew_every = std::chrono::duration<double>(options_.lease_s / 3.0);
+  auto last_renewal = Clock::now();
+  std::unique_lock lock(mutex_);
+  while (!stopping_) {
+    poll_wake_.wait_for(lock, std::chrono::milliseconds(options_.poll_ms));
+    if (stopping_) break;
+    // Held sessions: idle ones are stepped again (their scans may have come to another process); leases of
+    // sessions whose runner waits are renewed here (a turn renews its own).
+    std::vector<storage::SessionId> held, idle;
+    for (auto& [id, slot] : slots_) {
+      if (slot.leaving || slot.running || !slot.runner) continue;
+      held.push_back(id);
+      if (!slot.queued && slot.idle_since) idle.push_back(id);
+    }
+    const bool renew = Clock::now() - last_renewal >= renew_every;
+    lock.unlock();
+    std::vector<storage::SessionId> lost, claimable;
+    try {
+      if (renew) {
+        for (const auto id : held)
+          if (!store_.claim_session(id, options_.owner, options_.lease_s)) lost.push_back(id);
+        last_renewal = Clock::now();
+      }
+      claimable = store_.unclaimed_sessions();
+    } catch (const std::exception& e) {
+      log_.warn(std::string("lease poll: ") + e.what());  // the store is away for a moment: next poll
+    }
+    std::vector<std::unique_ptr<SessionRunner>> dropped;
+    lock.lock();
+    if (renew) totals_.renewals += held.size() - lost.size();
+    for (const auto id : lost) {
+      const auto it = slots_.find(id);
+      if (it == slots_.end() || it->second.running) continue;  // the turn finds out itself
+      log_.warn("session " + std::to_string(id) + ": its lease went to another process; letting it go");
+      dropped.push_back(std::move(it->second.runner));
+      ++totals_.leases_lost;
+    }
+    if (!stopping_) {
+      for (const auto id : idle) enqueue_locked(id, slots_[id]);
+      // Sessions nobody holds, as many as this process has room to hold (the others are left to other processes).
+      std::size_t room = held.size() < static_cast<std::size_t>(options_.max_held) ? options_.max_held - held.size() : 0;
+      for (const auto id : claimable) {
+        if (room == 0) break;
+        Slot& slot = slots_[id];
+        if (slot.runner || slot.running || slot.queued) continue;
+        enqueue_locked(id, slot);
+        --room;
+      }
+    }
+    if (!dropped.empty()) {
+      lock.unlock();
+      dropped.clear();  // pipelines' threads are joined outside the lock
+      lock.lock();
+    }
+  }
+}
+
 // One turn of a session, outside the lock: the runner is this worker's alone while `running` is set.
 void SessionWorkers::turn(storage::SessionId id, Slot& slot) {
   std::size_t processed = 0;
   bool finished = false, failed = false;
+  // The lease first: a turn runs only while this process holds the session (renewed by every turn).
+  try {
+    if (!store_.claim_session(id, options_.owner, options_.lease_s)) {
+      std::unique_ptr<SessionRunner> gone = std::move(slot.runner);  // another process's now, or finished
+      std::lock_guard lock(mutex_);
+      ++totals_.claims_refused;
+      if (gone) ++totals_.leases_lost;
+      slot.again = false;
+      slot.idle_since.reset();
+      return;  // `gone` is destroyed unlocked, after the guard
+    }
+  } catch (const std::exception& e) {
+    log_.warn("session " + std::to_string(id) + ": cannot claim it now (" + e.what() + "); the poll retries");
+    return;
+  }
   try {
     if (!slot.runner) {
       // A session past processing has nothing for a pipeline (a late notify, a resumed list gone stale).
@@ -187,6 +263,11 @@ void SessionWorkers::turn(storage::SessionId id, Slot& slot) {
   ++totals_.steps;
   totals_.scans_processed += processed;
   if (finished || failed) {
+    try {
+      store_.release_session(id, options_.owner);
+    } catch (const std::exception&) {
+      // a done or failed session is claimed by nobody; the lease row only waits for its expiry
+    }
     slot.runner.reset();  // its memory goes; the store holds the results
     slot.again = false;
     finished ? ++totals_.finished : ++totals_.failed;
@@ -204,11 +285,22 @@ bool SessionWorkers::stop(std::chrono::milliseconds bound) {
   stopping_ = true;
   ready_.clear();
   wake_.notify_all();
+  poll_wake_.notify_all();
   const bool all = idle_.wait_for(lock, bound, [this] { return alive_ == 0; });
   lock.unlock();
   if (all) {
     for (auto& t : threads_)
       if (t.joinable()) t.join();
+    if (poller_.joinable()) poller_.join();
+    // A clean stop gives the leases back: a restart, or another process, takes the sessions over at once.
+    for (const auto& [id, slot] : slots_) {
+      if (!slot.runner) continue;
+      try {
+        store_.release_session(id, options_.owner);
+      } catch (const std::exception&) {
+        // the lease runs out by itself
+      }
+    }
   }
   return all;
 }

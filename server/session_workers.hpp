@@ -21,11 +21,20 @@ struct WorkerOptions {
   // when its scans come (issue 14, item 10).
   int idle_release_s = 60;
   int max_held = 8;
+  // Several processes on one store (issue 16): a session is processed only under a lease in the store, held
+  // by `owner` (this process's instance name; the same name after a restart takes its sessions back at once)
+  // for lease_s of the database's clock and renewed every lease_s / 3. Every poll_ms the pool looks for
+  // unfinished sessions nobody holds (a dead process's, after their lease ran out; uploads that came to another
+  // process) and for scans that came to another process for the sessions it holds.
+  std::string owner = "artslam";
+  double lease_s = 10.0;
+  int poll_ms = 1000;
 };
 
 struct WorkerStats {
   std::size_t queued = 0, running = 0, held = 0;  // sessions waiting for a worker, being stepped, with a runner
   std::uint64_t steps = 0, scans_processed = 0, finished = 0, failed = 0, released = 0;
+  std::uint64_t claims_refused = 0, leases_lost = 0, renewals = 0;  // turns skipped: another process held the session
 };
 
 // The bounded pool that maps sessions as their scans arrive (issue 7): `threads` workers take sessions
@@ -34,7 +43,9 @@ struct WorkerStats {
 // workers round-robin. A session whose next seq has not arrived waits for notify(). Once its upload is
 // finished and every scan processed, the worker calls finish(). A runner's failure fails its session.
 // Nothing is lost by stopping: every step is persisted by the runner, and resume_unfinished() picks the
-// sessions up again after a restart.
+// sessions up again after a restart. A turn runs only while this process holds the session's lease
+// (WorkerOptions), so processes sharing a store never process one session at once: each turn first claims
+// (or renews) the lease, and a session whose lease is another's is skipped; its runner, if any, is dropped.
 class SessionWorkers {
  public:
   SessionWorkers(storage::MapStore& store, RunnerFactory factory, WorkerOptions options, Logger& log);
@@ -67,6 +78,8 @@ class SessionWorkers {
   };
   void work();
   void turn(storage::SessionId id, Slot& slot);
+  // The poller: renews held leases, re-notifies held sessions waiting for scans, notifies claimable ones.
+  void poll();
   void enqueue_locked(storage::SessionId id, Slot& slot);
   // Runners to drop (idle too long, or beyond max_held, longest idle first); destroyed by the caller, unlocked.
   std::vector<std::unique_ptr<SessionRunner>> release_locked();
@@ -83,6 +96,8 @@ class SessionWorkers {
   std::size_t running_ = 0, alive_ = 0;
   WorkerStats totals_;
   std::vector<std::thread> threads_;
+  std::condition_variable poll_wake_;
+  std::thread poller_;
 };
 
 }  // namespace artslam::server

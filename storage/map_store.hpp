@@ -72,6 +72,10 @@ class MapStore {
   // cleared so the pipeline starts over from the inbox. kConflict unless every received scan is still in it.
   virtual void reprocess_session(SessionId session, const std::string& config) = 0;
   virtual void set_expected_scans(SessionId session, std::uint64_t count) = 0;
+  // Sets what the store keeps by itself (received count, creation and update times), for a copy of a session
+  // from another store (copy_store.hpp); nothing else writes these.
+  virtual void restore_session_bookkeeping(SessionId session, std::uint64_t scans_received, double created_at,
+                                           double updated_at) = 0;
   virtual void delete_session(SessionId session) = 0;
 
   // --- Scan inbox -----------------------------------------------------------------------------------
@@ -134,6 +138,21 @@ class MapStore {
   // (a WGS84 box tests each point's own longitude and latitude), optionally voxel-downsampled.
   virtual RegionPoints points_in_box(MapId map, const BBox& box, const PointsOptions& options = {}) const = 0;
   virtual RegionPoints points_in_box(MapId map, const BBoxWgs84& box, const PointsOptions& options = {}) const = 0;
+
+  // --- Leases: which process processes a session (several server processes on one store) ------------
+  // Claims the session for `owner` for `seconds` of the database's clock: true if `owner` holds it now (it was
+  // free, expired, released, already its own: a renewal), false if another owner's lease runs or the session
+  // is done or failed. Claims that change hands are logged (lease_log).
+  virtual bool claim_session(SessionId session, const std::string& owner, double seconds) = 0;
+  // Gives the lease back (true if `owner` held it): another process may claim the session at once.
+  virtual bool release_session(SessionId session, const std::string& owner) = 0;
+  virtual std::optional<SessionLease> session_lease(SessionId session) const = 0;
+  // Sessions with work that no live lease holds, in id order: what a process may claim. Work: processing, or
+  // receiving with a stored scan beyond the last processed one (a receiving session idle for its next scan is
+  // claimed by the process its upload comes to).
+  virtual std::vector<SessionId> unclaimed_sessions() const = 0;
+  // The claims and releases of one session (or all), in the order they happened.
+  virtual std::vector<LeaseEvent> lease_log(std::optional<SessionId> session = {}) const = 0;
 
   // --- Maintenance ----------------------------------------------------------------------------------
   // Gives the space freed by deletes (sessions, maps, the inbox of done sessions) back to the system; without

@@ -55,6 +55,26 @@ struct SessionInfo {
   double created_at = 0, updated_at = 0;
 };
 
+// Who processes a session (several server processes on one store, issue 16): a lease held by an owner (a server
+// instance's name) until expires_at, renewed by its heartbeat. Times are the database's clock (Unix seconds),
+// so the processes' own clocks never disagree about expiry.
+struct SessionLease {
+  SessionId session = 0;
+  std::string owner;
+  double claimed_at = 0, expires_at = 0;
+};
+
+// One line of the lease log: a session claimed (from nobody, from an expired or released lease, or by its own
+// owner again after a restart) or released. Renewals are not logged.
+struct LeaseEvent {
+  std::int64_t id = 0;
+  SessionId session = 0;
+  std::string owner, event;     // event: "claim" | "release"
+  std::string previous_owner;   // a claim's: the owner whose lease it replaced ("" if none)
+  double at = 0;                // the database's clock
+  double previous_expires_at = 0;  // a claim's: when the replaced lease ran out (0 if none)
+};
+
 // Seqs an upload has not sent: count is all of them, ranges a page of them.
 struct MissingScans {
   std::uint64_t count = 0;

@@ -170,7 +170,28 @@ constexpr std::string_view kSchemaV3 = R"sql(
 ALTER TABLE keyframes ADD COLUMN odom_information BLOB;
 )sql";
 
-constexpr std::array<Migration, 3> kMigrations{{{1, kSchemaV1}, {2, kSchemaV2}, {3, kSchemaV3}}};
+// v4: session leases (several server processes on one store: who processes which session until when) and the
+// log of their claims and releases. storage/lease_repository.cpp.
+constexpr std::string_view kSchemaV4 = R"sql(
+CREATE TABLE session_leases (
+  session_id INTEGER PRIMARY KEY REFERENCES sessions(id) ON DELETE CASCADE,
+  owner TEXT NOT NULL CHECK (length(owner) > 0),
+  claimed_at REAL NOT NULL,
+  expires_at REAL NOT NULL
+);
+CREATE TABLE lease_log (
+  id INTEGER PRIMARY KEY,
+  session_id INTEGER NOT NULL,  -- no reference: the log outlives a deleted session
+  owner TEXT NOT NULL,
+  event TEXT NOT NULL CHECK (event IN ('claim', 'release')),
+  previous_owner TEXT NOT NULL DEFAULT '',
+  previous_expires_at REAL NOT NULL DEFAULT 0,
+  at REAL NOT NULL
+);
+CREATE INDEX lease_log_by_session ON lease_log(session_id, id);
+)sql";
+
+constexpr std::array<Migration, 4> kMigrations{{{1, kSchemaV1}, {2, kSchemaV2}, {3, kSchemaV3}, {4, kSchemaV4}}};
 
 }  // namespace
 

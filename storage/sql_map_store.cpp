@@ -7,6 +7,7 @@
 #include "storage/edge_repository.hpp"
 #include "storage/frontend_repository.hpp"
 #include "storage/keyframe_repository.hpp"
+#include "storage/lease_repository.hpp"
 #include "storage/map_repository.hpp"
 #include "storage/region_query.hpp"
 #include "storage/scan_inbox.hpp"
@@ -136,6 +137,17 @@ void SqlMapStore::set_expected_scans(SessionId session, std::uint64_t count) {
   Transaction tx(w.db());
   require_session_head(w.db(), session);
   update_expected_scans(w.db(), session, count);
+  tx.commit();
+}
+
+void SqlMapStore::restore_session_bookkeeping(SessionId session, std::uint64_t scans_received, double created_at,
+                                              double updated_at) {
+  auto w = pool_.writer();
+  Transaction tx(w.db());
+  require_session_head(w.db(), session);
+  auto q = w->cached("UPDATE sessions SET scans_received = ?, created_at = ?, updated_at = ? WHERE id = ?");
+  q->bind(1, static_cast<std::int64_t>(scans_received)).bind(2, created_at).bind(3, updated_at).bind(4, session);
+  q->run();
   tx.commit();
 }
 
@@ -330,6 +342,39 @@ std::vector<LoopEdge> SqlMapStore::loop_edges(MapId map, std::optional<SessionId
   ReadTransaction snapshot(r.db());
   require_map(r.db(), map);
   return select_loop_edges(r.db(), map, session);
+}
+
+// --- Leases ----------------------------------------------------------------------------------------
+
+bool SqlMapStore::claim_session(SessionId session, const std::string& owner, double seconds) {
+  auto w = pool_.writer();
+  Transaction tx(w.db());
+  const bool held = upsert_lease(w.db(), session, owner, seconds);
+  tx.commit();
+  return held;
+}
+
+bool SqlMapStore::release_session(SessionId session, const std::string& owner) {
+  auto w = pool_.writer();
+  Transaction tx(w.db());
+  const bool released = delete_lease(w.db(), session, owner);
+  tx.commit();
+  return released;
+}
+
+std::optional<SessionLease> SqlMapStore::session_lease(SessionId session) const {
+  auto r = pool_.reader();
+  return select_lease(r.db(), session);
+}
+
+std::vector<SessionId> SqlMapStore::unclaimed_sessions() const {
+  auto r = pool_.reader();
+  return select_unclaimed_sessions(r.db());
+}
+
+std::vector<LeaseEvent> SqlMapStore::lease_log(std::optional<SessionId> session) const {
+  auto r = pool_.reader();
+  return select_lease_log(r.db(), session);
 }
 
 // --- Region queries --------------------------------------------------------------------------------

@@ -30,6 +30,8 @@ class SqlMapStore : public MapStore {
   bool transition(SessionId session, SessionState to, const std::string& error = "") override;
   void reprocess_session(SessionId session, const std::string& config) override;
   void set_expected_scans(SessionId session, std::uint64_t count) override;
+  void restore_session_bookkeeping(SessionId session, std::uint64_t scans_received, double created_at,
+                                   double updated_at) override;
   void delete_session(SessionId session) override;
   bool put_scan(SessionId session, const Scan& scan) override;
   std::optional<Scan> get_scan(SessionId session, std::uint64_t seq) const override;
@@ -62,6 +64,11 @@ class SqlMapStore : public MapStore {
                                                 std::optional<SessionId> session = {}) const override;
   RegionPoints points_in_box(MapId map, const BBox& box, const PointsOptions& options = {}) const override;
   RegionPoints points_in_box(MapId map, const BBoxWgs84& box, const PointsOptions& options = {}) const override;
+  bool claim_session(SessionId session, const std::string& owner, double seconds) override;
+  bool release_session(SessionId session, const std::string& owner) override;
+  std::optional<SessionLease> session_lease(SessionId session) const override;
+  std::vector<SessionId> unclaimed_sessions() const override;
+  std::vector<LeaseEvent> lease_log(std::optional<SessionId> session = {}) const override;
 
  protected:
   SqlMapStore(StoreOptions options, std::unique_ptr<SqlConnection> writer, ConnectionPool::Opener open_reader,

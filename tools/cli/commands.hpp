@@ -15,5 +15,6 @@ void add_match_command(CLI::App& app);
 void add_export_command(CLI::App& app);
 void add_delete_command(CLI::App& app);
 void add_reprocess_command(CLI::App& app);
+void add_store_commands(CLI::App& app);  // copy-store, migrate
 
 }  // namespace artslam::cli

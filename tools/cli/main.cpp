@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
   artslam::cli::add_export_command(app);
   artslam::cli::add_delete_command(app);
   artslam::cli::add_reprocess_command(app);
+  artslam::cli::add_store_commands(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

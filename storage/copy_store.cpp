@@ -1,0 +1,84 @@
+#include "storage/copy_store.hpp"
+
+#include <algorithm>
+
+namespace artslam::storage {
+
+namespace {
+
+constexpr std::size_t kBatch = 64;  // keyframes or scans a transaction carries: bounded memory, few commits
+
+void copy_session(const MapStore& from, MapStore& to, const SessionInfo& s, MapId map, CopyReport& report) {
+  SessionSpec spec;
+  spec.name = s.name;
+  spec.config = s.config;
+  spec.dataset = s.dataset;
+  spec.keep_raw = s.keep_raw;
+  spec.expected_scans = s.expected_scans;
+  const SessionId id = to.create_session(map, spec).id;
+
+  // The inbox: every seq up to the highest one the source has seen (gaps are what the upload never sent).
+  const MissingScans missing = from.missing_scans(s.id);
+  if (missing.highest_received)
+    for (std::uint64_t seq = 0; seq <= *missing.highest_received; ++seq)
+      if (const auto scan = from.get_scan(s.id, seq)) report.scans += to.put_scan(id, *scan);
+  const auto gps = from.get_gps(s.id);
+  report.gps_fixes += to.put_gps(id, gps);
+  const auto imu = from.get_imu(s.id);
+  report.imu_samples += to.put_imu(id, imu);
+  const Trajectory truth = from.get_ground_truth(s.id);
+  if (!truth.poses.empty()) to.put_ground_truth(id, truth);
+  report.truth_poses += truth.poses.size();
+
+  // Results: keyframes in batches, then edges (their endpoints exist by then), frames and the front-end state.
+  const auto keyframes = from.load_keyframes(s.id);
+  for (std::size_t i = 0; i < keyframes.size(); i += kBatch) {
+    ResultBatch batch;
+    batch.keyframes.assign(keyframes.begin() + static_cast<std::ptrdiff_t>(i),
+                           keyframes.begin() + static_cast<std::ptrdiff_t>(std::min(i + kBatch, keyframes.size())));
+    to.put_results(id, batch);
+  }
+  report.keyframes += keyframes.size();
+  ResultBatch rest;
+  rest.edges = from.get_edges(s.id);
+  rest.frames = from.get_frame_poses(s.id);
+  rest.frontend = from.load_frontend_state(s.id);
+  to.put_results(id, rest);
+  report.edges += rest.edges.size();
+  report.frames += rest.frames.size();
+
+  // Its state last (done drops the inbox unless kept, as the source did), then the store's own bookkeeping.
+  switch (s.state) {
+    case SessionState::kReceiving: break;
+    case SessionState::kProcessing: to.transition(id, SessionState::kProcessing); break;
+    case SessionState::kDone:
+      to.transition(id, SessionState::kProcessing);
+      to.transition(id, SessionState::kDone);
+      break;
+    case SessionState::kFailed: to.transition(id, SessionState::kFailed, s.error); break;
+  }
+  to.restore_session_bookkeeping(id, s.scans_received, s.created_at, s.updated_at);
+}
+
+}  // namespace
+
+CopyReport copy_store(const MapStore& from, MapStore& to, const std::function<void(const std::string&)>& progress) {
+  CopyReport report;
+  const auto maps = from.list_maps();
+  for (const MapInfo& m : maps)
+    if (to.find_map(m.name))
+      throw StoreError("store '" + to.location() + "' has a map named '" + m.name + "' already: nothing copied",
+                       StoreErrc::kConflict);
+  for (const MapInfo& m : maps) {
+    const MapId map = to.create_map(m.name, m.origin).id;
+    ++report.maps;
+    for (const SessionInfo& s : from.list_sessions(m.id)) {
+      if (progress) progress("map '" + m.name + "', session '" + s.name + "'");
+      copy_session(from, to, s, map, report);
+      ++report.sessions;
+    }
+  }
+  return report;
+}
+
+}  // namespace artslam::storage
