@@ -192,4 +192,16 @@ TEST(ServerCluster, ThreeProcessesSixDrivesOneKilledEverySessionMappedOnceAsAlon
   for (auto& s : servers)
     if (!s->wait(0ms)) s->signal(SIGTERM);
   for (auto& s : servers) s->wait(60s);
+
+  // The shared store moved to a SQLite file with the command-line tool: the same trajectories.
+  ChildProcess copy(ARTSLAM_CLI, {"copy-store", pg.location(), (c.dir / "copy.db").string()}, c.dir / "copy.out",
+                    c.dir / "copy.err");
+  ASSERT_EQ(copy.wait(120s), 0) << copy.err();
+  EXPECT_NE(copy.out().find("copied 6 maps, 6 sessions"), std::string::npos) << copy.out();
+  storage::SqliteMapStore copied(c.dir / "copy.db");
+  const auto moved = trajectories(copied);
+  ASSERT_EQ(moved.size(), shared.size());
+  for (const auto& [name, poses] : shared)
+    for (std::size_t i = 0; i < poses.size(); ++i)
+      ASSERT_LE((moved.at(name)[i].pose.translation() - poses[i].pose.translation()).norm(), 1e-9) << name;
 }
