@@ -20,6 +20,7 @@ struct StoreOptions {
   bool keep_raw = false;          // default for new sessions: keep raw scans once the session is done
   CloudCodecOptions cloud;        // quantum and intensity width of stored clouds (scans and keyframes)
   int busy_timeout_ms = 5000;     // how long a write waits for another process holding the file
+  int writers = 4;                // PostgreSQL: connections writing at once (SQLite has one writer)
 };
 
 // The map store (DESIGN §6, docs/storage.md): maps, their sessions, each session's scan inbox, GPS and IMU

@@ -1,5 +1,7 @@
 #include "storage/pg_map_store.hpp"
 
+#include <algorithm>
+
 #include "storage/open_map_store.hpp"
 #include "storage/pg_schema.hpp"
 
@@ -8,7 +10,9 @@ namespace artslam::storage {
 PgMapStore::PgMapStore(const std::string& url, StoreOptions options)
     : SqlMapStore(options, open_postgres_store(url, options.create_if_missing),
                   [url]() -> std::unique_ptr<SqlConnection> { return std::make_unique<PgConnection>(url, true); },
-                  redacted_location(url)) {}
+                  redacted_location(url),
+                  [url]() -> std::unique_ptr<SqlConnection> { return std::make_unique<PgConnection>(url); },
+                  static_cast<std::size_t>(std::max(1, options.writers))) {}
 
 void PgMapStore::reclaim_space() {
   auto w = pool().writer();

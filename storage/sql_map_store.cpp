@@ -18,8 +18,11 @@
 namespace artslam::storage {
 
 SqlMapStore::SqlMapStore(StoreOptions options, std::unique_ptr<SqlConnection> writer,
-                         ConnectionPool::Opener open_reader, std::string location)
-    : options_(options), pool_(std::move(writer), std::move(open_reader)), location_(std::move(location)) {}
+                         ConnectionPool::Opener open_reader, std::string location, ConnectionPool::Opener open_writer,
+                         std::size_t max_writers)
+    : options_(options),
+      pool_(std::move(writer), std::move(open_reader), std::move(open_writer), max_writers),
+      location_(std::move(location)) {}
 
 std::string SqlMapStore::location() const { return location_; }
 const StoreOptions& SqlMapStore::options() const { return options_; }

@@ -72,7 +72,7 @@ class SqlMapStore : public MapStore {
 
  protected:
   SqlMapStore(StoreOptions options, std::unique_ptr<SqlConnection> writer, ConnectionPool::Opener open_reader,
-              std::string location);
+              std::string location, ConnectionPool::Opener open_writer = {}, std::size_t max_writers = 1);
   ConnectionPool& pool() const { return pool_; }
 
  private:

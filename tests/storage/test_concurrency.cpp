@@ -40,12 +40,20 @@ TEST_P(Concurrency, WritersAndReadersShareOneStore) {
     }
   };
 
+  // The writers start once both readers have read once (a reader's first connection may take longer than
+  // all the writes: PostgreSQL's writers run at once).
+  std::atomic<int> readers_ready{0};
+  const auto wait_for_readers = [&] {
+    while (readers_ready.load() < 2 && errors.load() == 0) std::this_thread::yield();
+  };
   std::thread scan_writer([&] {
+    wait_for_readers();
     guard([&] {
       for (std::uint64_t i = 0; i < kScans; ++i) store.put_scan(uploads.id, Scan{i, 0.1 * static_cast<double>(i), random_cloud(500, i)});
     });
   });
   std::thread result_writer([&] {
+    wait_for_readers();
     guard([&] {
       for (std::uint64_t i = 0; i < kKeyframes; ++i)
         store.put_keyframes(results.id, std::vector{keyframe_record(i, pose_xyz_yaw(2.0 * static_cast<double>(i), 0, 0, 0),
@@ -65,7 +73,7 @@ TEST_P(Concurrency, WritersAndReadersShareOneStore) {
           if (hits < last_hits || scans < last_scans) throw std::runtime_error("a reader saw the store go back");
           last_hits = hits, last_scans = scans;
           store.points_in_box(map.id, BBox::xy(0, -5, 20, 5));
-          ++reads;
+          if (++reads <= 2) ++readers_ready;
         }
       });
     });

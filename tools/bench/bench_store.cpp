@@ -10,6 +10,13 @@
 //   query/*            a 100 m box at random places; warm = a reused connection, cold = a fresh store and
 //                      the file's pages dropped from the OS cache (posix_fadvise DONTNEED)
 //
+//   pg/query/*         the same maps and boxes on PostgreSQL + PostGIS (copied there with copy_store), warm
+//   ingest/<engine>    raw scans of KITTI size (120 000 points, exact encoding) into the inbox, one
+//                      transaction each, as uploads store them: scans/s
+//   lease/<engine>     one lease renewal (claim_session by its owner): the per-turn cost of several processes
+// PostgreSQL runs when ARTSLAM_BENCH_POSTGRES names a database (postgresql://…); the benchmark works in a
+// schema of its own there, dropped at exit. tools/postgres/test_server.sh starts a throwaway server.
+//
 // The 1k map reuses the simulated drive's keyframe clouds (≈20k points each); the 10k map is synthetic:
 // a random walk on a street grid, one keyframe every 5 m, clouds thinned to 1/20.
 #include <benchmark/benchmark.h>
@@ -25,6 +32,8 @@
 #include <random>
 #include <string>
 #include <vector>
+#include <thread>
+#include <mutex>
 
 #include "core/config/config.hpp"
 #include "core/filter/prefilter.hpp"
@@ -34,6 +43,9 @@
 #include "core/pipeline/offline_run.hpp"
 #include "core/tracking/keyframe_rules.hpp"
 #include "storage/cloud_codec.hpp"
+#include "storage/copy_store.hpp"
+#include "storage/pg_map_store.hpp"
+#include "storage/postgres.hpp"
 #include "storage/sqlite_map_store.hpp"
 #include "tools/sim/lidar_model.hpp"
 #include "tools/sim/simulate.hpp"
@@ -74,6 +86,33 @@ double process_cpu_ms() {
   timespec t{};
   clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
   return 1e3 * static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_nsec);
+}
+
+// The benchmark's PostgreSQL store: a schema of its own in ARTSLAM_BENCH_POSTGRES's database ("" without it).
+struct PgScratch {
+  std::string base, schema = "bench_" + std::to_string(::getpid());
+  PgScratch() {
+    if (const char* url = std::getenv("ARTSLAM_BENCH_POSTGRES")) base = url;
+  }
+  ~PgScratch() {
+    if (base.empty()) return;
+    try {
+      PgConnection(base).exec_script("DROP SCHEMA IF EXISTS " + schema + " CASCADE");  // our name
+    } catch (...) {
+    }
+  }
+  // A fresh schema `name` (dropped first) and the URL whose search path is it.
+  std::string location(const std::string& name) const {
+    PgConnection(base).exec_script("DROP SCHEMA IF EXISTS " + schema + "_" + name + " CASCADE; CREATE SCHEMA " +
+                                   schema + "_" + name);
+    return base + (base.find('?') == std::string::npos ? "?" : "&") + "options=-csearch_path%3D" + schema + "_" +
+           name + "%2Cpublic";
+  }
+};
+
+const PgScratch& pg_scratch() {
+  static PgScratch s;
+  return s;
 }
 
 double percentile(std::vector<double> v, double q) {
@@ -354,6 +393,7 @@ BENCHMARK(BM_DriveKitti64)->Name("drive/kitti64")->Unit(benchmark::kMillisecond)
 
 struct QueryMap {
   fs::path path;
+  std::string postgres;  // the same map on PostgreSQL, when there is one
   MapId map = 0;
   SessionId session = 0;
   double side = 0;  // the area is [0, side]²
@@ -403,6 +443,11 @@ const QueryMap& query_map(std::size_t n) {
       batch.clear();
     }
   }
+  if (!pg_scratch().base.empty()) {
+    q.postgres = pg_scratch().location("query_" + std::to_string(n));
+    PgMapStore pg(q.postgres);
+    copy_store(store, pg);  // the same keyframes: one map, one session, the same ids
+  }
   return maps[n] = q;
 }
 
@@ -449,14 +494,20 @@ void BM_QueryFullScan(benchmark::State& state) {
   state.counters["keyframes_per_answer"] = hits / static_cast<double>(ms.size());
 }
 
-void query_benchmark(benchmark::State& state, std::size_t n, bool cold, bool points) {
+void query_benchmark(benchmark::State& state, std::size_t n, bool cold, bool points, bool postgres = false) {
   const QueryMap& q = query_map(n);
+  if (postgres && q.postgres.empty()) {
+    state.SkipWithError("ARTSLAM_BENCH_POSTGRES is not set (postgresql://…; tools/postgres/test_server.sh)");
+    return;
+  }
   const auto boxes = query_boxes(q, cold ? 60 : (points ? 60 : 300));
   std::vector<double> ms, cpu_ms, open_ms;
   double hits = 0, out_points = 0;
   StoreOptions options;
   options.create_if_missing = false;
   std::optional<SqliteMapStore> warm;
+  std::unique_ptr<MapStore> pg;
+  if (postgres) pg = std::make_unique<PgMapStore>(q.postgres, options);
   for (auto _ : state) {
     ms.clear();
     for (const BBox& box : boxes) {
@@ -466,10 +517,10 @@ void query_benchmark(benchmark::State& state, std::size_t n, bool cold, bool poi
         const auto t0 = std::chrono::steady_clock::now();
         fresh.emplace(q.path, options);
         open_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
-      } else if (!warm) {
+      } else if (!warm && !postgres) {
         warm.emplace(q.path, options);
       }
-      const MapStore& store = cold ? *fresh : *warm;
+      const MapStore& store = postgres ? *pg : cold ? static_cast<const MapStore&>(*fresh) : *warm;
       const double c0 = process_cpu_ms();
       const auto t0 = std::chrono::steady_clock::now();
       if (points) {
@@ -508,6 +559,102 @@ void register_queries() {
   benchmark::RegisterBenchmark("query/10k/warm/keyframes_without_index", BM_QueryFullScan)
       ->Unit(benchmark::kMillisecond)
       ->Iterations(1);
+  for (const std::size_t n : {1000, 10000}) {
+    const std::string name = "pg/query/" + std::to_string(n / 1000) + "k/warm";
+    benchmark::RegisterBenchmark((name + "/keyframes").c_str(), [=](benchmark::State& s) { query_benchmark(s, n, false, false, true); })
+        ->Unit(benchmark::kMillisecond)
+        ->Iterations(1);
+    if (n == 1000)
+      benchmark::RegisterBenchmark((name + "/points").c_str(), [=](benchmark::State& s) { query_benchmark(s, n, false, true, true); })
+          ->Unit(benchmark::kMillisecond)
+          ->Iterations(1);
+  }
+}
+
+// --- Ingest and leases on both engines -------------------------------------------------------------
+
+std::unique_ptr<MapStore> engine_store(benchmark::State& state, bool postgres, const std::string& name) {
+  if (!postgres) return std::make_unique<SqliteMapStore>(scratch(name + ".db"));
+  if (pg_scratch().base.empty()) {
+    state.SkipWithError("ARTSLAM_BENCH_POSTGRES is not set (postgresql://…; tools/postgres/test_server.sh)");
+    return nullptr;
+  }
+  return std::make_unique<PgMapStore>(pg_scratch().location(name));
+}
+
+// KITTI-size scans (a HDL-64 sweep: 120 000 points with intensity) stored as uploads store them, by `uploads`
+// threads at once (each its own session: parallel uploads), 60 scans each.
+void ingest_benchmark(benchmark::State& state, bool postgres, int uploads) {
+  const auto store = engine_store(state, postgres, "ingest_" + std::to_string(uploads));
+  if (!store) return;
+  const auto map = store->create_map("m").id;
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<float> u(-80.f, 80.f), z(-3.f, 3.f), i01(0.f, 1.f);
+  std::vector<PointCloudConstPtr> clouds;
+  for (int c = 0; c < 8; ++c) {
+    auto cloud = std::make_shared<PointCloud>();
+    for (int i = 0; i < 120000; ++i) {
+      cloud->points.emplace_back(u(rng), u(rng), z(rng));
+      cloud->intensity.push_back(i01(rng));
+    }
+    clouds.push_back(cloud);
+  }
+  constexpr std::uint64_t kScans = 60;
+  std::vector<double> ms;
+  std::mutex ms_mutex;
+  double seconds = 0;
+  for (auto _ : state) {
+    std::vector<SessionId> sessions;
+    for (int t = 0; t < uploads; ++t)
+      sessions.push_back(store->create_session(map, SessionSpec{"s" + std::to_string(t), "", "", {}, {}}).id);
+    const auto t0 = std::chrono::steady_clock::now();
+    std::vector<std::thread> threads;
+    for (int t = 0; t < uploads; ++t)
+      threads.emplace_back([&, t] {
+        for (std::uint64_t seq = 0; seq < kScans; ++seq) {
+          const auto s0 = std::chrono::steady_clock::now();
+          store->put_scan(sessions[t], Scan{seq, 0.1 * static_cast<double>(seq), clouds[seq % clouds.size()]});
+          const double took = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - s0).count();
+          std::lock_guard lock(ms_mutex);
+          ms.push_back(took);
+        }
+      });
+    for (auto& t : threads) t.join();
+    seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
+  state.counters["scans_per_s"] = static_cast<double>(ms.size()) / seconds;
+  state.counters["MB_per_s"] = static_cast<double>(ms.size()) * 120000 * 16 / 1e6 / seconds;
+  state.counters["p50_ms"] = percentile(ms, 0.5);
+  state.counters["p95_ms"] = percentile(ms, 0.95);
+}
+
+void lease_benchmark(benchmark::State& state, bool postgres) {
+  const auto store = engine_store(state, postgres, "lease");
+  if (!store) return;
+  const auto session = store->create_session(store->create_map("m").id, SessionSpec{"s", "", "", {}, {}});
+  std::vector<double> ms;
+  for (auto _ : state) {
+    const auto t0 = std::chrono::steady_clock::now();
+    if (!store->claim_session(session.id, "bench", 10)) state.SkipWithError("the lease was refused");
+    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+  }
+  state.counters["p50_ms"] = percentile(ms, 0.5);
+  state.counters["p95_ms"] = percentile(ms, 0.95);
+}
+
+void register_engines() {
+  for (const bool pg : {false, true}) {
+    const std::string engine = pg ? "postgres" : "sqlite";
+    for (const int uploads : {1, 2, 4})
+      benchmark::RegisterBenchmark(("ingest/" + engine + "/kitti_size_scans/uploads:" + std::to_string(uploads)).c_str(),
+                                   [pg, uploads](benchmark::State& s) { ingest_benchmark(s, pg, uploads); })
+          ->Unit(benchmark::kMillisecond)
+          ->Iterations(1);
+    benchmark::RegisterBenchmark(("lease/" + engine + "/renew").c_str(), [pg](benchmark::State& s) { lease_benchmark(s, pg); })
+        ->Unit(benchmark::kMillisecond)
+        ->MinTime(2.0)
+        ->UseRealTime();
+  }
 }
 
 void register_codecs() {
@@ -535,6 +682,7 @@ void register_codecs() {
 int main(int argc, char** argv) {
   register_codecs();
   register_queries();
+  register_engines();
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   benchmark::RunSpecifiedBenchmarks();

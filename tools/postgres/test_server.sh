@@ -2,12 +2,14 @@
 # A throwaway PostgreSQL 15 + PostGIS for the tests (issue 16): `start DIR PORT` makes a cluster in DIR, serves
 # it on a Unix socket in DIR only (no TCP), and creates the database `artslam` with PostGIS; `stop DIR` stops
 # it and removes DIR. The cluster trusts local connections and runs with fsync off: it lives for one test
-# run, and the tests kill artslam processes, not the machine. Run as root, the server runs as `postgres`
-# (initdb refuses root).
+# run, and the tests kill artslam processes, not the machine (`start DIR PORT durable` keeps fsync on, as a
+# real deployment has it: for benchmarks). Run as root, the server runs as `postgres` (initdb refuses root).
 set -euo pipefail
 cmd=${1:?start|stop}
 dir=${2:?DIR}
 port=${3:-5432}
+sync_flags="-c fsync=off -c full_page_writes=off"
+[[ ${4:-} == durable ]] && sync_flags=""
 
 bindir=/usr/lib/postgresql/15/bin
 [[ -x $bindir/initdb ]] || bindir=$(pg_config --bindir 2>/dev/null || true)
@@ -32,7 +34,7 @@ case $cmd in
     as_owner "$bindir/initdb" -D "$dir/data" -U artslam --auth=trust -E UTF8 --no-sync >"$dir/initdb.log" 2>&1 ||
       { cat "$dir/initdb.log" >&2; exit 1; }
     if ! as_owner "$bindir/pg_ctl" -D "$dir/data" -l "$dir/server.log" -w -t 60 start \
-        -o "-k $dir -p $port -c listen_addresses='' -c fsync=off -c full_page_writes=off -c max_connections=200" >/dev/null; then
+        -o "-k $dir -p $port -c listen_addresses='' $sync_flags -c max_connections=200" >/dev/null; then
       cat "$dir/server.log" >&2
       exit 1
     fi
