@@ -136,8 +136,19 @@ void SessionWorkers::work() {
     lock.lock();
     --running_;
     slot.running = false;
+    std::unique_ptr<SessionRunner> lost;
+    if (slot.lost) {  // the lease went to another process during the turn (or the turn finished the session)
+      if (slot.runner) {
+        log_.warn("session " + std::to_string(id) + ": its lease went to another process during a turn; letting it go");
+        lost = std::move(slot.runner);
+        slot.again = false;
+        ++totals_.leases_lost;
+      }
+      slot.lost = false;
+    }
     if (slot.again && !stopping_) enqueue_locked(id, slot);
     auto released = release_locked();
+    if (lost) released.push_back(std::move(lost));
     idle_.notify_all();
     if (!released.empty()) {
       lock.unlock();
@@ -157,13 +168,14 @@ void SessionWorkers::poll() {
   while (!stopping_) {
     poll_wake_.wait_for(lock, std::chrono::milliseconds(options_.poll_ms));
     if (stopping_) break;
-    // Held sessions: idle ones are stepped again (their scans may have come to another process); leases of
-    // sessions whose runner waits are renewed here (a turn renews its own).
+    // Held sessions: their leases are renewed here, those being stepped included (a turn that finishes a
+    // session — the final optimisation, the products — may outlast the lease); idle ones are stepped again
+    // (their scans may have come to another process).
     std::vector<storage::SessionId> held, idle;
     for (auto& [id, slot] : slots_) {
-      if (slot.leaving || slot.running || !slot.runner) continue;
+      if (slot.leaving || (!slot.running && !slot.runner)) continue;
       held.push_back(id);
-      if (!slot.queued && slot.idle_since) idle.push_back(id);
+      if (!slot.running && !slot.queued && slot.idle_since) idle.push_back(id);
     }
     const bool renew = Clock::now() - last_renewal >= renew_every;
     lock.unlock();
@@ -183,7 +195,11 @@ void SessionWorkers::poll() {
     if (renew) totals_.renewals += held.size() - lost.size();
     for (const auto id : lost) {
       const auto it = slots_.find(id);
-      if (it == slots_.end() || it->second.running) continue;  // the turn finds out itself
+      if (it == slots_.end()) continue;
+      if (it->second.running) {
+        it->second.lost = true;  // its runner goes when the turn ends
+        continue;
+      }
       log_.warn("session " + std::to_string(id) + ": its lease went to another process; letting it go");
       dropped.push_back(std::move(it->second.runner));
       ++totals_.leases_lost;

@@ -73,6 +73,7 @@ class SessionWorkers {
     std::unique_ptr<SessionRunner> runner;
     bool queued = false, running = false, again = false;
     bool leaving = false;  // being forgotten: no new turn
+    bool lost = false;     // its lease was found another's during a turn: the runner goes after it
     std::optional<storage::SessionProgress> last;
     std::optional<std::chrono::steady_clock::time_point> idle_since;  // waiting for scans since
   };

@@ -53,6 +53,7 @@ demo() {
   "$artslam" export --store "$store" --map demo --format pcd --crs utm --bbox -50,-50,50,50 --voxel 0.2 \
     -o "$BUILD_DIR/demo/region_utm.pcd"
   serve_demo "$drive"
+  cluster_demo "$drive"
 }
 
 # The map server: a throwaway artslam-server on a free loopback port with its own store and token, the
@@ -93,6 +94,46 @@ serve_demo() {
   wait "$pid"
   trap - EXIT
   echo "== artslam-server stopped"
+}
+
+# Several servers on one PostgreSQL (issue 16, docs/deployment.md): a throwaway PostgreSQL 15 + PostGIS, the
+# SQLite store of serve_demo copied into it, two artslam-server processes on it, the first 100 scans of the drive
+# uploaded to one and its status and trajectory read from the other, the store copied back into a file.
+cluster_demo() {
+  local drive="$1" out="$BUILD_DIR/demo/cluster" pg="/tmp/artslam-demo-pg-$$"
+  rm -rf "$out"
+  mkdir -p "$out"
+  local artslam="$PREFIX/bin/artslam"
+  local store
+  store="$("$ROOT/tools/postgres/test_server.sh" start "$pg" 5432 durable)"
+  trap '"$ROOT/tools/postgres/test_server.sh" stop "'"$pg"'"' EXIT
+  echo "== PostgreSQL 15 + PostGIS at $store"
+  "$artslam" copy-store "$BUILD_DIR/demo/server/maps.db" "$store"
+  local pids=() urls=()
+  for name in a b; do
+    "$PREFIX/bin/artslam-server" --port 0 --store "$store" --instance "$name" --products-dir "$out/products-$name"       > "$out/$name.out" 2> "$out/$name.log" &
+    pids+=($!)
+    local url=""
+    for _ in $(seq 100); do
+      url="$(sed -n 's/^listening on //p' "$out/$name.out")"
+      [ -n "$url" ] && break
+      sleep 0.1
+    done
+    [ -n "$url" ] || { echo "artslam-server $name did not start; see $out/$name.log" >&2; exit 1; }
+    urls+=("$url")
+  done
+  trap 'kill -TERM '"${pids[*]}"' 2> /dev/null || true; "$ROOT/tools/postgres/test_server.sh" stop "'"$pg"'"' EXIT
+  echo "== artslam-server a: ${urls[0]}, b: ${urls[1]}, one store"
+  "$artslam" upload "$drive" --server "${urls[0]}" --map town --session loop-pg --frames 100 --wait
+  echo "== the same session seen from b"
+  "$artslam" status --server "${urls[1]}" --map town
+  "$artslam" download --server "${urls[1]}" --map town --session loop-pg --what trajectory --format kitti     -o "$out/trajectory_kitti.txt"
+  kill -TERM "${pids[@]}"
+  wait "${pids[@]}"
+  "$artslam" copy-store "$store" "$out/copy.db"
+  "$ROOT/tools/postgres/test_server.sh" stop "$pg"
+  trap - EXIT
+  echo "== PostgreSQL store copied back to $out/copy.db; servers and database stopped"
 }
 
 # The sanitizer build (issue 14): clang, everything instrumented with ASan + UBSan (a finding fails the test that

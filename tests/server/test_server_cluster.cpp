@@ -9,6 +9,9 @@
 #include "core/temp_dir.hpp"
 #include "storage/sqlite_map_store.hpp"
 #include "storage/store_helpers.hpp"
+// After Eigen: httplib's <resolv.h> defines a `_res` macro that breaks Eigen.
+#include <httplib.h>
+#include <nlohmann/json.hpp>
 
 // Several artslam-server processes on one PostgreSQL store (issue 16): three processes, six drives uploaded at
 // once across them, one process kill -9'd while it maps, a fourth started. Every session is mapped, no scan is
@@ -24,7 +27,7 @@ using namespace std::chrono_literals;
 namespace {
 
 const std::string kToken = "cluster-test-token";
-constexpr int kDrives = 6, kFrames = 40, kLeaseS = 3;
+constexpr int kDrives = 6, kFrames = 40, kLeaseS = 5;
 
 double unix_now() {
   return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
@@ -147,6 +150,17 @@ TEST(ServerCluster, ThreeProcessesSixDrivesOneKilledEverySessionMappedOnceAsAlon
   ASSERT_FALSE(url4.empty()) << servers.back()->err();
 
   ASSERT_TRUE(all_done(*store, 600s)) << servers.back()->err();
+  // Every live process answers every session's status the same, whichever mapped it.
+  for (const auto& url : {urls[(index + 1) % 3], urls[(index + 2) % 3], url4})
+    for (int d = 0; d < kDrives; ++d) {
+      httplib::Client http(url);
+      http.set_default_headers({{"Authorization", "Bearer " + kToken}});
+      const auto r = http.Get("/v1/maps/m" + std::to_string(d) + "/sessions/d" + std::to_string(d));
+      ASSERT_TRUE(r && r->status == 200) << url;
+      const auto j = nlohmann::json::parse(r->body);
+      EXPECT_EQ(j["state"], "done") << url << " d" << d;
+      EXPECT_EQ(j["scans_processed"], kFrames) << url << " d" << d;
+    }
   for (const auto& s : sessions(*store)) {
     EXPECT_EQ(s.scans_received, static_cast<std::uint64_t>(kFrames)) << s.name;
     EXPECT_EQ(s.frames, static_cast<std::uint64_t>(kFrames)) << s.name << ": every scan mapped";
