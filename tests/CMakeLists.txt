@@ -21,7 +21,7 @@ add_test(NAME postgres_start COMMAND ${PROJECT_SOURCE_DIR}/tools/postgres/test_s
 add_test(NAME postgres_stop COMMAND ${PROJECT_SOURCE_DIR}/tools/postgres/test_server.sh stop ${ARTSLAM_TEST_PG_DIR})
 set_tests_properties(postgres_start PROPERTIES FIXTURES_SETUP postgres LABELS postgres)
 set_tests_properties(postgres_stop PROPERTIES FIXTURES_CLEANUP postgres LABELS postgres)
-set(ARTSLAM_POSTGRES_SUITES storage server cli)
+set(ARTSLAM_POSTGRES_SUITES storage server cli cluster)
 
 # One test program per library keeps link time low; every .cpp in the folder is a test file.
 # Helper programs (tests/<dir>/*_writer.cpp, with their own main) are not test files.
@@ -36,6 +36,9 @@ function(artslam_test_suite name dir)
   set(extra)
   if(dir IN_LIST ARTSLAM_POSTGRES_SUITES)
     set(extra FIXTURES_REQUIRED postgres ENVIRONMENT "ARTSLAM_TEST_POSTGRES=${ARTSLAM_TEST_PG_URL}")
+  endif()
+  if(dir STREQUAL "cluster")
+    list(APPEND extra RUN_SERIAL TRUE)  # four servers and six drives at once: alone, so no other test starves
   endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120 NO_PRETTY_VALUES PROPERTIES LABELS ${dir} ${extra})
 endfunction()
@@ -72,6 +75,13 @@ add_dependencies(artslam_server_tests artslam-server artslam)
 target_compile_definitions(artslam_server_tests PRIVATE ARTSLAM_SERVER="$<TARGET_FILE:artslam-server>"
                            ARTSLAM_CLI="$<TARGET_FILE:artslam>" ARTSLAM_NODE="${ARTSLAM_NODE}")
 add_dependencies(artslam_server_tests artslam_bag_writers)
+
+# Several server processes on one PostgreSQL store (issue 16), run alone.
+artslam_test_suite(artslam_cluster_tests cluster artslam_storage)
+add_dependencies(artslam_cluster_tests artslam-server artslam)
+target_compile_definitions(artslam_cluster_tests PRIVATE ARTSLAM_SERVER="$<TARGET_FILE:artslam-server>"
+                           ARTSLAM_CLI="$<TARGET_FILE:artslam>")
+target_link_libraries(artslam_cluster_tests PRIVATE PkgConfig::HTTPLIB nlohmann_json::nlohmann_json)
 
 # The layering rule of DESIGN §2, checked on the sources: dependencies point down only.
 add_test(NAME layering COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR}

@@ -5,7 +5,7 @@
 #include <map>
 #include <thread>
 
-#include "child_process.hpp"
+#include "server/child_process.hpp"
 #include "core/temp_dir.hpp"
 #include "storage/sqlite_map_store.hpp"
 #include "storage/store_helpers.hpp"
