@@ -6,8 +6,9 @@ namespace {
 
 class ProcessorRunner : public SessionRunner {
  public:
-  ProcessorRunner(storage::MapStore& store, storage::SessionId session, std::filesystem::path products)
-      : processor_(store, session), products_(std::move(products)) {}
+  ProcessorRunner(storage::MapStore& store, storage::SessionId session, std::filesystem::path products,
+                  const std::string& owner)
+      : processor_(store, session, owner), products_(std::move(products)) {}
   std::size_t step(std::size_t max_scans) override { return processor_.step(max_scans); }
   bool ready_to_finish() const override { return processor_.ready_to_finish(); }
   void finish() override { processor_.finish(products_); }
@@ -20,9 +21,11 @@ class ProcessorRunner : public SessionRunner {
 
 }  // namespace
 
-RunnerFactory processor_runners(storage::MapStore& store, const std::filesystem::path& products_root) {
-  return [&store, products_root](storage::SessionId session) -> std::unique_ptr<SessionRunner> {
-    return std::make_unique<ProcessorRunner>(store, session, products_root / ("session-" + std::to_string(session)));
+RunnerFactory processor_runners(storage::MapStore& store, const std::filesystem::path& products_root,
+                                const std::string& lease_owner) {
+  return [&store, products_root, lease_owner](storage::SessionId session) -> std::unique_ptr<SessionRunner> {
+    return std::make_unique<ProcessorRunner>(store, session, products_root / ("session-" + std::to_string(session)),
+                                             lease_owner);
   };
 }
 

@@ -105,10 +105,11 @@ ServerApp::ServerApp(const ServerConfig& config, Logger& log, RunnerFactoryMaker
   store_options.keep_raw = config_.store.keep_raw;
   store_ = storage::open_map_store(config_.store.path, store_options);
   log_.info("store " + storage::redacted_location(config_.store.path) + " open");
-  RunnerFactory factory = runners ? runners(*store_) : processor_runners(*store_, products_root(config_, *store_));
   WorkerOptions workers{config_.workers.threads, config_.workers.scans_per_step, config_.workers.idle_release_s,
                         config_.workers.max_held};
   workers.owner = instance_name(config_);
+  RunnerFactory factory =
+      runners ? runners(*store_) : processor_runners(*store_, products_root(config_, *store_), workers.owner);
   workers.lease_s = config_.workers.lease_s;
   workers.poll_ms = config_.workers.poll_ms;
   log_.info("instance " + workers.owner + " (session leases of " + std::to_string(workers.lease_s) + " s)");

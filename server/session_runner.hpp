@@ -23,7 +23,9 @@ class SessionRunner {
 using RunnerFactory = std::function<std::unique_ptr<SessionRunner>(storage::SessionId)>;
 
 // Runners on storage::SessionProcessor; each finished session's map products go to
-// products_root / "session-<id>" (a folder named by the server, never by a request).
-RunnerFactory processor_runners(storage::MapStore& store, const std::filesystem::path& products_root);
+// products_root / "session-<id>" (a folder named by the server, never by a request). Their writes are fenced by
+// `lease_owner`'s session leases (storage::ResultBatch::lease_owner).
+RunnerFactory processor_runners(storage::MapStore& store, const std::filesystem::path& products_root,
+                                const std::string& lease_owner = "");
 
 }  // namespace artslam::server

@@ -224,6 +224,17 @@ void SessionWorkers::poll() {
   }
 }
 
+// A runner's failure fails its session (when it is not past processing already).
+void SessionWorkers::record_failure(storage::SessionId id, const std::string& message) {
+  try {
+    const auto info = store_.get_session(id);
+    if (info.state == storage::SessionState::kReceiving || info.state == storage::SessionState::kProcessing)
+      store_.transition(id, storage::SessionState::kFailed, message);
+  } catch (const std::exception& e) {
+    log_.error("session " + std::to_string(id) + ": could not record the failure: " + e.what());
+  }
+}
+
 // One turn of a session, outside the lock: the runner is this worker's alone while `running` is set.
 void SessionWorkers::turn(storage::SessionId id, Slot& slot) {
   std::size_t processed = 0;
@@ -256,16 +267,24 @@ void SessionWorkers::turn(storage::SessionId id, Slot& slot) {
       slot.runner->finish();
       finished = true;
     }
+  } catch (const storage::StoreError& e) {
+    if (e.code() != storage::StoreErrc::kLeaseLost) {
+      failed = true;
+      log_.error("session " + std::to_string(id) + " failed: " + e.what());
+      record_failure(id, e.what());
+    } else {  // another process maps it now: our runner goes, the session is theirs
+      log_.warn("session " + std::to_string(id) + ": " + e.what());
+      std::unique_ptr<SessionRunner> gone = std::move(slot.runner);
+      std::lock_guard lock(mutex_);
+      ++totals_.leases_lost;
+      slot.again = false;
+      slot.idle_since.reset();
+      return;
+    }
   } catch (const std::exception& e) {
     failed = true;
     log_.error("session " + std::to_string(id) + " failed: " + e.what());
-    try {
-      const auto info = store_.get_session(id);
-      if (info.state == storage::SessionState::kReceiving || info.state == storage::SessionState::kProcessing)
-        store_.transition(id, storage::SessionState::kFailed, e.what());
-    } catch (const std::exception& e2) {
-      log_.error("session " + std::to_string(id) + ": could not record the failure: " + e2.what());
-    }
+    record_failure(id, e.what());
   }
   std::optional<storage::SessionProgress> progress;
   if (slot.runner && !failed) {

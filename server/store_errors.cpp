@@ -7,7 +7,8 @@ namespace artslam::server {
 api::ApiError to_api_error(const storage::StoreError& e) {
   switch (e.code()) {
     case storage::StoreErrc::kNotFound: return api::not_found(e.what());
-    case storage::StoreErrc::kConflict: return api::conflict(e.what());
+    case storage::StoreErrc::kConflict:
+    case storage::StoreErrc::kLeaseLost: return api::conflict(e.what());
     case storage::StoreErrc::kInvalid: return api::bad_request(e.what());
     case storage::StoreErrc::kBadFile: return api::internal_error(e.what());
     case storage::StoreErrc::kSqlite: break;

@@ -58,6 +58,18 @@ bool delete_lease(SqlConnection& db, SessionId session, const std::string& owner
   return true;
 }
 
+void require_lease(SqlConnection& db, SessionId session, const std::string& owner) {
+  const auto lease = select_lease(db, session);
+  const double now = database_now(db);
+  if (lease && lease->owner == owner && lease->expires_at > now) return;
+  const std::string why = !lease                    ? "nobody holds it"
+                          : lease->owner != owner   ? "it is held by " + lease->owner
+                                                    : "its lease ran out " + std::to_string(now - lease->expires_at) + " s ago";
+  throw StoreError("session " + std::to_string(session) + ": " + owner + " no longer holds it (" + why +
+                       "): nothing written",
+                   StoreErrc::kLeaseLost);
+}
+
 std::optional<SessionLease> select_lease(SqlConnection& db, SessionId session) {
   auto q = db.cached("SELECT owner, claimed_at, expires_at FROM session_leases WHERE session_id = ?");
   q->bind(1, session);

@@ -19,6 +19,8 @@ double database_now(SqlConnection& db);
 // renewed); false if another owner's lease runs, or the session is done or failed.
 bool upsert_lease(SqlConnection& db, SessionId session, const std::string& owner, double seconds);
 bool delete_lease(SqlConnection& db, SessionId session, const std::string& owner);  // true if it was `owner`'s
+// StoreError kLeaseLost unless `owner` holds the session's lease and it runs (the caller locked the session row).
+void require_lease(SqlConnection& db, SessionId session, const std::string& owner);
 std::optional<SessionLease> select_lease(SqlConnection& db, SessionId session);
 // Sessions with work that no live lease holds: processing ones, and receiving ones with a scan beyond the last
 // one processed (each a max over an index: the poll's cost does not grow with the drives).

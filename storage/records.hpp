@@ -147,6 +147,10 @@ struct FrontEndState {
 // Everything one step of the pipeline produced, written in one transaction (so a resume never sees a
 // keyframe without the front-end state that follows it, or the reverse). Parts may be empty.
 struct ResultBatch {
+  // Non-empty: a fence. The batch is written only while this owner holds the session's live lease (the same
+  // transaction checks it), else StoreError kLeaseLost and nothing is written: a process that lost a session
+  // to another (frozen past its lease) cannot write over the new holder's results.
+  std::string lease_owner;
   std::vector<KeyframeRecord> keyframes;
   std::vector<KeyframePose> optimized;  // new optimised poses of stored keyframes
   std::vector<EdgeRecord> edges;

@@ -190,6 +190,7 @@ struct SessionProcessor::Impl {
 
   // One transaction: what the pipeline emitted (and the front-end state that follows it); then the map's origin.
   void persist(ResultBatch batch) {
+    batch.lease_owner = lease_owner;
     store.put_results(session, batch);
     if (const auto anchor = sink.take_anchor()) store.set_map_origin(info.map_id, *anchor);
   }
@@ -208,17 +209,27 @@ struct SessionProcessor::Impl {
   bool gps_closed = false, imu_closed = false;
   std::uint64_t processed = 0;
   double processing_s = 0;
+  std::string lease_owner;  // fences every write (ResultBatch::lease_owner); "" = none
 };
 
-SessionProcessor::SessionProcessor(MapStore& store, SessionId session)
-    : impl_(std::make_unique<Impl>(store, session)) {}
+SessionProcessor::SessionProcessor(MapStore& store, SessionId session, std::string lease_owner)
+    : impl_(std::make_unique<Impl>(store, session)) {
+  impl_->lease_owner = std::move(lease_owner);
+}
+
+namespace {
+bool lease_lost(const std::exception& e) {
+  const auto* s = dynamic_cast<const StoreError*>(&e);
+  return s && s->code() == StoreErrc::kLeaseLost;
+}
+}  // namespace
 SessionProcessor::~SessionProcessor() = default;
 
 std::size_t SessionProcessor::step(std::size_t max_scans) {
   try {
     return impl_->step(max_scans);
   } catch (const std::exception& e) {
-    impl_->store.transition(impl_->session, SessionState::kFailed, e.what());
+    if (!lease_lost(e)) impl_->store.transition(impl_->session, SessionState::kFailed, e.what());
     throw;
   }
 }
@@ -245,7 +256,7 @@ void SessionProcessor::finish(const std::optional<std::filesystem::path>& produc
     }
     d.store.transition(d.session, SessionState::kDone);
   } catch (const std::exception& e) {
-    d.store.transition(d.session, SessionState::kFailed, e.what());
+    if (!lease_lost(e)) d.store.transition(d.session, SessionState::kFailed, e.what());
     throw;
   }
 }

@@ -28,7 +28,10 @@ struct SessionProgress {
 class SessionProcessor {
  public:
   // The config is the session's snapshot (SessionInfo::config). Loads what was processed before (resume).
-  SessionProcessor(MapStore& store, SessionId session);
+  // With a lease owner, every write is fenced by that owner's lease (ResultBatch::lease_owner): once another
+  // process holds the session, step() and finish() throw StoreError kLeaseLost, write nothing and leave the
+  // session's state to its new holder.
+  SessionProcessor(MapStore& store, SessionId session, std::string lease_owner = "");
   ~SessionProcessor();
   SessionProcessor(const SessionProcessor&) = delete;
   SessionProcessor& operator=(const SessionProcessor&) = delete;

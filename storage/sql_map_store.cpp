@@ -254,6 +254,7 @@ void SqlMapStore::put_results(SessionId session, const ResultBatch& batch) {
   auto w = pool_.writer();
   Transaction tx(w.db());
   const SessionHead s = require_session_head(w.db(), session);
+  if (!batch.lease_owner.empty()) require_lease(w.db(), session, batch.lease_owner);
   if (s.state == SessionState::kDone || s.state == SessionState::kFailed)
     throw StoreError(describe(s) + " is " + std::string(to_string(s.state)) +
                          ": its results are final (reprocess it to start over)",

@@ -11,6 +11,7 @@ enum class StoreErrc {
   kConflict,   // a name taken, an illegal state transition, an origin already set
   kInvalid,    // a value the store cannot accept (non-finite pose, empty name, ...)
   kBadFile,    // the file is not a store, is damaged, or is newer than this build
+  kLeaseLost,  // a fenced write of a process whose session lease is gone (another process maps the session)
 };
 
 // A store error, with the statement, file or object it came from.

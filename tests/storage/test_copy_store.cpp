@@ -78,7 +78,9 @@ void expect_same(const MapStore& a, const MapStore& b) {
     const auto &ma = maps_a[m], &mb = maps_b[m];
     EXPECT_EQ(ma.name, mb.name);
     EXPECT_EQ(ma.origin.has_value(), mb.origin.has_value());
-    if (ma.origin) EXPECT_EQ(ma.origin->latitude, mb.origin->latitude);
+    if (ma.origin) {
+      EXPECT_EQ(ma.origin->latitude, mb.origin->latitude);
+    }
     const auto sa = a.list_sessions(ma.id), sb = b.list_sessions(mb.id);
     ASSERT_EQ(sa.size(), sb.size()) << ma.name;
     for (std::size_t i = 0; i < sa.size(); ++i) {
@@ -105,7 +107,9 @@ void expect_same(const MapStore& a, const MapStore& b) {
       for (std::uint64_t seq = 0; seq < 4; ++seq) {
         const auto p = a.get_scan(x.id, seq), q = b.get_scan(y.id, seq);
         ASSERT_EQ(p.has_value(), q.has_value()) << "scan " << seq;
-        if (p) EXPECT_EQ(p->cloud->points, q->cloud->points) << "raw scans are copied bit for bit";
+        if (p) {
+          EXPECT_EQ(p->cloud->points, q->cloud->points) << "raw scans are copied bit for bit";
+        }
       }
       const auto ka = a.load_keyframes(x.id), kb = b.load_keyframes(y.id);
       ASSERT_EQ(ka.size(), kb.size());
@@ -128,7 +132,9 @@ void expect_same(const MapStore& a, const MapStore& b) {
       EXPECT_EQ(a.get_ground_truth(x.id).poses.size(), b.get_ground_truth(y.id).poses.size());
       const auto sa_state = a.load_frontend_state(x.id), sb_state = b.load_frontend_state(y.id);
       ASSERT_EQ(sa_state.has_value(), sb_state.has_value());
-      if (sa_state) EXPECT_EQ(sa_state->bytes, sb_state->bytes);
+      if (sa_state) {
+        EXPECT_EQ(sa_state->bytes, sb_state->bytes);
+      }
     }
   }
 }

@@ -113,3 +113,30 @@ TEST_P(Leases, RacingClaimsHaveOneWinner) {
     EXPECT_EQ(first->lease_log(s).size(), 1u);
   }
 }
+
+// A fenced write lands only while its owner's lease runs: a process that lost the session writes nothing.
+TEST_P(Leases, FencedResultsNeedTheWritersLiveLease) {
+  artslam::test::EngineStore es(GetParam());
+  MapStore& store = es.store;
+  const auto s = store.create_session(store.create_map("m").id, session_named("s")).id;
+  artslam::storage::ResultBatch batch;
+  batch.lease_owner = "a";
+  batch.frames.resize(1);
+  const auto unleased = failure_of([&] { store.put_results(s, batch); });
+  EXPECT_EQ(unleased.code, StoreErrc::kLeaseLost);
+  EXPECT_NE(unleased.message.find("nobody holds it"), std::string::npos) << unleased.message;
+  ASSERT_TRUE(store.claim_session(s, "a", 0.4));
+  store.put_results(s, batch);
+  EXPECT_EQ(store.get_session(s).frames, 1u);
+
+  std::this_thread::sleep_for(std::chrono::milliseconds(600));  // a's lease runs out ...
+  ASSERT_TRUE(store.claim_session(s, "b", 30));                 // ... and b takes the session
+  batch.frames[0].seq = 1;
+  const auto stale = failure_of([&] { store.put_results(s, batch); });
+  EXPECT_EQ(stale.code, StoreErrc::kLeaseLost);
+  EXPECT_NE(stale.message.find("held by b"), std::string::npos) << stale.message;
+  EXPECT_EQ(store.get_session(s).frames, 1u) << "nothing of the stale batch was written";
+  batch.lease_owner = "b";
+  store.put_results(s, batch);
+  EXPECT_EQ(store.get_session(s).frames, 2u);
+}
