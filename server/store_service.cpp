@@ -389,6 +389,12 @@ std::string StoreService::metrics() {
   counter("artslam_sessions_finished_total", "Sessions finished since start.", w.finished);
   counter("artslam_sessions_failed_total", "Sessions failed since start.", w.failed);
   counter("artslam_pipelines_released_total", "Pipelines let go by sessions waiting for scans (they resume).", w.released);
+  // Several processes on one store (docs/deployment.md): this process's side of the session leases.
+  counter("artslam_lease_claims_refused_total", "Turns skipped: another process held the session's lease.",
+          w.claims_refused);
+  counter("artslam_leases_lost_total", "Sessions this process let go because another process took them over.",
+          w.leases_lost);
+  counter("artslam_lease_renewals_total", "Lease renewals of held sessions by the poller.", w.renewals);
   out << "# HELP artslam_sessions Sessions in the store, by state.\n# TYPE artslam_sessions gauge\n";
   try {
     for (const auto state : {storage::SessionState::kReceiving, storage::SessionState::kProcessing,
