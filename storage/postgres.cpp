@@ -3,6 +3,7 @@
 #include <endian.h>
 #include <libpq-fe.h>
 
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -29,9 +30,10 @@ T load(const char* p) {
 std::string exact_text(double v) {
   if (std::isnan(v)) return "NaN";
   if (std::isinf(v)) return v > 0 ? "Infinity" : "-Infinity";
-  char text[32];
-  std::snprintf(text, sizeof text, "%.17g", v);  // round-trips every double; the server's float8in is exact
-  return text;
+  // The shortest text that reads back as the same double (the server's float8in is exact), whatever the locale.
+  char text[64];
+  const auto end = std::to_chars(text, text + sizeof text, v).ptr;
+  return std::string(text, end);
 }
 
 StoreErrc code_of(const char* sqlstate) {

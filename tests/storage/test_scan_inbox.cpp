@@ -1,4 +1,6 @@
 #include <gtest/gtest.h>
+#include <algorithm>
+#include <cmath>
 
 #include "core/temp_dir.hpp"
 #include "storage/sqlite_map_store.hpp"
@@ -160,4 +162,30 @@ TEST_P(SensorRecords, GpsAndImuBatchesAreIdempotentPerStamp) {
   EXPECT_TRUE(back[1].orientation->isApprox(*imu[1].orientation));
   EXPECT_EQ(f.store.get_session(f.session).gps_fixes, 3u);
   EXPECT_EQ(f.store.get_session(f.session).imu_samples, 2u);
+}
+
+// Numbers come back bit for bit (PostgreSQL gets them as text: the shortest text that reads back the same).
+TEST_P(SensorRecords, DoublesRoundTripExactly) {
+  Fixture f(GetParam());
+  const std::vector<double> values{1.0 / 3.0, 45.47812345678901, -9.227000000000001, 1e-300, 6.02214076e23,
+                                   0.1 + 0.2, 1234567890.123456789};
+  std::vector<GpsFix> fixes;
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    GpsFix g;
+    g.stamp = values[i] + static_cast<double>(i);
+    g.latitude = std::fmod(values[i], 90.0);
+    g.longitude = -std::fmod(values[i], 180.0);
+    g.altitude = values[i];
+    fixes.push_back(g);
+  }
+  f.store.put_gps(f.session, fixes);
+  auto back = f.store.get_gps(f.session);
+  ASSERT_EQ(back.size(), fixes.size());
+  std::sort(fixes.begin(), fixes.end(), [](const GpsFix& a, const GpsFix& b) { return a.stamp < b.stamp; });
+  for (std::size_t i = 0; i < fixes.size(); ++i) {
+    EXPECT_EQ(back[i].stamp, fixes[i].stamp);
+    EXPECT_EQ(back[i].latitude, fixes[i].latitude);
+    EXPECT_EQ(back[i].longitude, fixes[i].longitude);
+    EXPECT_EQ(back[i].altitude, fixes[i].altitude);
+  }
 }
