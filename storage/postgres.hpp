@@ -16,8 +16,8 @@ namespace artslam::storage {
 class PgConnection;
 struct PgStream;
 
-// A server-side prepared statement (libpq). Values go to the server as text (numbers printed exactly:
-// 17 significant digits) or, for blobs, as binary; the server infers each parameter's type from where it
+// A server-side prepared statement (libpq). Values go to the server as text (numbers as the shortest text that
+// reads back the same double) or, for blobs, as binary; the server infers each parameter's type from where it
 // is used. Results come back in binary and are read by their column types (integers, floats, text, bytea).
 class PgStatement final : public SqlStatement {
  public:
