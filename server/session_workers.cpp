@@ -235,6 +235,19 @@ void SessionWorkers::record_failure(storage::SessionId id, const std::string& me
   }
 }
 
+// A turn's end when the session is not this process's (any more): its runner goes, it is not queued again.
+void SessionWorkers::let_go(Slot& slot, bool claim_refused) {
+  std::unique_ptr<SessionRunner> gone = std::move(slot.runner);
+  {
+    std::lock_guard lock(mutex_);
+    totals_.claims_refused += claim_refused;
+    if (gone) ++totals_.leases_lost;
+    slot.again = false;
+    slot.idle_since.reset();
+  }
+  // `gone` is destroyed here, unlocked: a pipeline's threads are joined.
+}
+
 // One turn of a session, outside the lock: the runner is this worker's alone while `running` is set.
 void SessionWorkers::turn(storage::SessionId id, Slot& slot) {
   std::size_t processed = 0;
@@ -242,13 +255,8 @@ void SessionWorkers::turn(storage::SessionId id, Slot& slot) {
   // The lease first: a turn runs only while this process holds the session (renewed by every turn).
   try {
     if (!store_.claim_session(id, options_.owner, options_.lease_s)) {
-      std::unique_ptr<SessionRunner> gone = std::move(slot.runner);  // another process's now, or finished
-      std::lock_guard lock(mutex_);
-      ++totals_.claims_refused;
-      if (gone) ++totals_.leases_lost;
-      slot.again = false;
-      slot.idle_since.reset();
-      return;  // `gone` is destroyed unlocked, after the guard
+      let_go(slot, true);  // another process's now, or finished
+      return;
     }
   } catch (const std::exception& e) {
     log_.warn("session " + std::to_string(id) + ": cannot claim it now (" + e.what() + "); the poll retries");
@@ -274,11 +282,7 @@ void SessionWorkers::turn(storage::SessionId id, Slot& slot) {
       record_failure(id, e.what());
     } else {  // another process maps it now: our runner goes, the session is theirs
       log_.warn("session " + std::to_string(id) + ": " + e.what());
-      std::unique_ptr<SessionRunner> gone = std::move(slot.runner);
-      std::lock_guard lock(mutex_);
-      ++totals_.leases_lost;
-      slot.again = false;
-      slot.idle_since.reset();
+      let_go(slot, false);
       return;
     }
   } catch (const std::exception& e) {

@@ -80,6 +80,7 @@ class SessionWorkers {
   void work();
   void turn(storage::SessionId id, Slot& slot);
   void record_failure(storage::SessionId id, const std::string& message);
+  void let_go(Slot& slot, bool claim_refused);
   // The poller: renews held leases, re-notifies held sessions waiting for scans, notifies claimable ones.
   void poll();
   void enqueue_locked(storage::SessionId id, Slot& slot);

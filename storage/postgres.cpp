@@ -389,11 +389,6 @@ void PgConnection::exec_script(std::string_view sql) {
   PQclear(r);
 }
 
-std::int64_t PgConnection::query_int(std::string_view sql) {
-  auto q = cached(sql);
-  return q->step() ? q->column_int(0) : 0;
-}
-
 void PgConnection::begin(bool write) {
   // A writer locks the rows it checks (the session's, FOR UPDATE) and commits what it checked: READ COMMITTED
   // with those locks is serial per session. A reader gets one snapshot for all its SELECTs.

@@ -86,11 +86,8 @@ class PgConnection final : public SqlConnection {
   void commit() override;
   void rollback() noexcept override;
 
-  // The first column of the first row of a fixed query, as an integer (0 when no row).
-  std::int64_t query_int(std::string_view sql);
   // Where this connection goes, without its password (for messages).
   const std::string& location() const { return location_; }
-  pg_conn* handle() const { return conn_; }
 
   // The StoreError for a failed result (the SQLSTATE chooses the StoreErrc); fail() also clears it and throws.
   StoreError error_of(pg_result* result, std::string_view what) const;

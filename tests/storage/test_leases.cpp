@@ -52,9 +52,9 @@ TEST_P(Leases, AnExpiredLeaseIsTakenOverAndTheLogSaysFromWhom) {
   MapStore& store = es.store;
   const auto s = store.create_session(store.create_map("m").id, session_named("s")).id;
   store.put_scan(s, artslam::Scan{0, 0.0, artslam::test::random_cloud(10, 1)});  // work to take over
-  ASSERT_TRUE(store.claim_session(s, "dead", 0.3));
+  ASSERT_TRUE(store.claim_session(s, "dead", 1.5));  // long enough that a busy machine sees it held first
   EXPECT_EQ(store.unclaimed_sessions(), std::vector<artslam::storage::SessionId>{}) << "held";
-  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  std::this_thread::sleep_for(std::chrono::milliseconds(1800));
   EXPECT_EQ(store.unclaimed_sessions(), std::vector<artslam::storage::SessionId>{s}) << "expired: claimable";
   EXPECT_TRUE(store.claim_session(s, "heir", 30));
   const auto log = store.lease_log(s);
@@ -125,11 +125,11 @@ TEST_P(Leases, FencedResultsNeedTheWritersLiveLease) {
   const auto unleased = failure_of([&] { store.put_results(s, batch); });
   EXPECT_EQ(unleased.code, StoreErrc::kLeaseLost);
   EXPECT_NE(unleased.message.find("nobody holds it"), std::string::npos) << unleased.message;
-  ASSERT_TRUE(store.claim_session(s, "a", 0.4));
+  ASSERT_TRUE(store.claim_session(s, "a", 1.5));
   store.put_results(s, batch);
   EXPECT_EQ(store.get_session(s).frames, 1u);
 
-  std::this_thread::sleep_for(std::chrono::milliseconds(600));  // a's lease runs out ...
+  std::this_thread::sleep_for(std::chrono::milliseconds(1800));  // a's lease runs out ...
   ASSERT_TRUE(store.claim_session(s, "b", 30));                 // ... and b takes the session
   batch.frames[0].seq = 1;
   const auto stale = failure_of([&] { store.put_results(s, batch); });
