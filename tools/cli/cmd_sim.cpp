@@ -35,6 +35,18 @@ void add_sim_command(CLI::App& app) {
       ->capture_default_str()->check(CLI::Range(0.5, 40.0));
   cmd->add_option("--rate", o->config.rate_hz, "Scan rate in Hz")->capture_default_str()->check(CLI::Range(1.0, 50.0));
   cmd->add_option("--seed", o->config.seed, "Random seed (same seed, same drive)")->capture_default_str();
+  cmd->add_option("--town-seed", o->config.town_seed,
+                  "A town of its own that several drives share (0: the town follows --seed and the route)")
+      ->capture_default_str();
+  cmd->add_option("--town-block", o->config.town_block_m, "With --town-seed: block size, m")
+      ->capture_default_str()->check(CLI::Range(30.0, 300.0));
+  cmd->add_option("--route-variant", o->config.route_variant,
+                  "With --town-seed: the loop route mirrored (1 east-west, 2 north-south) and/or reversed (4)")
+      ->capture_default_str()->check(CLI::Range(0, 7));
+  cmd->add_option("--scene-seed", o->config.scene_seed,
+                  "Scene changes: parked cars moved or gone, new objects at the kerbs (0: none)")
+      ->capture_default_str();
+  cmd->add_flag("!--no-gps", o->config.gps, "No GPS position in the OXTS packets (the INS attitude stays)");
   cmd->add_option("--lidar", o->lidar, "hdl64 | vlp16 | os128")->capture_default_str();
   cmd->add_flag("--motion-distortion", o->config.motion_distortion, "Take each column at its own time in the sweep");
   cmd->add_flag("--rolling-sweep", o->config.rolling_sweep,

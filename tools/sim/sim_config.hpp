@@ -31,6 +31,18 @@ struct SimConfig {
   double length_m = 0.0;   // route length; 0 = frames / rate_hz * speed_mps
   double speed_mps = 8.0;  // mean speed when length_m is 0
   std::uint64_t seed = 1;
+  // Several drives through one town (issue 17): a town seed of its own makes the town independent of the drive
+  // (its blocks town_block_m, its extent the loop route's 2×1 blocks and a ring around them), the route one of
+  // the eight mirror/reverse images of the loop route (route_variant bits: 1 mirror east-west, 2 mirror
+  // north-south, 4 driven backwards: different starts and directions), and the truth of every drive in the
+  // town's one ENU frame. 0: the town follows the drive (seed and route length), as before. Loop scenario only.
+  std::uint64_t town_seed = 0;
+  double town_block_m = 80.0;
+  int route_variant = 0;
+  // Scene changes between drives (0: the town as built): each parked car is kept, removed or moved a few metres
+  // along its kerb, and new objects (vans, containers) stand at kerbs, all decided by this seed alone.
+  std::uint64_t scene_seed = 0;
+  bool gps = true;  // false: the OXTS packets carry no position (posmode 0), the INS attitude stays
 
   LidarModel lidar = LidarModel::kHdl64;
   double max_range = 120.0;     // m

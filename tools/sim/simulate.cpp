@@ -124,7 +124,9 @@ SimSummary simulate_drive(const SimConfig& config, const fs::path& dir,
       packet_poses.push_back(path.lidar_pose(t, true));
     }
   }
-  const GpsTrack gps = simulate_gps(packet_poses, packet_times, config, enu);
+  GpsTrack gps = simulate_gps(packet_poses, packet_times, config, enu);
+  if (!config.gps)  // an INS without its receiver: attitude and rates, no position fix
+    for (auto& r : gps.records) r.posmode = 0, r.velmode = 0, r.numsats = 0;
 
   for (const char* sub : {"velodyne_points/data", "oxts/data", "groundtruth"}) fs::create_directories(dir / sub);
   if (config.rolling_sweep) fs::create_directories(dir / "velodyne_points/point_times");
@@ -185,6 +187,12 @@ SimSummary simulate_drive(const SimConfig& config, const fs::path& dir,
     create(dir / "groundtruth/sim_config.txt", std::ios::app) << "rolling_sweep 1\nsweep_stamp "
                                                                << to_string(config.sweep_stamp) << '\n';
   if (config.imu_rate_hz > 0) create(dir / "groundtruth/sim_config.txt", std::ios::app) << "imu_rate_hz " << config.imu_rate_hz << '\n';
+  if (config.town_seed)
+    create(dir / "groundtruth/sim_config.txt", std::ios::app)
+        << "town_seed " << config.town_seed << "\ntown_block_m " << config.town_block_m << "\nroute_variant "
+        << config.route_variant << '\n';
+  if (config.scene_seed) create(dir / "groundtruth/sim_config.txt", std::ios::app) << "scene_seed " << config.scene_seed << '\n';
+  if (!config.gps) create(dir / "groundtruth/sim_config.txt", std::ios::app) << "gps 0\n";
   write_town_svg(dir / "groundtruth/town.svg", town, path_xy);
 
   // The scans, frames in parallel; each frame has its own seed so the order does not matter.

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <map>
 #include <random>
+#include <stdexcept>
 
 namespace artslam::sim {
 
@@ -100,6 +101,8 @@ struct Builder {
   const Terrain& terrain;
   std::mt19937_64& rng;
   double theta;  // town rotation about the origin
+  std::uint64_t scene_seed = 0;  // SimConfig::scene_seed
+  std::uint64_t cars = 0;        // parked cars placed so far: each one's scene change is keyed by its number
   double uni(double a, double b) { return std::uniform_real_distribution<double>(a, b)(rng); }
   bool chance(double p) { return uni(0, 1) < p; }
 
@@ -130,7 +133,18 @@ struct Builder {
     const Vec2 w = rot(p);
     world.add(Ellipsoid{{w.x(), w.y(), h + trunk + 0.6 * r}, {r, r, 0.8 * r}, Material::kVegetation});
   }
-  void car(const Vec2& center, bool along_x) {
+  void car(Vec2 center, bool along_x) {
+    if (scene_seed) {
+      // Keyed by the car's number, not drawn from rng: the rest of the town stays as built.
+      const std::uint64_t k = cars++;
+      const double u = hash01(scene_seed, 7, static_cast<std::int64_t>(k));
+      if (u < 0.2) return;  // driven away
+      if (u < 0.4) {        // parked again a little further on
+        const double shift = (hash01(scene_seed, 8, static_cast<std::int64_t>(k)) < 0.5 ? -1 : 1) *
+                             (2.0 + 2.0 * hash01(scene_seed, 9, static_cast<std::int64_t>(k)));
+        (along_x ? center.x() : center.y()) += shift;
+      }
+    }
     const Vec2 body = along_x ? Vec2(2.25, 0.9) : Vec2(0.9, 2.25);
     const Vec2 cabin = along_x ? Vec2(1.2, 0.8) : Vec2(0.8, 1.2);
     const double h = ground(center);
@@ -168,10 +182,27 @@ struct Builder {
 
 enum class BlockKind { kBuildings, kPark, kParking, kOpen };
 
+// One of the eight images of a loop pattern in its 2×1-block rectangle (SimConfig::route_variant).
+std::vector<Idx> route_image(std::vector<Idx> p, int variant) {
+  for (Idx& q : p) {
+    if (variant & 1) q.x() = 2 - q.x();
+    if (variant & 2) q.y() = 1 - q.y();
+  }
+  if (variant & 4) std::reverse(p.begin(), p.end());
+  return p;
+}
+
 }  // namespace
 
 Town generate_town(const SimConfig& config) {
-  std::mt19937_64 rng(config.seed * 0x2545F4914F6CDD1DULL + 0x1234567ULL);
+  const bool shared = config.town_seed != 0;
+  if (shared && config.scenario != Scenario::kLoop)
+    throw std::invalid_argument("a town of its own (town_seed) is built for the loop scenario only");
+  if (shared && !(config.town_block_m >= 30.0 && config.town_block_m <= 300.0))
+    throw std::invalid_argument("town_block_m must lie in [30, 300] m");
+  if (config.route_variant < 0 || config.route_variant > 7) throw std::invalid_argument("route_variant must lie in 0..7");
+  const std::uint64_t town_seed = shared ? config.town_seed : config.seed;
+  std::mt19937_64 rng(town_seed * 0x2545F4914F6CDD1DULL + 0x1234567ULL);
   auto uni = [&](double a, double b) { return std::uniform_real_distribution<double>(a, b)(rng); };
   const double length = config.length_m > 0 ? config.length_m
                                             : static_cast<double>(config.frames) / config.rate_hz * config.speed_mps;
@@ -181,9 +212,14 @@ Town generate_town(const SimConfig& config) {
   const bool hills = config.scenario == Scenario::kHills;
 
   // 1. The street grid and the route through it.
-  std::vector<Idx> pattern;
+  // `town_pattern` decides the town's extent and ramp, `pattern` is the route: the same unless the town is shared.
+  std::vector<Idx> town_pattern, pattern;
   double block = 0;
-  if (config.scenario == Scenario::kLoop) {
+  if (shared) {
+    block = config.town_block_m;
+    town_pattern = kLoopBase;
+    pattern = route_image(loop_pattern(Grid(town_seed, block), route_length), config.route_variant);
+  } else if (config.scenario == Scenario::kLoop) {
     // Blocks sized so that the whole base pattern (both revisits) fits in the drive.
     block = std::clamp(length / (1.1 * polyline_length(Grid(config.seed, 1.0), kLoopBase)), 30.0, 150.0);
     pattern = loop_pattern(Grid(config.seed, block), route_length);
@@ -191,17 +227,19 @@ Town generate_town(const SimConfig& config) {
     block = sparse ? uni(120, 200) : uni(60, 100);
     pattern = staircase_pattern(Grid(config.seed, block), route_length, rng, hills ? 4 : 3);
   }
-  const Grid grid(config.seed, block);
+  if (!shared) town_pattern = pattern;
+  const Grid grid(town_seed, block);
   const double theta = uni(0, 2 * M_PI);
   const double street_half = sparse ? 4.0 : 6.0, lane = sparse ? 2.0 : 3.0;
 
-  Idx lo = pattern[0], hi = pattern[0];
-  for (const auto& p : pattern) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  Idx lo = town_pattern[0], hi = town_pattern[0];
+  for (const auto& p : town_pattern) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
   lo.array() -= 1, hi.array() += 1;
 
   // 2. Terrain: gentle hills over the town and one ramp on the route's first street.
-  std::vector<Vec2> center_line;
+  std::vector<Vec2> center_line, town_line;
   for (const auto& p : pattern) center_line.push_back(grid.at(p));
+  for (const auto& p : town_pattern) town_line.push_back(grid.at(p));
   const Vec2 town_lo = grid.at(lo), town_hi = grid.at(hi);
   auto rotv = [&](const Vec2& p) { return rotate(p, theta); };
   std::vector<Hill> hill_list;
@@ -215,7 +253,7 @@ Town generate_town(const SimConfig& config) {
     const double amplitude = hills ? uni(4.0, 9.0) : uni(1.0, 3.5);
     hill_list.push_back({rotv(c), (k % 2 ? -1.0 : 1.0) * amplitude, uni(hills ? 90.0 : 70.0, 180.0)});
   }
-  const Vec2 seg_a = center_line[0], seg_b = center_line[1];
+  const Vec2 seg_a = town_line[0], seg_b = town_line[1];
   const double seg_len = (seg_b - seg_a).norm();
   Ramp ramp;
   ramp.direction = rotv((seg_b - seg_a).normalized());
@@ -234,7 +272,7 @@ Town generate_town(const SimConfig& config) {
     terrain.build_cache(wlo.array() - reach, whi.array() + reach, std::max(1.0, std::sqrt(area / 2e7)));
   }
   auto world = std::make_shared<World>(std::move(terrain));
-  Builder b{*world, world->terrain(), rng, theta};
+  Builder b{*world, world->terrain(), rng, theta, config.scene_seed};
 
   // 3. Streets: sidewalks with curbs, lamp poles, street trees, parked cars.
   Town town;
@@ -339,7 +377,25 @@ Town generate_town(const SimConfig& config) {
     }
   }
 
-  // 5. The driven path: the right lane of the centre line. The first intersection is the ENU origin.
+  // 5. Scene changes: new objects at the kerbs (vans, skips), placed by the scene seed alone.
+  if (config.scene_seed) {
+    const int n_new = 3 * static_cast<int>(town.streets.size());
+    for (int k = 0; k < n_new; ++k) {
+      const auto& [a, b2] = town.streets[static_cast<std::size_t>(k) % town.streets.size()];
+      const Vec2 dir = (b2 - a).normalized(), normal(-dir.y(), dir.x());
+      const double t = 0.1 + 0.8 * hash01(config.scene_seed, 10, k);
+      const double side = hash01(config.scene_seed, 11, k) < 0.5 ? -1.0 : 1.0;
+      const Vec2 c = a + t * (b2 - a) + side * (street_half - 1.1) * normal;
+      const bool van = hash01(config.scene_seed, 12, k) < 0.5;
+      const Vec2 half = van ? Vec2(2.6, 1.0) : Vec2(1.8, 0.9);
+      const double h = world->terrain().height(c.x(), c.y());
+      world->add(Box{c, half, std::atan2(dir.y(), dir.x()), h - 0.3, h + (van ? 2.5 : 1.4),
+                     van ? Material::kCarPaint : Material::kMetal});
+    }
+  }
+
+  // 6. The driven path: the right lane of the centre line. The town's first intersection is the ENU origin (and
+  // the route's start, unless the town is shared).
   for (const auto& p : right_lane(center_line, lane)) town.route.push_back(rotv(p));
   for (const auto& [a, b2] : town.streets) world->add_street(a, b2, street_half);
   world->finalize();
