@@ -106,6 +106,15 @@ loop:                             # loop closure detection
                                   #   registration.max_correspondence_distance (a slide along a street fails)
   robust_kernel: cauchy           # none | huber | cauchy, on loop edges (false loops)
   robust_kernel_width: 1.0        # standard deviations
+  relocalization:                 # placing a session in the map of earlier sessions (issue 17)
+    enabled: true                 # also closes loops across sessions once placed
+    submap_radius: 30.0           # m; map keyframes this close to a candidate make its submap
+    submap_keyframes: 6           # at most this many, nearest first
+    min_overlap: 0.9              # share of the query's points paired with the submap (a right
+                                  #   placement pairs nearly all; one slid along a street does not)
+    max_disagreement: 1.0         # m; a later keyframe must register this close to where the
+                                  #   odometry predicts it from the proposal...
+    max_disagreement_deg: 3.0     # deg; ...and turned at most this much, to place the session
 
 graph:                            # pose graph construction and optimisation
   optimize_every_keyframes: 10    # optimise after this many new keyframes

@@ -114,7 +114,7 @@ struct SessionProcessor::Impl {
         info(store.get_session(id)),
         dataset(dataset_of(info)),
         config(config_of(info)),
-        pipeline(config, DriveSetup{dataset.T_lidar_imu, store.get_map(info.map_id).origin}, sink) {
+        pipeline(config, DriveSetup{dataset.T_lidar_imu, store.get_map(info.map_id).origin, nullptr}, sink) {
     resume();
   }
 

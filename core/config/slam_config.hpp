@@ -280,6 +280,33 @@ struct ScanContextConfig {
   }
 };
 
+// Placing a session in the map its earlier sessions built (issue 17; core/loop/relocalizer.hpp). A candidate
+// from Scan Context over every map keyframe is registered against the map's submap around it; it places the
+// session only when the next searched keyframe, predicted there by the odometry, registers where predicted.
+struct RelocalizationConfig {
+  bool enabled = true;
+  double submap_radius = 30.0;  // m; map keyframes this close to a candidate make its submap...
+  int submap_keyframes = 6;     // ...at most this many, nearest first
+  // Share of the query's points that must pair with the submap (within registration.max_correspondence_distance).
+  // Higher than loop.min_overlap: the submap surrounds the query, so a right placement pairs nearly all of it
+  // (what changed between the drives aside), while one slid along a street that looks alike leaves its cross
+  // streets, poles and trees unpaired.
+  double min_overlap = 0.9;
+  double max_disagreement = 1.0;      // m; the confirming registration against the prediction
+  double max_disagreement_deg = 3.0;  // deg
+
+  template <class V>
+  void visit(V& v) {
+    v("enabled", enabled, "place sessions in the map of earlier sessions (and close loops across them)");
+    v("submap_radius", submap_radius, "m; map keyframes this close to a candidate make its submap", positive());
+    v("submap_keyframes", submap_keyframes, "at most this many keyframes in a submap", between(1, 64));
+    v("min_overlap", min_overlap, "share of the query's points paired with the submap to accept", between(0.0, 1.0));
+    v("max_disagreement", max_disagreement, "m; a confirming registration must land this close to its prediction",
+      positive());
+    v("max_disagreement_deg", max_disagreement_deg, "deg; and turned at most this much from it", above_up_to(0.0, 180.0));
+  }
+};
+
 struct LoopConfig {
   bool enabled = true;
   double min_accum_distance = 25.0;  // m travelled between a loop's keyframes beyond the line joining them; Table I
@@ -295,6 +322,7 @@ struct LoopConfig {
   double max_heading_disagreement_deg = 30.0;
   RobustKernel robust_kernel = RobustKernel::kCauchy;  // on loop edges, against false loops
   double robust_kernel_width = 1.0;                    // normalised residual (standard deviations)
+  RelocalizationConfig relocalization;
 
   template <class V>
   void visit(V& v) {
@@ -312,6 +340,7 @@ struct LoopConfig {
       "share of the query's points paired within registration.max_correspondence_distance to accept", between(0.0, 1.0));
     v("robust_kernel", robust_kernel, "robust kernel on loop edges, against false loops");
     v("robust_kernel_width", robust_kernel_width, "robust kernel width, in standard deviations", positive());
+    v.section("relocalization", relocalization, "placing a session in the map of earlier sessions");
   }
 };
 

@@ -35,7 +35,13 @@ const PreparedCloud& LoopDetector::prepared(const Entry& e) const {
 }
 
 void LoopDetector::update_poses(const std::function<Eigen::Isometry3d(std::uint64_t)>& pose_of) {
-  for (auto& e : entries_) e.pose = pose_of(e.keyframe->id);
+  for (auto& e : entries_)
+    if (!e.map) e.pose = pose_of(e.keyframe->id);
+}
+
+void LoopDetector::add_map_keyframe(const KeyframeConstPtr& kf, const Eigen::Isometry3d& pose, ScanContext context) {
+  ring_keys_.add(context.ring_key);
+  entries_.push_back({kf, pose, std::move(context), nullptr, true});
 }
 
 std::vector<std::size_t> LoopDetector::nearest_ring_keys(const Eigen::VectorXf& key, std::size_t m,
@@ -58,7 +64,7 @@ std::vector<std::size_t> LoopDetector::nearest_ring_keys(const Eigen::VectorXf& 
 }
 
 std::optional<LoopClosure> LoopDetector::add(const KeyframeConstPtr& kf, const Eigen::Isometry3d& pose) {
-  entries_.push_back({kf, pose, make_scan_context(*kf->cloud, config_.scan_context, height_offset_), nullptr});
+  entries_.push_back({kf, pose, make_scan_context(*kf->cloud, config_.scan_context, height_offset_), nullptr, false});
   ring_keys_.add(entries_.back().context.ring_key);
   stats_ = {};
   if (!config_.enabled || kf->accum_distance - last_search_distance_ < config_.min_interval) return std::nullopt;
@@ -70,7 +76,8 @@ std::optional<LoopClosure> LoopDetector::add(const KeyframeConstPtr& kf, const E
     // Far along the route also means the route went away: min_accum_distance counts the detour beyond the
     // straight line, so a keyframe 30 m back up the same street (no revisit) is not a candidate.
     const double apart = (e.pose.translation() - pose.translation()).norm();
-    if (kf->accum_distance - e.keyframe->accum_distance - apart < config_.min_accum_distance) continue;
+    if (e.map ? !map_search_ : kf->accum_distance - e.keyframe->accum_distance - apart < config_.min_accum_distance)
+      continue;
     if (apart > config_.search_radius) continue;
     eligible[i] = 1;
     ++stats_.phase1;

@@ -40,6 +40,12 @@ class LoopDetector {
   // Keyframe poses move when the graph is optimised; phase 1 uses the latest. One pass over all keyframes.
   void update_poses(const std::function<Eigen::Isometry3d(std::uint64_t keyframe_id)>& pose_of);
 
+  // A keyframe of an earlier session of the map (its id the graph's node id for it, core/types/prior_map.hpp),
+  // at its fixed map pose: a loop candidate once map search is on, without phase 1's detour test (another
+  // drive came by), never searched from and never moved by update_poses.
+  void add_map_keyframe(const KeyframeConstPtr& kf, const Eigen::Isometry3d& pose, ScanContext context);
+  void set_map_search(bool on) { map_search_ = on; }
+
   const Stats& last_stats() const { return stats_; }
   std::size_t size() const { return entries_.size(); }
 
@@ -49,6 +55,7 @@ class LoopDetector {
     Eigen::Isometry3d pose;
     ScanContext context;
     mutable PreparedCloudConstPtr prepared;  // made on first use as a loop target
+    bool map = false;                        // an earlier session's
   };
   const PreparedCloud& prepared(const Entry& e) const;
   // Up to m phase-1 keyframes (eligible[i]) nearest to `key` in ring-key space, nearest first.
@@ -63,6 +70,7 @@ class LoopDetector {
   std::vector<Entry> entries_;
   RingKeyIndex ring_keys_;  // entry i's ring key at index i
   double last_search_distance_ = -1e300;
+  bool map_search_ = false;
   Stats stats_;
 };
 

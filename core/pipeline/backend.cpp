@@ -46,16 +46,38 @@ EdgeNoise loop_noise(const GraphConfig& g) {
 
 }  // namespace
 
-BackEnd::BackEnd(const SlamConfig& config, const Eigen::Isometry3d& T_lidar_imu, std::optional<GeoPoint> map_origin)
+BackEnd::BackEnd(const SlamConfig& config, const Eigen::Isometry3d& T_lidar_imu, std::optional<GeoPoint> map_origin,
+                 PriorMapConstPtr prior_map)
     : config_(config),
       T_lidar_imu_(T_lidar_imu),
       map_origin_(map_origin),
-      loop_detector_(config.loop, config.registration, config.floor.sensor_height) {
+      loop_detector_(config.loop, config.registration, config.floor.sensor_height),
+      use_gps_(config.graph.use_gps) {
   if (map_origin_) enu_.emplace(*map_origin_);
+  if (!prior_map || prior_map->keyframes.empty() || !config.loop.relocalization.enabled) return;
+  prior_map_ = std::move(prior_map);
+  // A map built without GPS has its first session's frame: fixes cannot tell where that is.
+  if (use_gps_ && !map_georeferenced()) use_gps_ = false, gps_usage_.ignored_for_map_frame = true;
+  std::vector<ScanContext> contexts;
+  contexts.reserve(prior_map_->keyframes.size());
+  for (std::size_t i = 0; i < prior_map_->keyframes.size(); ++i) {
+    const MapKeyframe& m = prior_map_->keyframes[i];
+    auto kf = std::make_shared<Keyframe>();
+    kf->id = kMapNodeBase + i;
+    kf->stamp = m.stamp;
+    kf->odom = m.pose;
+    kf->cloud = m.cloud;
+    contexts.push_back(make_scan_context(*m.cloud, config.loop.scan_context, config.floor.sensor_height));
+    loop_detector_.add_map_keyframe(kf, m.pose, contexts.back());
+  }
+  relocalizer_ = std::make_unique<Relocalizer>(config.loop, config.registration, config.floor.sensor_height, prior_map_,
+                                               std::move(contexts), config.prefilter.downsample_resolution);
+  map_node_added_.assign(prior_map_->keyframes.size(), 0);
+  placed_ = false;
 }
 
 void BackEnd::add_gps(const std::vector<GpsFix>& fixes) {
-  if (!config_.graph.use_gps || fixes.empty()) return;
+  if (!use_gps_ || fixes.empty()) return;
   add_in_stamp_order(fixes_, fixes, [](const GpsFix&) { return true; });
   if (!enu_) enu_.emplace(GeoPoint{fixes_.front().latitude, fixes_.front().longitude, fixes_.front().altitude});
   associate_pending(false);
@@ -87,19 +109,88 @@ void BackEnd::add(const KeyframeConstPtr& kf) {
 
   const auto begin = std::chrono::steady_clock::now();
   const auto loop = loop_detector_.add(kf, graph_.pose(kf->id));
+  if (!placed_) relocalize(*kf);
   loop_ms_.push_back(ms_since(begin));
   if (loop) {
-    loops_.push_back(*loop);
-    const Matrix6d info = loop_information(*loop);
-    graph_.add_relative(loop->from, loop->to, loop->relative, info, config_.loop.robust_kernel,
-                        config_.loop.robust_kernel_width, EdgeKind::kLoop);
-    new_edges_.push_back(relative_edge(EdgeKind::kLoop, loop->from, loop->to, loop->relative, info, loop->fitness));
+    if (is_map_node(loop->from)) {
+      add_map_loop(*loop);
+    } else {
+      loops_.push_back(*loop);
+      const Matrix6d info = loop_information(*loop);
+      graph_.add_relative(loop->from, loop->to, loop->relative, info, config_.loop.robust_kernel,
+                          config_.loop.robust_kernel_width, EdgeKind::kLoop);
+      new_edges_.push_back(relative_edge(EdgeKind::kLoop, loop->from, loop->to, loop->relative, info, loop->fitness));
+    }
     constrained_ = true;
     optimize();
   } else if (since_alignment_optimization_ ||
              ++since_optimization_ >= static_cast<std::size_t>(config_.graph.optimize_every_keyframes)) {
     optimize();
   }
+}
+
+// Searches the map every loop.min_interval metres until a proposal is confirmed (relocalizer.hpp).
+void BackEnd::relocalize(const Keyframe& kf) {
+  if (kf.accum_distance - last_relocalization_ < config_.loop.min_interval) return;
+  last_relocalization_ = kf.accum_distance;
+  if (candidate_) {
+    // Where the proposal and the odometry since put this keyframe in the map.
+    const Eigen::Isometry3d predicted = candidate_->pose * graph_.pose(candidate_->query).inverse() * graph_.pose(kf.id);
+    if (const auto confirmed = relocalizer_->confirm(kf, predicted)) {
+      place(*candidate_, *confirmed);
+      return;
+    }
+    candidate_.reset();  // contradicted (or not seen again): a fresh search from here
+  }
+  std::optional<Eigen::Isometry3d> estimate;
+  if (map_georeferenced() && gps_usage_.aligned) estimate = graph_.pose(kf.id);
+  candidate_ = relocalizer_->search(kf, estimate);
+}
+
+void BackEnd::place(const Placement& proposed, const Placement& confirmed) {
+  if (!(map_georeferenced() && gps_usage_.aligned)) {
+    // The session's frame into the map's; the map keyframes hold the gauge from now on.
+    const Eigen::Isometry3d T = proposed.pose * graph_.pose(proposed.query).inverse();
+    for (const auto& k : keyframes_) graph_.set_pose(k->id, T * graph_.pose(k->id));
+    graph_.set_fixed(keyframes_.front()->id, false);
+  }
+  for (const Placement* p : {&proposed, &confirmed}) {
+    LoopClosure loop;
+    loop.from = kMapNodeBase + p->map_keyframe;
+    loop.to = p->query;
+    loop.relative = p->relative;
+    loop.information = p->information;
+    loop.fitness = p->fitness;
+    loop.scan_context_distance = p->scan_context_distance;
+    loop.overlap = p->overlap;
+    add_map_loop(loop);
+  }
+  placed_ = true;
+  candidate_.reset();
+  placement_ = SessionPlacement{proposed, confirmed, relocalizer_->searches()};
+  loop_detector_.set_map_search(true);
+  // In a georeferenced map the map frame is ENU: the session's own fixes and INS attitudes now apply directly.
+  if (map_georeferenced() && use_gps_ && !gps_usage_.aligned) {
+    gps_usage_.aligned = true;
+    gps_usage_.aligned_at = keyframes_.back()->id;
+  }
+  constrained_ = true;
+  optimize();
+  associate_pending(false);
+}
+
+void BackEnd::add_map_loop(const LoopClosure& loop) {
+  const std::size_t i = map_index(loop.from);
+  if (!map_node_added_[i]) {
+    graph_.add_node(loop.from, prior_map_->keyframes[i].pose);
+    graph_.set_fixed(loop.from);
+    map_node_added_[i] = 1;
+  }
+  loops_.push_back(loop);
+  const Matrix6d info = loop_information(loop);
+  graph_.add_relative(loop.from, loop.to, loop.relative, info, config_.loop.robust_kernel,
+                      config_.loop.robust_kernel_width, EdgeKind::kLoop);
+  new_edges_.push_back(relative_edge(EdgeKind::kLoop, loop.from, loop.to, loop.relative, info, loop.fitness));
 }
 
 void BackEnd::finish() {
@@ -121,7 +212,7 @@ std::vector<GraphEdge> BackEnd::take_edges() {
 }
 
 void BackEnd::associate_pending(bool final) {
-  if (!config_.graph.use_gps) {
+  if (!use_gps_) {
     pending_.clear();
     return;
   }

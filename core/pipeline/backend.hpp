@@ -10,6 +10,8 @@
 #include "core/graph/graph_edge.hpp"
 #include "core/graph/pose_graph.hpp"
 #include "core/loop/loop_detector.hpp"
+#include "core/loop/relocalizer.hpp"
+#include "core/types/prior_map.hpp"
 #include "core/types/keyframe.hpp"
 #include "core/types/sensors.hpp"
 
@@ -33,6 +35,16 @@ struct GpsUsage {
   Eigen::Vector3d bias_noise_scale = Eigen::Vector3d::Ones();
   // The INS mounting error the graph estimated (angle-axis, rad, LiDAR frame), when it estimated one.
   std::optional<Eigen::Vector3d> imu_misalignment;
+  // The map's earlier sessions have no GPS frame (no session of the map had GPS): this session's fixes cannot
+  // place it in their frame, so they were not used.
+  bool ignored_for_map_frame = false;
+};
+
+// How a session was placed in the map of earlier sessions: the match that proposed it and the later keyframe
+// that confirmed it where the odometry predicted (both become loop edges to map keyframes).
+struct SessionPlacement {
+  Placement proposed, confirmed;
+  std::size_t searches = 0;  // relocalisation searches it took
 };
 
 // The back end (paper §II-G, §II-H): keyframes become pose-graph nodes chained by odometry edges; each new
@@ -42,11 +54,18 @@ struct GpsUsage {
 // a position prior at the antenna (lever arm from the calibration), robust, through a Gauss-Markov bias chain;
 // with an INS orientation, an orientation prior. Without GPS the map frame is the first keyframe's. The graph
 // is optimised on every loop, on alignment, and every optimize_every_keyframes keyframes.
+//
+// In a map with earlier sessions (a PriorMap, issue 17) the session starts unplaced, in its own frame (or in
+// ENU by its GPS, when the map is georeferenced), and its keyframes are searched against the whole map
+// (core/loop/relocalizer.hpp) until a match is confirmed by a later keyframe; then its graph is moved into the
+// map frame (unless GPS put it there), both matches become loop edges to the map keyframes, which stand in the
+// graph as fixed nodes, and from then on the loop detector takes map keyframes as candidates too (cross-session
+// loops). A session never placed keeps its own frame (or GPS's).
 class BackEnd {
  public:
   // gps_lever_arm: the GPS antenna (IMU origin) in the LiDAR frame; T_lidar_imu rotates IMU orientations.
   explicit BackEnd(const SlamConfig& config, const Eigen::Isometry3d& T_lidar_imu = Eigen::Isometry3d::Identity(),
-                   std::optional<GeoPoint> map_origin = std::nullopt);
+                   std::optional<GeoPoint> map_origin = std::nullopt, PriorMapConstPtr prior_map = nullptr);
 
   // Screened fixes (core/geo/gps_screen.hpp), appended in stamp order; may come before or after the keyframes
   // they bracket.
@@ -72,6 +91,10 @@ class BackEnd {
   const std::vector<KeyframeConstPtr>& keyframes() const { return keyframes_; }
   // The ENU frame of the map, once GPS placed it; otherwise the map frame is the first keyframe's.
   const std::optional<EnuFrame>& enu() const { return enu_; }
+  // Placed in the map frame: always without earlier sessions; with them, once relocalised.
+  bool placed() const { return placed_; }
+  const std::optional<SessionPlacement>& placement() const { return placement_; }
+  const PriorMapConstPtr& prior_map() const { return prior_map_; }
   std::size_t floor_edges() const { return floor_edges_; }
   std::size_t floor_planes() const { return graph_.planes(); }  // slope segments
 
@@ -90,6 +113,10 @@ class BackEnd {
   void optimize();
   bool estimate_gps_noise();  // true when the scale moved (the graph must be solved again)
   void add_floor_edge(const Keyframe& kf);
+  void relocalize(const Keyframe& kf);
+  void place(const Placement& proposed, const Placement& confirmed);
+  void add_map_loop(const LoopClosure& loop);  // an edge from a map keyframe (its fixed node added on first use)
+  bool map_georeferenced() const { return prior_map_ && prior_map_->georeferenced && map_origin_.has_value(); }
 
   SlamConfig config_;
   Eigen::Isometry3d T_lidar_imu_;
@@ -113,6 +140,16 @@ class BackEnd {
   std::size_t floor_edges_ = 0;
   std::vector<GraphEdge> new_edges_;
   std::vector<GraphEdge> gps_edges_;  // every GPS edge, stated weight, to re-issue under the final noise scale
+  bool use_gps_ = false;  // graph.use_gps, unless the map's frame is not GPS's
+
+  // Earlier sessions of the map.
+  PriorMapConstPtr prior_map_;
+  std::unique_ptr<Relocalizer> relocalizer_;
+  bool placed_ = true;
+  std::optional<Placement> candidate_;  // proposed, waiting for the next search to confirm it
+  std::optional<SessionPlacement> placement_;
+  double last_relocalization_ = -1e300;  // accum_distance of the last search
+  std::vector<char> map_node_added_;      // per map keyframe: its fixed node is in the graph
 };
 
 }  // namespace artslam

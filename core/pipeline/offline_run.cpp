@@ -56,14 +56,23 @@ class CollectingSink : public PipelineSink {
 
 }  // namespace
 
+void add_to_map(PriorMap& map, const OfflineRun& run, std::int64_t session) {
+  for (std::size_t i = 0; i < run.keyframes.size(); ++i)
+    map.keyframes.push_back(MapKeyframe{session, run.keyframes[i]->id, run.keyframes[i]->stamp, run.keyframe_poses[i],
+                                        run.keyframes[i]->cloud});
+  map.georeferenced = map.georeferenced || run.enu.has_value();
+}
+
 OfflineRun run_offline(const Dataset& dataset, const SlamConfig& config,
-                       const std::function<void(std::size_t, std::size_t)>& progress) {
+                       const std::function<void(std::size_t, std::size_t)>& progress, const OfflineMap& map) {
   OfflineRun run;
   CollectingSink sink(run);
   const auto begin = std::chrono::steady_clock::now();
   const double cpu_begin = cpu_seconds();
   DriveSetup setup;
   setup.T_lidar_imu = dataset.T_lidar_imu.value_or(Eigen::Isometry3d::Identity());
+  setup.map_origin = map.origin;
+  setup.prior_map = map.prior;
   Pipeline pipeline(config, setup, sink);
   // The GPS and IMU are known before the first scan: a keyframe never waits for them.
   if (config.graph.use_gps && !dataset.gps.empty() && !dataset.T_lidar_imu)
@@ -97,6 +106,8 @@ OfflineRun run_offline(const Dataset& dataset, const SlamConfig& config,
   run.chi2 = backend.chi2();
   if (run.gps_usage.aligned) run.enu = backend.enu();
   run.loops = backend.loops();
+  run.placed = backend.placed();
+  run.placement = backend.placement();
   std::vector<KeyframeAnchor> anchors;
   for (const auto& kf : run.keyframes) {
     run.keyframe_poses.push_back(backend.pose(kf->id));

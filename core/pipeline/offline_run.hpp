@@ -37,6 +37,11 @@ struct OfflineRun {
   std::optional<EnuFrame> enu;
   std::map<EdgeKind, Chi2> chi2;  // per edge kind after the final optimisation
 
+  // In a map of earlier sessions (OfflineMap): whether and how the drive was placed in it. An unplaced drive
+  // is in its own frame (or GPS's, when the map is georeferenced).
+  bool placed = true;
+  std::optional<SessionPlacement> placement;
+
   Trajectory trajectory() const;           // every scan, frame 0 = identity, with stamps
   Trajectory map_trajectory() const;       // every scan in the map frame
   Trajectory keyframe_trajectory() const;  // the keyframes, frame 0 = identity, optimised
@@ -44,10 +49,20 @@ struct OfflineRun {
   std::vector<Eigen::Isometry3d> keyframe_poses;  // optimised, by keyframe index, map frame
 };
 
+// The map a drive joins: its origin (set by an earlier session's GPS) and its earlier sessions' keyframes.
+struct OfflineMap {
+  std::optional<GeoPoint> origin;
+  PriorMapConstPtr prior;
+};
+
 // Feeds the dataset into the pipeline (core/pipeline/pipeline.hpp), GPS and IMU first, then scan by scan
 // (threaded unless config.run.threaded is false), and gathers what it made. progress(done, total) is called
 // from the calling thread.
 OfflineRun run_offline(const Dataset& dataset, const SlamConfig& config,
-                       const std::function<void(std::size_t, std::size_t)>& progress = {});
+                       const std::function<void(std::size_t, std::size_t)>& progress = {}, const OfflineMap& map = {});
+
+// Adds a run's keyframes, at their optimised poses, to a map as session `session`; the map is georeferenced once
+// a run placed on the Earth joins it.
+void add_to_map(PriorMap& map, const OfflineRun& run, std::int64_t session);
 
 }  // namespace artslam

@@ -19,7 +19,7 @@ Pipeline::Pipeline(const SlamConfig& config, const DriveSetup& setup, PipelineSi
       screen_(config.graph.gps_max_jump),
       gps_closed_(!config.graph.use_gps),
       imu_closed_(!config.graph.use_imu),
-      backend_(config, setup.T_lidar_imu, setup.map_origin),
+      backend_(config, setup.T_lidar_imu, setup.map_origin, setup.prior_map),
       executor_(mode_of(config)),
       frontend_(config, executor_, setup.T_lidar_imu),
       backend_stage_(executor_, "backend", 1, [this](const std::shared_ptr<const BackEndItem>& item) { run_backend(*item); }) {

@@ -38,6 +38,7 @@ class PipelineSink {
 struct DriveSetup {
   Eigen::Isometry3d T_lidar_imu = Eigen::Isometry3d::Identity();  // X_lidar = T · X_imu (GPS antenna at the IMU)
   std::optional<GeoPoint> map_origin;  // the map's ENU origin, when an earlier session set it
+  PriorMapConstPtr prior_map;          // the map's earlier sessions, to place this one in (BackEnd)
 };
 
 // ART-SLAM (paper Fig. 1), the one place its modules are wired:
