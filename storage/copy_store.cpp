@@ -1,6 +1,7 @@
 #include "storage/copy_store.hpp"
 
 #include <algorithm>
+#include <map>
 
 namespace artslam::storage {
 
@@ -8,7 +9,9 @@ namespace {
 
 constexpr std::size_t kBatch = 64;  // keyframes or scans a transaction carries: bounded memory, few commits
 
-void copy_session(const MapStore& from, MapStore& to, const SessionInfo& s, MapId map, CopyReport& report) {
+// `ids`: source session id → its copy's, for the sessions copied so far (a session's priors among them).
+void copy_session(const MapStore& from, MapStore& to, const SessionInfo& s, MapId map, std::map<SessionId, SessionId>& ids,
+                  CopyReport& report) {
   SessionSpec spec;
   spec.name = s.name;
   spec.config = s.config;
@@ -16,6 +19,14 @@ void copy_session(const MapStore& from, MapStore& to, const SessionInfo& s, MapI
   spec.keep_raw = s.keep_raw;
   spec.expected_scans = s.expected_scans;
   const SessionId id = to.create_session(map, spec).id;
+  ids[s.id] = id;
+  const auto mapped = [&](SessionId source) {
+    const auto it = ids.find(source);
+    if (it == ids.end())
+      throw StoreError("session '" + s.name + "' refers to session " + std::to_string(source) + ", not copied yet",
+                       StoreErrc::kInvalid);
+    return it->second;
+  };
 
   // The inbox: every seq up to the highest one the source has seen (gaps are what the upload never sent).
   const MissingScans missing = from.missing_scans(s.id);
@@ -43,8 +54,18 @@ void copy_session(const MapStore& from, MapStore& to, const SessionInfo& s, MapI
   rest.edges = from.get_edges(s.id);
   rest.frames = from.get_frame_poses(s.id);
   rest.frontend = from.load_frontend_state(s.id);
+  if (const auto priors = from.session_priors(s.id); !priors.empty()) {
+    rest.priors.emplace();
+    for (const SessionId p : priors) rest.priors->push_back(mapped(p));
+  }
+  rest.cross_edges = from.get_cross_edges(s.id);
+  for (auto& e : rest.cross_edges) e.map_session = mapped(e.map_session);
+  rest.placement = from.get_placement(s.id);
+  if (rest.placement && rest.placement->map_session) rest.placement->map_session = mapped(*rest.placement->map_session);
   to.put_results(id, rest);
   report.edges += rest.edges.size();
+  report.cross_session_edges += rest.cross_edges.size();
+  report.placements += rest.placement.has_value();
   report.frames += rest.frames.size();
 
   // Its state last (done drops the inbox unless kept, as the source did), then the store's own bookkeeping.
@@ -72,10 +93,23 @@ CopyReport copy_store(const MapStore& from, MapStore& to, const std::function<vo
   for (const MapInfo& m : maps) {
     const MapId map = to.create_map(m.name, m.origin).id;
     ++report.maps;
-    for (const SessionInfo& s : from.list_sessions(m.id)) {
-      if (progress) progress("map '" + m.name + "', session '" + s.name + "'");
-      copy_session(from, to, s, map, report);
+    // A session after the sessions it refers to (its priors, done before it started: no cycle).
+    std::vector<SessionInfo> left = from.list_sessions(m.id);
+    std::map<SessionId, SessionId> ids;
+    while (!left.empty()) {
+      const auto ready = std::find_if(left.begin(), left.end(), [&](const SessionInfo& s) {
+        for (const SessionId p : from.session_priors(s.id))
+          if (!ids.count(p)) return false;
+        for (const auto& e : from.get_cross_edges(s.id))
+          if (!ids.count(e.map_session)) return false;
+        return true;
+      });
+      if (ready == left.end())
+        throw StoreError("map '" + m.name + "': sessions refer to each other as priors", StoreErrc::kBadFile);
+      if (progress) progress("map '" + m.name + "', session '" + ready->name + "'");
+      copy_session(from, to, *ready, map, ids, report);
       ++report.sessions;
+      left.erase(ready);
     }
   }
   return report;

@@ -126,6 +126,23 @@ class MapStore {
   // optimised map-frame positions, by session then the order they were found.
   virtual std::vector<LoopEdge> loop_edges(MapId map, std::optional<SessionId> session = {}) const = 0;
 
+  // --- Many drives, one map (issue 17) ------------------------------------------------------------------
+  // The sessions a session was placed among (ResultBatch::priors, recorded with its first results), ascending.
+  virtual std::vector<SessionId> session_priors(SessionId session) const = 0;
+  // The map's done sessions that are in its frame (a placement of any method), but `except`: the map a new
+  // session is placed in.
+  virtual std::vector<SessionId> placed_sessions(MapId map, SessionId except) const = 0;
+  virtual std::optional<PlacementRecord> get_placement(SessionId session) const = 0;
+  // At a session's end, how it is in the map frame: its relocalisation (stored when it happened), else GPS when
+  // `gps_in_map_frame` (its fixes put it in the map's ENU frame) and no session is the map's frame by method
+  // first, else `first` when it had no priors and the map
+  // has no origin and no session in its frame yet (its own frame becomes the map's); else none (its own frame,
+  // not the map's). Decided and recorded in one transaction.
+  virtual std::optional<PlacementMethod> settle_placement(SessionId session, bool gps_in_map_frame) = 0;
+  virtual std::vector<CrossSessionEdge> get_cross_edges(SessionId session) const = 0;
+  // The cross-session loops of the map (or those `session` found), with both keyframes' scans and positions.
+  virtual std::vector<CrossSessionLoop> cross_session_loops(MapId map, std::optional<SessionId> session = {}) const = 0;
+
   // --- Region queries (map frame: ENU at the map's origin) ---------------------------------------------
   // Keyframes of every session of the map (or of `session`) whose map-frame bounds intersect the box,
   // ordered by session then id. The R*Tree makes the cost follow the answer, not the map.

@@ -193,7 +193,41 @@ CREATE TABLE lease_log (
 CREATE INDEX lease_log_by_session ON lease_log(session_id, id);
 )sql";
 
-constexpr std::array<Migration, 2> kMigrations{{{1, kPostgresV1}, {2, kPostgresV2}}};
+// v3 is SQLite's v5: session priors, placements and cross-session loop edges (issue 17).
+constexpr std::string_view kPostgresV3 = R"sql(
+CREATE TABLE session_priors (
+  session_id BIGINT NOT NULL REFERENCES sessions(id) ON DELETE CASCADE,
+  prior_session_id BIGINT NOT NULL REFERENCES sessions(id) ON DELETE CASCADE,
+  PRIMARY KEY (session_id, prior_session_id)
+);
+CREATE TABLE session_placements (
+  session_id BIGINT PRIMARY KEY REFERENCES sessions(id) ON DELETE CASCADE,
+  method TEXT NOT NULL CHECK (method IN ('first', 'gps', 'lidar')),
+  keyframe_id BIGINT,
+  confirmed_keyframe_id BIGINT,
+  map_session_id BIGINT REFERENCES sessions(id) ON DELETE CASCADE,
+  map_keyframe_id BIGINT,
+  fitness DOUBLE PRECISION, overlap DOUBLE PRECISION, scan_context_distance DOUBLE PRECISION,
+  searches BIGINT,
+  placed_at DOUBLE PRECISION NOT NULL,
+  CHECK ((method = 'lidar') = (keyframe_id IS NOT NULL AND map_session_id IS NOT NULL AND map_keyframe_id IS NOT NULL))
+);
+CREATE TABLE cross_session_edges (
+  session_id BIGINT NOT NULL,
+  keyframe_id BIGINT NOT NULL,
+  map_session_id BIGINT NOT NULL,
+  map_keyframe_id BIGINT NOT NULL,
+  measurement BYTEA NOT NULL,
+  information BYTEA NOT NULL,
+  fitness DOUBLE PRECISION,
+  PRIMARY KEY (session_id, keyframe_id, map_session_id, map_keyframe_id),
+  FOREIGN KEY (session_id, keyframe_id) REFERENCES keyframes(session_id, keyframe_id) ON DELETE CASCADE,
+  FOREIGN KEY (map_session_id, map_keyframe_id) REFERENCES keyframes(session_id, keyframe_id) ON DELETE CASCADE
+);
+CREATE INDEX cross_session_edges_by_map_keyframe ON cross_session_edges(map_session_id, map_keyframe_id);
+)sql";
+
+constexpr std::array<Migration, 3> kMigrations{{{1, kPostgresV1}, {2, kPostgresV2}, {3, kPostgresV3}}};
 
 bool has_store_table(PgConnection& db) {
   // to_regclass follows the search path, as the unqualified names of the schema do.

@@ -21,6 +21,21 @@ EdgeType parse_edge_type(std::string_view text) {
   throw StoreError("unknown edge type '" + std::string(text) + "'", StoreErrc::kInvalid);
 }
 
+std::string_view to_string(PlacementMethod m) {
+  switch (m) {
+    case PlacementMethod::kFirst: return "first";
+    case PlacementMethod::kGps: return "gps";
+    case PlacementMethod::kLidar: return "lidar";
+  }
+  return "?";
+}
+
+PlacementMethod parse_placement_method(std::string_view text) {
+  for (const PlacementMethod m : {PlacementMethod::kFirst, PlacementMethod::kGps, PlacementMethod::kLidar})
+    if (text == to_string(m)) return m;
+  throw StoreError("unknown placement method '" + std::string(text) + "'", StoreErrc::kBadFile);
+}
+
 EdgeRecord loop_edge(const LoopClosure& loop) {
   return relative_edge(EdgeType::kLoop, loop.from, loop.to, loop.relative, loop.information, loop.fitness);
 }

@@ -146,6 +146,41 @@ struct FrontEndState {
 
 // Everything one step of the pipeline produced, written in one transaction (so a resume never sees a
 // keyframe without the front-end state that follows it, or the reverse). Parts may be empty.
+// How a session came to be in its map's frame (issue 17; schema v5 session_placements).
+enum class PlacementMethod { kFirst, kGps, kLidar };
+std::string_view to_string(PlacementMethod m);
+PlacementMethod parse_placement_method(std::string_view text);  // StoreError kBadFile on an unknown name
+
+struct PlacementRecord {
+  PlacementMethod method = PlacementMethod::kFirst;
+  // kLidar: relocalisation matched keyframe_id to the map keyframe (map_session, map_keyframe_id) and a later
+  // keyframe confirmed it (core/pipeline/backend.hpp SessionPlacement).
+  std::optional<std::uint64_t> keyframe_id, confirmed_keyframe_id;
+  std::optional<SessionId> map_session;
+  std::optional<std::uint64_t> map_keyframe_id;
+  std::optional<double> fitness, overlap, scan_context_distance;
+  std::optional<std::uint64_t> searches;
+  double placed_at = 0;  // Unix seconds (set by the store)
+};
+
+// A loop edge from a keyframe of an earlier session of the map to one of this session's.
+struct CrossSessionEdge {
+  std::uint64_t keyframe_id = 0;  // this session's
+  SessionId map_session = 0;
+  std::uint64_t map_keyframe_id = 0;
+  Eigen::Isometry3d relative = Eigen::Isometry3d::Identity();  // the keyframe in the map keyframe's frame
+  Matrix6d information = Matrix6d::Zero();
+  std::optional<double> fitness;
+};
+
+// A cross-session loop as the map lists it, with both keyframes' scans and optimised positions.
+struct CrossSessionLoop {
+  SessionId session = 0, map_session = 0;
+  std::uint64_t keyframe_id = 0, map_keyframe_id = 0, scan = 0, map_scan = 0;
+  Eigen::Vector3d position = Eigen::Vector3d::Zero(), map_position = Eigen::Vector3d::Zero();
+  std::optional<double> fitness;
+};
+
 struct ResultBatch {
   // Non-empty: a fence. The batch is written only while this owner holds the session's live lease (the same
   // transaction checks it), else StoreError kLeaseLost and nothing is written: a process that lost a session
@@ -156,6 +191,11 @@ struct ResultBatch {
   std::vector<EdgeRecord> edges;
   std::vector<FramePose> frames;
   std::optional<FrontEndState> frontend;
+  // Issue 17: the sessions the pipeline was given as the map (recorded once, with the first batch), the loops to
+  // their keyframes, and the relocalisation that placed this session among them.
+  std::optional<std::vector<SessionId>> priors;
+  std::vector<CrossSessionEdge> cross_edges;
+  std::optional<PlacementRecord> placement;
 };
 
 // The merged points of a region query, in the map frame.

@@ -191,7 +191,46 @@ CREATE TABLE lease_log (
 CREATE INDEX lease_log_by_session ON lease_log(session_id, id);
 )sql";
 
-constexpr std::array<Migration, 4> kMigrations{{{1, kSchemaV1}, {2, kSchemaV2}, {3, kSchemaV3}, {4, kSchemaV4}}};
+// v5: many drives, one map (issue 17). The sessions a session was placed among (fixed when it first ran, so a
+// resume joins the same map), how each session came to be in the map frame, and the loops that join a session's
+// keyframes to keyframes of earlier sessions. storage/placement_repository.cpp.
+constexpr std::string_view kSchemaV5 = R"sql(
+CREATE TABLE session_priors (
+  session_id INTEGER NOT NULL REFERENCES sessions(id) ON DELETE CASCADE,
+  prior_session_id INTEGER NOT NULL REFERENCES sessions(id) ON DELETE CASCADE,
+  PRIMARY KEY (session_id, prior_session_id)
+) WITHOUT ROWID;
+CREATE TABLE session_placements (
+  session_id INTEGER PRIMARY KEY REFERENCES sessions(id) ON DELETE CASCADE,
+  -- first: the session's own frame became the map's; gps: its GPS put it in the map's ENU frame; lidar: placed
+  -- by relocalisation against the map keyframe below
+  method TEXT NOT NULL CHECK (method IN ('first', 'gps', 'lidar')),
+  keyframe_id INTEGER,            -- lidar: the keyframe that was matched...
+  confirmed_keyframe_id INTEGER,  -- ...and the later one that confirmed it
+  map_session_id INTEGER REFERENCES sessions(id) ON DELETE CASCADE,
+  map_keyframe_id INTEGER,
+  fitness REAL, overlap REAL, scan_context_distance REAL,
+  searches INTEGER,
+  placed_at REAL NOT NULL,
+  CHECK ((method = 'lidar') = (keyframe_id IS NOT NULL AND map_session_id IS NOT NULL AND map_keyframe_id IS NOT NULL))
+);
+CREATE TABLE cross_session_edges (
+  session_id INTEGER NOT NULL,
+  keyframe_id INTEGER NOT NULL,
+  map_session_id INTEGER NOT NULL,
+  map_keyframe_id INTEGER NOT NULL,
+  measurement BLOB NOT NULL,   -- the session's keyframe in the map keyframe's frame (12 doubles, as edges)
+  information BLOB NOT NULL,   -- 6×6, [rotation, translation]
+  fitness REAL,
+  PRIMARY KEY (session_id, keyframe_id, map_session_id, map_keyframe_id),
+  FOREIGN KEY (session_id, keyframe_id) REFERENCES keyframes(session_id, keyframe_id) ON DELETE CASCADE,
+  FOREIGN KEY (map_session_id, map_keyframe_id) REFERENCES keyframes(session_id, keyframe_id) ON DELETE CASCADE
+) WITHOUT ROWID;
+CREATE INDEX cross_session_edges_by_map_keyframe ON cross_session_edges(map_session_id, map_keyframe_id);
+)sql";
+
+constexpr std::array<Migration, 5> kMigrations{
+    {{1, kSchemaV1}, {2, kSchemaV2}, {3, kSchemaV3}, {4, kSchemaV4}, {5, kSchemaV5}}};
 
 }  // namespace
 

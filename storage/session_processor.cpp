@@ -33,6 +33,31 @@ SlamConfig config_of(const SessionInfo& info) {
   return config;
 }
 
+// The map a session is placed in (issue 17): the sessions recorded as its priors, or, on its first run, the
+// map's done sessions in the map frame (recorded with the first results, so a resume joins the same map).
+struct MapPriors {
+  std::vector<SessionId> sessions;
+  PriorMapConstPtr map;
+  bool record = false;  // not yet stored
+};
+
+MapPriors map_priors(const MapStore& store, const SessionInfo& info) {
+  MapPriors p;
+  p.sessions = store.session_priors(info.id);
+  if (p.sessions.empty() && !store.load_frontend_state(info.id)) {
+    p.sessions = store.placed_sessions(info.map_id, info.id);
+    p.record = !p.sessions.empty();
+  }
+  if (p.sessions.empty()) return p;
+  auto map = std::make_shared<PriorMap>();
+  for (const SessionId s : p.sessions)
+    for (const KeyframeRecord& r : store.load_keyframes(s))
+      map->keyframes.push_back(MapKeyframe{s, r.keyframe->id, r.keyframe->stamp, r.optimized, r.keyframe->cloud});
+  map->georeferenced = store.get_map(info.map_id).origin.has_value();
+  p.map = std::move(map);
+  return p;
+}
+
 // What the pipeline emitted since the last step, gathered for one transaction. Thread safe: the pipeline calls
 // it from its threads, the processor takes the batch from its own.
 class BatchSink : public PipelineSink {
@@ -51,6 +76,13 @@ class BatchSink : public PipelineSink {
   }
   void on_edge(const GraphEdge& e) override {
     std::lock_guard lock(mutex_);
+    if (is_map_node(e.from)) {  // a loop to an earlier session's keyframe
+      const MapKeyframe& m = map_->keyframes.at(map_index(e.from));
+      batch_.cross_edges.push_back(
+          CrossSessionEdge{*e.to, m.session, m.keyframe_id, relative_pose(e), e.information, e.fitness});
+      ++cross_loops;
+      return;
+    }
     batch_.edges.push_back(e);
     if (e.kind == EdgeKind::kGps) gps_from_.insert(e.from), gps_priors = gps_from_.size();
   }
@@ -61,10 +93,27 @@ class BatchSink : public PipelineSink {
     const std::uint64_t last = first + poses.size() - 1;
     if (!poses.empty() && last < odom_.size()) correction_ = poses.back() * odom_[last].inverse();
   }
+  void on_placed(const SessionPlacement& placed) override {
+    std::lock_guard lock(mutex_);
+    const MapKeyframe& m = map_->keyframes.at(placed.proposed.map_keyframe);
+    PlacementRecord p;
+    p.method = PlacementMethod::kLidar;
+    p.keyframe_id = placed.proposed.query;
+    p.confirmed_keyframe_id = placed.confirmed.query;
+    p.map_session = m.session;
+    p.map_keyframe_id = m.keyframe_id;
+    p.fitness = placed.proposed.fitness;
+    p.overlap = placed.proposed.overlap;
+    p.scan_context_distance = placed.proposed.scan_context_distance;
+    p.searches = placed.searches;
+    batch_.placement = p;
+  }
   void on_anchored(const EnuFrame& enu) override {
     std::lock_guard lock(mutex_);
     anchor_ = enu.origin();
   }
+
+  void set_map(PriorMapConstPtr map) { map_ = std::move(map); }
 
   // Keyframes the processor resumed with (their odometry poses, by id).
   void resumed(const std::vector<KeyframeConstPtr>& keyframes_so_far) {
@@ -91,10 +140,11 @@ class BatchSink : public PipelineSink {
     return a;
   }
 
-  std::atomic<std::uint64_t> keyframes{0}, loops{0}, gps_priors{0};
+  std::atomic<std::uint64_t> keyframes{0}, loops{0}, gps_priors{0}, cross_loops{0};
 
  private:
   std::mutex mutex_;
+  PriorMapConstPtr map_;
   ResultBatch batch_;
   std::map<std::uint64_t, Eigen::Isometry3d> optimized_;
   std::vector<Eigen::Isometry3d> odom_;  // every keyframe's odometry pose, by id
@@ -103,7 +153,10 @@ class BatchSink : public PipelineSink {
   std::optional<GeoPoint> anchor_;
 };
 
-bool empty(const ResultBatch& b) { return b.keyframes.empty() && b.edges.empty() && b.frames.empty() && b.optimized.empty(); }
+bool empty(const ResultBatch& b) {
+  return b.keyframes.empty() && b.edges.empty() && b.frames.empty() && b.optimized.empty() && b.cross_edges.empty() &&
+         !b.placement;
+}
 
 }  // namespace
 
@@ -114,7 +167,9 @@ struct SessionProcessor::Impl {
         info(store.get_session(id)),
         dataset(dataset_of(info)),
         config(config_of(info)),
-        pipeline(config, DriveSetup{dataset.T_lidar_imu, store.get_map(info.map_id).origin, nullptr}, sink) {
+        priors(map_priors(store, info)),
+        pipeline(config, DriveSetup{dataset.T_lidar_imu, store.get_map(info.map_id).origin, priors.map}, sink) {
+    sink.set_map(priors.map);
     resume();
   }
 
@@ -191,7 +246,9 @@ struct SessionProcessor::Impl {
   // One transaction: what the pipeline emitted (and the front-end state that follows it); then the map's origin.
   void persist(ResultBatch batch) {
     batch.lease_owner = lease_owner;
+    if (priors.record) batch.priors = priors.sessions;
     store.put_results(session, batch);
+    priors.record = false;
     if (const auto anchor = sink.take_anchor()) store.set_map_origin(info.map_id, *anchor);
   }
 
@@ -200,6 +257,7 @@ struct SessionProcessor::Impl {
   SessionInfo info;
   SessionDataset dataset;
   SlamConfig config;
+  MapPriors priors;
   BatchSink sink;
   Pipeline pipeline;
 
@@ -254,6 +312,8 @@ void SessionProcessor::finish(const std::optional<std::filesystem::path>& produc
       const auto enu = backend.gps_usage().aligned ? backend.enu() : std::optional<EnuFrame>();
       write_map_products(*products_dir, map_products_input(backend.keyframes(), poses, scans, enu), d.config.map);
     }
+    const GpsUsage gps = d.pipeline.backend().gps_usage();
+    d.store.settle_placement(d.session, gps.aligned && !gps.ignored_for_map_frame);
     d.store.transition(d.session, SessionState::kDone);
   } catch (const std::exception& e) {
     if (!lease_lost(e)) d.store.transition(d.session, SessionState::kFailed, e.what());
@@ -272,6 +332,7 @@ SessionProgress SessionProcessor::progress() const {
   p.scans_processed = impl_->processed;
   p.keyframes = impl_->sink.keyframes;
   p.loops = impl_->sink.loops;
+  p.cross_session_loops = impl_->sink.cross_loops;
   p.gps_fixes_used = impl_->sink.gps_priors;
   p.scans_per_s = impl_->processing_s > 0 ? static_cast<double>(impl_->processed) / impl_->processing_s : 0.0;
   p.error = info.error;

@@ -15,6 +15,7 @@ namespace artslam::storage {
 struct SessionProgress {
   SessionState state = SessionState::kReceiving;
   std::uint64_t scans_received = 0, scans_processed = 0, keyframes = 0, loops = 0, gps_fixes_used = 0;
+  std::uint64_t cross_session_loops = 0;  // of them, to keyframes of the map's earlier sessions
   double scans_per_s = 0;  // processing rate of this processor so far
   std::string error;
 };

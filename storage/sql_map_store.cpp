@@ -8,6 +8,7 @@
 #include "storage/frontend_repository.hpp"
 #include "storage/keyframe_repository.hpp"
 #include "storage/lease_repository.hpp"
+#include "storage/placement_repository.hpp"
 #include "storage/map_repository.hpp"
 #include "storage/region_query.hpp"
 #include "storage/scan_inbox.hpp"
@@ -129,6 +130,7 @@ void SqlMapStore::reprocess_session(SessionId session, const std::string& config
     throw StoreError(describe(s) + " keeps " + std::to_string(s.scans_in_inbox) + " of its " +
                          std::to_string(s.scans_received) + " raw scans (keep_raw was off): it cannot be reprocessed",
                      StoreErrc::kConflict);
+  clear_placement(w.db(), session);
   clear_session_results(w.db(), session);
   update_session_config(w.db(), session, config);
   update_session_state(w.db(), session, SessionState::kProcessing, "");
@@ -262,6 +264,9 @@ void SqlMapStore::put_results(SessionId session, const ResultBatch& batch) {
   upsert_keyframes(w.db(), s, encoded);
   update_optimized(w.db(), s, batch.optimized);
   upsert_edges(w.db(), session, batch.edges);
+  if (batch.priors) insert_priors(w.db(), session, *batch.priors);
+  upsert_cross_edges(w.db(), session, batch.cross_edges);
+  if (batch.placement) upsert_placement(w.db(), session, *batch.placement);
   upsert_frame_poses(w.db(), session, batch.frames);
   if (batch.frontend) upsert_frontend_state(w.db(), session, *batch.frontend);
   touch_session(w.db(), session);
@@ -346,6 +351,55 @@ std::vector<LoopEdge> SqlMapStore::loop_edges(MapId map, std::optional<SessionId
   ReadTransaction snapshot(r.db());
   require_map(r.db(), map);
   return select_loop_edges(r.db(), map, session);
+}
+
+std::vector<SessionId> SqlMapStore::session_priors(SessionId session) const {
+  auto r = pool_.reader();
+  return select_priors(r.db(), session);
+}
+
+std::vector<SessionId> SqlMapStore::placed_sessions(MapId map, SessionId except) const {
+  auto r = pool_.reader();
+  return select_placed_done_sessions(r.db(), map, except);
+}
+
+std::optional<PlacementRecord> SqlMapStore::get_placement(SessionId session) const {
+  auto r = pool_.reader();
+  return select_placement(r.db(), session);
+}
+
+std::optional<PlacementMethod> SqlMapStore::settle_placement(SessionId session, bool gps_in_map_frame) {
+  auto w = pool_.writer();
+  Transaction tx(w.db());
+  const SessionInfo s = require_session(w.db(), session);
+  if (const auto p = select_placement(w.db(), session)) return p->method;
+  std::optional<PlacementMethod> method;
+  if (gps_in_map_frame) {
+    // Unless a session without GPS made its own frame the map's first (mapped beside this one, unseen).
+    if (!map_has_first_session(w.db(), s.map_id)) method = PlacementMethod::kGps;
+  } else if (select_priors(w.db(), session).empty() && !require_map(w.db(), s.map_id).origin &&
+             !map_has_placed_session(w.db(), s.map_id)) {
+    method = PlacementMethod::kFirst;
+  }
+  if (method) {
+    PlacementRecord p;
+    p.method = *method;
+    upsert_placement(w.db(), session, p);
+  }
+  tx.commit();
+  return method;
+}
+
+std::vector<CrossSessionEdge> SqlMapStore::get_cross_edges(SessionId session) const {
+  auto r = pool_.reader();
+  return select_cross_edges(r.db(), session);
+}
+
+std::vector<CrossSessionLoop> SqlMapStore::cross_session_loops(MapId map, std::optional<SessionId> session) const {
+  auto r = pool_.reader();
+  ReadTransaction snapshot(r.db());
+  require_map(r.db(), map);
+  return select_cross_loops(r.db(), map, session);
 }
 
 // --- Leases ----------------------------------------------------------------------------------------

@@ -58,6 +58,12 @@ class SqlMapStore : public MapStore {
   std::vector<FramePose> get_frame_poses(SessionId session) const override;
   std::vector<FramePose> optimized_frame_poses(SessionId session) const override;
   std::vector<LoopEdge> loop_edges(MapId map, std::optional<SessionId> session = {}) const override;
+  std::vector<SessionId> session_priors(SessionId session) const override;
+  std::vector<SessionId> placed_sessions(MapId map, SessionId except) const override;
+  std::optional<PlacementRecord> get_placement(SessionId session) const override;
+  std::optional<PlacementMethod> settle_placement(SessionId session, bool gps_in_map_frame) override;
+  std::vector<CrossSessionEdge> get_cross_edges(SessionId session) const override;
+  std::vector<CrossSessionLoop> cross_session_loops(MapId map, std::optional<SessionId> session = {}) const override;
   std::vector<KeyframeSummary> keyframes_in_box(MapId map, const BBox& box,
                                                 std::optional<SessionId> session = {}) const override;
   std::vector<KeyframeSummary> keyframes_in_box(MapId map, const BBoxWgs84& box,

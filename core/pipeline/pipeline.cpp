@@ -158,6 +158,10 @@ void Pipeline::emit_backend_results() {
     sink_.on_poses(kfs[first]->id, poses);
   }
   keyframes_seen_ = kfs.size();
+  if (backend_.placement() && !placed_reported_) {
+    placed_reported_ = true;
+    sink_.on_placed(*backend_.placement());
+  }
   if (newly_aligned) {
     anchored_ = true;
     sink_.on_anchored(*backend_.enu());

@@ -32,6 +32,9 @@ class PipelineSink {
   virtual void on_loop(const LoopClosure&) {}
   virtual void on_poses(std::uint64_t /*first_id*/, const std::vector<Eigen::Isometry3d>& /*poses*/) {}
   virtual void on_anchored(const EnuFrame&) {}  // GPS placed the map on the Earth (once)
+  // Relocalisation placed the session in the map of earlier sessions (once; BackEnd). Its two loops to map
+  // keyframes come with on_loop / on_edge, whose `from` is then a map node (core/types/prior_map.hpp).
+  virtual void on_placed(const SessionPlacement&) {}
 };
 
 // What the pipeline knows of a drive before its first scan.
@@ -128,7 +131,7 @@ class Pipeline {
   // Back end state, touched only by the back-end stage.
   BackEnd backend_;
   std::size_t optimizations_seen_ = 0, loops_seen_ = 0, keyframes_seen_ = 0;
-  bool anchored_ = false;
+  bool anchored_ = false, placed_reported_ = false;
 
   Executor executor_;
   FrontEnd frontend_;

@@ -13,6 +13,8 @@
 #include "core/pipeline/offline_run.hpp"
 #include "core/temp_dir.hpp"
 #include "core/util/geometry.hpp"
+#include "storage/session_processor.hpp"
+#include "storage/sqlite_map_store.hpp"
 #include "tools/sim/simulate.hpp"
 
 using namespace artslam;
@@ -118,5 +120,70 @@ TEST_F(MultiSessionSim, EverySessionIsPlacedInTheMapFrameAndAgreesWithTheFirst) 
                 c.samples, c.distance.median, c.distance.mean);
     EXPECT_GT(c.samples, 1000u);
     EXPECT_LT(c.distance.median, 0.05) << "session " << s;
+  }
+}
+
+// The same three drives uploaded into one map of a store, one after the other (the server's processor): each
+// placed as the offline run placed it, the same cross-session loops, the same trajectory; what is stored says
+// how each session is in the map frame. The store keeps keyframe clouds to its 1 mm quantum (and in Morton
+// order), so the map a later session is placed in is the offline run's within that: fitness agrees to 0.1 %,
+// the trajectory to millimetres (the first session, placed in nothing, to 1 mm as any resumed session).
+TEST_F(MultiSessionSim, TheStorePlacesEachUploadAsTheOfflineRunDoes) {
+  using namespace artslam::storage;
+  const auto& d = *drives_;
+  SqliteMapStore store(dir_->path() / "town.db");
+  const MapInfo map = store.create_map("town");
+  std::vector<SessionId> ids;
+  for (std::size_t s = 0; s < d.size(); ++s) {
+    const Dataset dataset = open_dataset(d[s].dir);
+    SessionSpec spec;
+    spec.name = "drive" + std::to_string(s);
+    spec.config = to_yaml(*config_);
+    std::string T = "[";
+    for (int i = 0; i < 16; ++i) T += (i ? "," : "") + std::to_string(dataset.T_lidar_imu->matrix()(i / 4, i % 4));
+    spec.dataset = "{\"T_lidar_imu\": " + T + "]}";
+    spec.expected_scans = dataset.size();
+    const SessionId id = store.create_session(map.id, spec).id;
+    store.put_gps(id, dataset.gps);
+    store.put_imu(id, dataset.imu);
+    for (std::size_t i = 0; i < dataset.size(); ++i) store.put_scan(id, dataset.load_scan(i));
+    store.transition(id, SessionState::kProcessing);
+    {
+      SessionProcessor p(store, id);
+      p.step(60);  // then a new processor: a resume must join the same map
+    }
+    SessionProcessor p(store, id);
+    while (p.step(60) > 0) {
+    }
+    p.finish();
+    ids.push_back(id);
+
+    EXPECT_EQ(store.session_priors(id), std::vector<SessionId>(ids.begin(), ids.end() - 1));
+    const auto placement = store.get_placement(id);
+    ASSERT_TRUE(placement) << "session " << s;
+    EXPECT_EQ(placement->method, s == 0 ? PlacementMethod::kGps : PlacementMethod::kLidar);
+    const OfflineRun& run = d[s].run;
+    if (s > 0) {
+      ASSERT_TRUE(run.placement);
+      EXPECT_EQ(*placement->keyframe_id, run.placement->proposed.query);
+      EXPECT_EQ(*placement->confirmed_keyframe_id, run.placement->confirmed.query);
+      EXPECT_NEAR(*placement->fitness, run.placement->proposed.fitness, 1e-3 * run.placement->proposed.fitness);
+    }
+    std::size_t cross = 0;
+    for (const auto& loop : run.loops) cross += is_map_node(loop.from);
+    EXPECT_EQ(store.get_cross_edges(id).size(), cross) << "session " << s;
+    const auto frames = store.optimized_frame_poses(id);
+    ASSERT_EQ(frames.size(), run.frames.size());
+    double worst = 0;
+    for (std::size_t i = 0; i < frames.size(); ++i)
+      worst = std::max(worst, (frames[i].pose.translation() - run.frames[i].pose.translation()).norm());
+    EXPECT_LT(worst, s == 0 ? 1e-3 : 5e-3) << "metres, session " << s;
+  }
+  // The map lists its cross-session loops with both ends.
+  const auto loops = store.cross_session_loops(map.id);
+  ASSERT_FALSE(loops.empty());
+  for (const auto& l : loops) {
+    EXPECT_LT(l.map_session, l.session);
+    EXPECT_LT((l.position - l.map_position).norm(), 45.0);
   }
 }
