@@ -31,6 +31,7 @@ MapView map_view_from_json(const nlohmann::json& j);
 nlohmann::json to_json(const CreateMapRequest& request);
 CreateMapRequest create_map_from_json(const nlohmann::json& j);
 
+nlohmann::json to_json(const SessionPlacementView& placement);
 nlohmann::json to_json(const SessionStatus& status);
 SessionStatus session_status_from_json(const nlohmann::json& j);
 nlohmann::json to_json(const CreateSessionRequest& request);

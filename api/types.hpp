@@ -49,17 +49,34 @@ struct CreateSessionRequest {
   std::string dataset = "{}";                   // what the client says about the drive (JSON object text)
   std::optional<bool> keep_raw;                 // keep raw scans once done (default: the server's)
   std::optional<std::uint64_t> expected_scans;  // the drive's length, when known
+  // "map" (default): the session joins the map; "localize": placed in the map and tracked there, the map
+  // unchanged (issue 17: its keyframes are in no region query or export, it is no later session's prior).
+  std::string mode = "map";
 };
 
 // A session and its progress (scans received and processed, keyframes, loops, rate, state, error).
+// How a session is in its map's frame (issue 17): method first (its frame is the map's), gps (its fixes put it in
+// the map's ENU frame) or lidar (relocalised: keyframe_id matched map_keyframe_id of session map_session_id, and
+// confirmed_keyframe_id confirmed it). None while it is mapped, or when it never was placed (its own frame).
+struct SessionPlacementView {
+  std::string method;
+  std::optional<std::uint64_t> keyframe_id, confirmed_keyframe_id, map_keyframe_id, searches;
+  std::optional<std::int64_t> map_session_id;
+  std::optional<double> fitness, overlap;
+  double placed_at = 0;
+};
+
 struct SessionStatus {
   std::int64_t id = 0, map_id = 0;
   std::string map, name;
   std::string state;  // receiving | processing | done | failed
+  std::string mode = "map";  // map | localize (CreateSessionRequest::mode)
   std::optional<std::uint64_t> expected_scans;
   std::uint64_t scans_received = 0, scans_processed = 0, keyframes = 0, loops = 0, gps_fixes = 0,
                 imu_samples = 0;
   std::uint64_t ground_truth = 0;  // truth poses stored for the session (0: none)
+  std::uint64_t cross_session_loops = 0;  // loops to keyframes of the map's earlier sessions (counted in loops too)
+  std::optional<SessionPlacementView> placement;
   double scans_per_s = 0;  // processing rate (0 when no worker holds the session)
   std::string error;
   double created_at = 0, updated_at = 0;
@@ -133,6 +150,8 @@ struct KeyframeView {
 // A loop closure: its session, its keyframes (ids and scan seqs) and their optimised map-frame positions.
 struct LoopView {
   std::int64_t session_id = 0;
+  // A cross-session loop: `from` is a keyframe of this earlier session of the map, `to` one of session_id's.
+  std::optional<std::int64_t> from_session_id;
   std::uint64_t from = 0, to = 0, from_scan = 0, to_scan = 0;
   Eigen::Vector3d from_position = Eigen::Vector3d::Zero(), to_position = Eigen::Vector3d::Zero();
   std::optional<double> fitness;  // registration fitness (m²)

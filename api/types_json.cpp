@@ -11,7 +11,10 @@ namespace artslam::api {
 namespace jf = json_fields;
 
 namespace {
-nlohmann::json optional_json(const std::optional<std::uint64_t>& v) { return v ? nlohmann::json(*v) : nlohmann::json(); }
+template <class T>
+nlohmann::json optional_json(const std::optional<T>& v) {
+  return v ? nlohmann::json(*v) : nlohmann::json();
+}
 
 // "config": one YAML text or a list of them.
 std::vector<std::string> config_layers(const nlohmann::json& j, const std::string& what) {
@@ -89,12 +92,25 @@ CreateMapRequest create_map_from_json(const nlohmann::json& j) {
   return r;
 }
 
+nlohmann::json to_json(const SessionPlacementView& p) {
+  return {{"method", p.method},
+          {"keyframe_id", optional_json(p.keyframe_id)},
+          {"confirmed_keyframe_id", optional_json(p.confirmed_keyframe_id)},
+          {"map_session_id", optional_json(p.map_session_id)},
+          {"map_keyframe_id", optional_json(p.map_keyframe_id)},
+          {"fitness", optional_json(p.fitness)},
+          {"overlap", optional_json(p.overlap)},
+          {"searches", optional_json(p.searches)},
+          {"placed_at", p.placed_at}};
+}
+
 nlohmann::json to_json(const SessionStatus& s) {
   return {{"id", s.id},
           {"map_id", s.map_id},
           {"map", s.map},
           {"name", s.name},
           {"state", s.state},
+          {"mode", s.mode},
           {"expected_scans", optional_json(s.expected_scans)},
           {"scans_received", s.scans_received},
           {"scans_processed", s.scans_processed},
@@ -103,6 +119,8 @@ nlohmann::json to_json(const SessionStatus& s) {
           {"gps_fixes", s.gps_fixes},
           {"imu_samples", s.imu_samples},
           {"ground_truth", s.ground_truth},
+          {"cross_session_loops", s.cross_session_loops},
+          {"placement", s.placement ? to_json(*s.placement) : nlohmann::json()},
           {"scans_per_s", s.scans_per_s},
           {"error", s.error},
           {"created_at", s.created_at},
@@ -118,6 +136,7 @@ SessionStatus session_status_from_json(const nlohmann::json& j) {
   s.map = jf::optional_text(j, "map", what).value_or("");
   s.name = jf::text(j, "name", what);
   s.state = jf::text(j, "state", what);
+  s.mode = jf::optional_text(j, "mode", what).value_or("map");
   s.expected_scans = jf::optional_count(j, "expected_scans", what);
   s.scans_received = jf::optional_count(j, "scans_received", what).value_or(0);
   s.scans_processed = jf::optional_count(j, "scans_processed", what).value_or(0);
@@ -126,6 +145,23 @@ SessionStatus session_status_from_json(const nlohmann::json& j) {
   s.gps_fixes = jf::optional_count(j, "gps_fixes", what).value_or(0);
   s.imu_samples = jf::optional_count(j, "imu_samples", what).value_or(0);
   s.ground_truth = jf::optional_count(j, "ground_truth", what).value_or(0);
+  s.cross_session_loops = jf::optional_count(j, "cross_session_loops", what).value_or(0);
+  if (j.contains("placement") && !j["placement"].is_null()) {
+    const nlohmann::json& p = j["placement"];
+    const std::string pw = what + ".placement";
+    jf::require_object(p, pw);
+    SessionPlacementView v;
+    v.method = jf::text(p, "method", pw);
+    v.keyframe_id = jf::optional_count(p, "keyframe_id", pw);
+    v.confirmed_keyframe_id = jf::optional_count(p, "confirmed_keyframe_id", pw);
+    if (const auto m = jf::optional_count(p, "map_session_id", pw)) v.map_session_id = static_cast<std::int64_t>(*m);
+    v.map_keyframe_id = jf::optional_count(p, "map_keyframe_id", pw);
+    v.fitness = jf::optional_number(p, "fitness", pw);
+    v.overlap = jf::optional_number(p, "overlap", pw);
+    v.searches = jf::optional_count(p, "searches", pw);
+    v.placed_at = jf::optional_number(p, "placed_at", pw).value_or(0);
+    s.placement = v;
+  }
   s.scans_per_s = jf::optional_number(j, "scans_per_s", what).value_or(0);
   s.error = jf::optional_text(j, "error", what).value_or("");
   s.created_at = jf::optional_number(j, "created_at", what).value_or(0);
@@ -142,6 +178,7 @@ nlohmann::json to_json(const CreateSessionRequest& r) {
   }
   if (r.keep_raw) j["keep_raw"] = *r.keep_raw;
   if (r.expected_scans) j["expected_scans"] = *r.expected_scans;
+  if (r.mode != "map") j["mode"] = r.mode;
   return j;
 }
 
@@ -158,6 +195,9 @@ CreateSessionRequest create_session_from_json(const nlohmann::json& j) {
   r.keep_raw = jf::optional_flag(j, "keep_raw", what);
   r.expected_scans = jf::optional_count(j, "expected_scans", what);
   check_expected_scans(r.expected_scans, what);
+  r.mode = jf::optional_text(j, "mode", what).value_or("map");
+  if (r.mode != "map" && r.mode != "localize")
+    throw std::invalid_argument(what + ": field 'mode' must be \"map\" or \"localize\", not \"" + r.mode + "\"");
   return r;
 }
 
@@ -300,6 +340,7 @@ nlohmann::json to_json(const Health& h) {
 nlohmann::json to_json(const LoopView& l) {
   const auto xyz = [](const Eigen::Vector3d& p) { return nlohmann::json{p.x(), p.y(), p.z()}; };
   return {{"session_id", l.session_id},
+          {"from_session_id", optional_json(l.from_session_id)},
           {"from", l.from},
           {"to", l.to},
           {"from_scan", l.from_scan},

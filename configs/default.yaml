@@ -107,7 +107,7 @@ loop:                             # loop closure detection
   robust_kernel: cauchy           # none | huber | cauchy, on loop edges (false loops)
   robust_kernel_width: 1.0        # standard deviations
   relocalization:                 # placing a session in the map of earlier sessions (issue 17)
-    enabled: true                 # also closes loops across sessions once placed
+    enabled: true                 # also closes loops across sessions once placed (needs loop.enabled)
     submap_radius: 30.0           # m; map keyframes this close to a candidate make its submap
     submap_keyframes: 6           # at most this many, nearest first
     min_overlap: 0.9              # share of the query's points paired with the submap (a right

@@ -97,6 +97,7 @@ api::SessionStatus StoreService::status_of(const storage::SessionInfo& s, const 
   st.map = map.name;
   st.name = s.name;
   st.state = std::string(storage::to_string(s.state));
+  st.mode = s.localize ? "localize" : "map";
   st.expected_scans = s.expected_scans;
   st.scans_received = s.scans_received;
   st.scans_processed = s.frames;
@@ -109,6 +110,20 @@ api::SessionStatus StoreService::status_of(const storage::SessionInfo& s, const 
   st.created_at = s.created_at;
   st.updated_at = s.updated_at;
   if (const auto p = workers_.progress(s.id)) st.scans_per_s = p->scans_per_s;
+  st.cross_session_loops = answer_errors([&] { return store_.get_cross_edges(s.id).size(); });
+  if (const auto p = answer_errors([&] { return store_.get_placement(s.id); })) {
+    api::SessionPlacementView v;
+    v.method = std::string(storage::to_string(p->method));
+    v.keyframe_id = p->keyframe_id;
+    v.confirmed_keyframe_id = p->confirmed_keyframe_id;
+    v.map_session_id = p->map_session;
+    v.map_keyframe_id = p->map_keyframe_id;
+    v.fitness = p->fitness;
+    v.overlap = p->overlap;
+    v.searches = p->searches;
+    v.placed_at = p->placed_at;
+    st.placement = v;
+  }
   return st;
 }
 
@@ -150,6 +165,7 @@ api::SessionStatus StoreService::create_session(const std::string& map, const ap
     spec.dataset = request.dataset;
     spec.keep_raw = request.keep_raw;
     spec.expected_scans = request.expected_scans;
+    spec.localize = request.mode == "localize";
     const auto s = store_.create_session(m.id, spec);
     log_.info("session " + std::to_string(s.id) + " '" + s.name + "' created in map '" + m.name + "'");
     return status_of(s, m);

@@ -18,7 +18,12 @@ std::vector<api::LoopView> StoreService::loops(const std::string& map, const std
   return answer_errors([&] {
     std::vector<api::LoopView> out;
     for (const auto& l : store_.loop_edges(m.id, one))
-      out.push_back({l.session_id, l.from, l.to, l.from_scan, l.to_scan, l.from_position, l.to_position, l.fitness});
+      out.push_back({l.session_id, std::nullopt, l.from, l.to, l.from_scan, l.to_scan, l.from_position, l.to_position,
+                     l.fitness});
+    // Loops across sessions: a session's keyframe to an earlier session's (listed with the later session).
+    for (const auto& l : store_.cross_session_loops(m.id, one))
+      out.push_back({l.session, l.map_session, l.map_keyframe_id, l.keyframe_id, l.map_scan, l.scan, l.map_position,
+                     l.position, l.fitness});
     return out;
   });
 }

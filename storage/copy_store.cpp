@@ -18,6 +18,7 @@ void copy_session(const MapStore& from, MapStore& to, const SessionInfo& s, MapI
   spec.dataset = s.dataset;
   spec.keep_raw = s.keep_raw;
   spec.expected_scans = s.expected_scans;
+  spec.localize = s.localize;
   const SessionId id = to.create_session(map, spec).id;
   ids[s.id] = id;
   const auto mapped = [&](SessionId source) {

@@ -161,7 +161,8 @@ void upsert_keyframes(SqlConnection& db, const SessionHead& session, std::span<c
       if (e.scan_context) q->bind_blob(3, *e.scan_context);
       q->run();
     }
-    write_bounds(db, kf, session.map_id, transformed_bounds(e.local_bounds, e.optimized_pose));
+    // A localisation-only session's keyframes are not part of the map: no row in its spatial index.
+    if (!session.localize) write_bounds(db, kf, session.map_id, transformed_bounds(e.local_bounds, e.optimized_pose));
   }
 }
 
@@ -178,7 +179,7 @@ void update_optimized(SqlConnection& db, const SessionHead& session, std::span<c
     BBox local;
     for (int a = 0; a < 3; ++a) local.min[a] = q->column_double(1 + a), local.max[a] = q->column_double(4 + a);
     q->run();  // RETURNING rows must be stepped to the end before the next statement
-    write_bounds(db, kf, session.map_id, transformed_bounds(local, p.pose));
+    if (!session.localize) write_bounds(db, kf, session.map_id, transformed_bounds(local, p.pose));
   }
 }
 

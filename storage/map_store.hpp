@@ -127,6 +127,10 @@ class MapStore {
   virtual std::vector<LoopEdge> loop_edges(MapId map, std::optional<SessionId> session = {}) const = 0;
 
   // --- Many drives, one map (issue 17) ------------------------------------------------------------------
+  // A localisation-only session (SessionSpec::localize) is placed and tracked like any other and its results are
+  // stored (its trajectory in the map frame, resumable), but it is not part of the map: its keyframes are not in
+  // the spatial index (region queries, exports and the extent do not see them), it is no later session's prior,
+  // never the map's frame, and it does not set the map's origin.
   // The sessions a session was placed among (ResultBatch::priors, recorded with its first results), ascending.
   virtual std::vector<SessionId> session_priors(SessionId session) const = 0;
   // The map's done sessions that are in its frame (a placement of any method), but `except`: the map a new

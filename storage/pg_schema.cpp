@@ -193,8 +193,9 @@ CREATE TABLE lease_log (
 CREATE INDEX lease_log_by_session ON lease_log(session_id, id);
 )sql";
 
-// v3 is SQLite's v5: session priors, placements and cross-session loop edges (issue 17).
+// v3 is SQLite's v5: localisation-only sessions, session priors, placements and cross-session loop edges (issue 17).
 constexpr std::string_view kPostgresV3 = R"sql(
+ALTER TABLE sessions ADD COLUMN localize INTEGER NOT NULL DEFAULT 0 CHECK (localize IN (0, 1));
 CREATE TABLE session_priors (
   session_id BIGINT NOT NULL REFERENCES sessions(id) ON DELETE CASCADE,
   prior_session_id BIGINT NOT NULL REFERENCES sessions(id) ON DELETE CASCADE,

@@ -98,7 +98,7 @@ std::optional<PlacementRecord> select_placement(SqlConnection& db, SessionId ses
 std::vector<SessionId> select_placed_done_sessions(SqlConnection& db, MapId map, SessionId except) {
   auto q = db.cached(
       "SELECT s.id FROM sessions s JOIN session_placements p ON p.session_id = s.id "
-      "WHERE s.map_id = ? AND s.state = 'done' AND s.id <> ? ORDER BY s.id");
+      "WHERE s.map_id = ? AND s.state = 'done' AND s.localize = 0 AND s.id <> ? ORDER BY s.id");
   q->bind(1, map).bind(2, except);
   std::vector<SessionId> out;
   while (q->step()) out.push_back(q->column_int(0));

@@ -15,7 +15,8 @@ void insert_priors(SqlConnection& db, SessionId session, std::span<const Session
 std::vector<SessionId> select_priors(SqlConnection& db, SessionId session);  // ascending
 void upsert_placement(SqlConnection& db, SessionId session, const PlacementRecord& placement);
 std::optional<PlacementRecord> select_placement(SqlConnection& db, SessionId session);
-// The map's sessions in its frame (a placement row) and done, but `except`: what a new session is placed among.
+// The map's sessions in its frame (a placement row), done and not localisation-only, but `except`: what a new
+// session is placed among.
 std::vector<SessionId> select_placed_done_sessions(SqlConnection& db, MapId map, SessionId except);
 // Whether any session of the map is in the map frame (a placement row), resp. is the frame (method first).
 bool map_has_placed_session(SqlConnection& db, MapId map);

@@ -37,6 +37,8 @@ struct SessionSpec {
   std::string dataset;  // what the caller says about the drive (JSON text; the store does not read it)
   std::optional<bool> keep_raw;               // keep raw scans once done; default StoreOptions::keep_raw
   std::optional<std::uint64_t> expected_scans;  // when the caller knows the drive's length
+  // Localisation only (issue 17): placed in the map and tracked there, the map unchanged (MapStore).
+  bool localize = false;
 };
 
 struct SessionInfo {
@@ -45,12 +47,14 @@ struct SessionInfo {
   std::string name;
   SessionState state = SessionState::kReceiving;
   bool keep_raw = false;
+  bool localize = false;  // SessionSpec::localize
   std::string config, dataset, error;
   std::optional<std::uint64_t> expected_scans;
   std::uint64_t scans_received = 0;  // distinct seqs ever stored
   std::uint64_t scans_in_inbox = 0;  // raw scans held now
   std::uint64_t frames = 0;          // scans with a stored pose
-  std::uint64_t keyframes = 0, edges = 0, loops = 0, gps_fixes = 0, imu_samples = 0;
+  std::uint64_t keyframes = 0, edges = 0, gps_fixes = 0, imu_samples = 0;
+  std::uint64_t loops = 0;  // its loop closures, those to keyframes of earlier sessions of the map included
   std::uint64_t ground_truth = 0;    // truth poses stored (0: none)
   double created_at = 0, updated_at = 0;
 };

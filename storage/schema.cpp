@@ -193,8 +193,11 @@ CREATE INDEX lease_log_by_session ON lease_log(session_id, id);
 
 // v5: many drives, one map (issue 17). The sessions a session was placed among (fixed when it first ran, so a
 // resume joins the same map), how each session came to be in the map frame, and the loops that join a session's
-// keyframes to keyframes of earlier sessions. storage/placement_repository.cpp.
+// keyframes to keyframes of earlier sessions; localisation-only sessions. storage/placement_repository.cpp.
 constexpr std::string_view kSchemaV5 = R"sql(
+-- A localisation-only session is placed in its map and keeps its trajectory, but changes nothing of the map: its
+-- keyframes stay out of the spatial index (region queries, exports, extents) and it is no session's prior.
+ALTER TABLE sessions ADD COLUMN localize INTEGER NOT NULL DEFAULT 0 CHECK (localize IN (0, 1));
 CREATE TABLE session_priors (
   session_id INTEGER NOT NULL REFERENCES sessions(id) ON DELETE CASCADE,
   prior_session_id INTEGER NOT NULL REFERENCES sessions(id) ON DELETE CASCADE,

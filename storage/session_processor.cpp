@@ -249,7 +249,8 @@ struct SessionProcessor::Impl {
     if (priors.record) batch.priors = priors.sessions;
     store.put_results(session, batch);
     priors.record = false;
-    if (const auto anchor = sink.take_anchor()) store.set_map_origin(info.map_id, *anchor);
+    // A localisation-only session changes nothing of the map, its origin included.
+    if (const auto anchor = sink.take_anchor(); anchor && !info.localize) store.set_map_origin(info.map_id, *anchor);
   }
 
   MapStore& store;

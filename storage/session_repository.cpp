@@ -13,11 +13,12 @@ constexpr std::string_view kSelect =
     "(SELECT count(*) FROM frame_poses WHERE session_id = s.id), "
     "(SELECT count(*) FROM keyframes WHERE session_id = s.id), "
     "(SELECT count(*) FROM edges WHERE session_id = s.id), "
-    "(SELECT count(*) FROM edges WHERE session_id = s.id AND type = 'loop'), "
+    "(SELECT count(*) FROM edges WHERE session_id = s.id AND type = 'loop') + "
+    "(SELECT count(*) FROM cross_session_edges WHERE session_id = s.id), "
     "(SELECT count(*) FROM gps_fixes WHERE session_id = s.id), "
     "(SELECT count(*) FROM imu_samples WHERE session_id = s.id), "
     "s.created_at, s.updated_at, "
-    "(SELECT count(*) FROM ground_truth WHERE session_id = s.id) FROM sessions s ";
+    "(SELECT count(*) FROM ground_truth WHERE session_id = s.id), s.localize FROM sessions s ";
 
 SessionInfo read_session(SqlStatement& q) {
   SessionInfo s;
@@ -42,6 +43,7 @@ SessionInfo read_session(SqlStatement& q) {
   s.created_at = q.column_double(17);
   s.updated_at = q.column_double(18);
   s.ground_truth = count(19);
+  s.localize = q.column_int(20) != 0;
   return s;
 }
 
@@ -67,13 +69,13 @@ SessionId insert_session(SqlConnection& db, MapId map, const SessionSpec& spec, 
     throw StoreError("map id " + std::to_string(map) + " has a session named '" + spec.name + "' already",
                      StoreErrc::kConflict);
   auto q = db.cached(
-      "INSERT INTO sessions (map_id, name, keep_raw, config, dataset, expected_scans, created_at, updated_at) "
-      "VALUES (?, ?, ?, ?, ?, ?, ?, ?) RETURNING id");
+      "INSERT INTO sessions (map_id, name, keep_raw, config, dataset, expected_scans, created_at, updated_at, "
+      "localize) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?) RETURNING id");
   const double now = unix_now();
   q->bind(1, map).bind(2, spec.name).bind(3, spec.keep_raw.value_or(default_keep_raw) ? 1 : 0);
   q->bind(4, spec.config).bind(5, spec.dataset);
   if (spec.expected_scans) q->bind(6, static_cast<std::int64_t>(*spec.expected_scans));
-  q->bind(7, now).bind(8, now);
+  q->bind(7, now).bind(8, now).bind(9, spec.localize ? 1 : 0);
   if (!q->step()) throw StoreError("inserting session '" + spec.name + "' returned no row");
   const SessionId id = q->column_int(0);
   q->run();  // RETURNING rows are stepped to the end
@@ -116,12 +118,12 @@ SessionHead require_session_head(SqlConnection& db, SessionId session) {
   // On PostgreSQL other processes write too: a writer locks the session's row, so the checks it makes on it
   // (state, names) hold until it commits. SQLite's writer holds the whole file already.
   const bool lock = db.dialect() == SqlDialect::kPostgres && db.in_write_transaction();
-  auto q = db.cached(lock ? "SELECT map_id, name, state, keep_raw FROM sessions WHERE id = ? FOR UPDATE"
-                          : "SELECT map_id, name, state, keep_raw FROM sessions WHERE id = ?");
+  auto q = db.cached(lock ? "SELECT map_id, name, state, keep_raw, localize FROM sessions WHERE id = ? FOR UPDATE"
+                          : "SELECT map_id, name, state, keep_raw, localize FROM sessions WHERE id = ?");
   q->bind(1, session);
   if (!q->step()) throw StoreError("no session with id " + std::to_string(session), StoreErrc::kNotFound);
   return SessionHead{session, q->column_int(0), q->column_text(1), parse_session_state(q->column_text(2)),
-                     q->column_int(3) != 0};
+                     q->column_int(3) != 0, q->column_int(4) != 0};
 }
 
 std::string describe(const SessionHead& s) { return "session '" + s.name + "' (id " + std::to_string(s.id) + ")"; }

@@ -26,6 +26,7 @@ struct SessionHead {
   std::string name;
   SessionState state = SessionState::kReceiving;
   bool keep_raw = false;
+  bool localize = false;  // its keyframes stay out of the spatial index
 };
 SessionHead require_session_head(SqlConnection& db, SessionId session);
 std::string describe(const SessionHead& s);

@@ -377,7 +377,7 @@ std::optional<PlacementMethod> SqlMapStore::settle_placement(SessionId session, 
   if (gps_in_map_frame) {
     // Unless a session without GPS made its own frame the map's first (mapped beside this one, unseen).
     if (!map_has_first_session(w.db(), s.map_id)) method = PlacementMethod::kGps;
-  } else if (select_priors(w.db(), session).empty() && !require_map(w.db(), s.map_id).origin &&
+  } else if (!s.localize && select_priors(w.db(), session).empty() && !require_map(w.db(), s.map_id).origin &&
              !map_has_placed_session(w.db(), s.map_id)) {
     method = PlacementMethod::kFirst;
   }

@@ -297,7 +297,7 @@ struct RelocalizationConfig {
 
   template <class V>
   void visit(V& v) {
-    v("enabled", enabled, "place sessions in the map of earlier sessions (and close loops across them)");
+    v("enabled", enabled, "place sessions in the map of earlier sessions and close loops across them (with loop.enabled)");
     v("submap_radius", submap_radius, "m; map keyframes this close to a candidate make its submap", positive());
     v("submap_keyframes", submap_keyframes, "at most this many keyframes in a submap", between(1, 64));
     v("min_overlap", min_overlap, "share of the query's points paired with the submap to accept", between(0.0, 1.0));

@@ -54,7 +54,8 @@ BackEnd::BackEnd(const SlamConfig& config, const Eigen::Isometry3d& T_lidar_imu,
       loop_detector_(config.loop, config.registration, config.floor.sensor_height),
       use_gps_(config.graph.use_gps) {
   if (map_origin_) enu_.emplace(*map_origin_);
-  if (!prior_map || prior_map->keyframes.empty() || !config.loop.relocalization.enabled) return;
+  // Placements are loop closures too: loop.enabled off means none of either kind.
+  if (!prior_map || prior_map->keyframes.empty() || !config.loop.enabled || !config.loop.relocalization.enabled) return;
   prior_map_ = std::move(prior_map);
   // A map built without GPS has its first session's frame: fixes cannot tell where that is.
   if (use_gps_ && !map_georeferenced()) use_gps_ = false, gps_usage_.ignored_for_map_frame = true;

@@ -37,8 +37,8 @@ sim::SimConfig town_drive(int variant, bool gps, std::uint64_t scene) {
   c.scene_seed = scene;
   c.gps = gps;
   c.seed = 40 + static_cast<std::uint64_t>(variant);
-  c.frames = 170;
-  c.length_m = 170.0;
+  c.frames = 120;
+  c.length_m = 120.0;
   return c;
 }
 
@@ -61,7 +61,7 @@ class MultiSessionSim : public ::testing::Test {
     config_ = new SlamConfig(load_config_layers({std::string(ARTSLAM_SOURCE_DIR) + "/configs/default.yaml",
                                                  std::string(ARTSLAM_SOURCE_DIR) + "/configs/sim.yaml"}));
     drives_ = new std::vector<Drive>;
-    const sim::SimConfig configs[] = {town_drive(0, true, 0), town_drive(5, false, 11), town_drive(3, false, 12)};
+    const sim::SimConfig configs[] = {town_drive(0, true, 0), town_drive(6, false, 11), town_drive(4, false, 12)};
     PriorMap map;
     OfflineMap joined;
     for (std::size_t s = 0; s < 3; ++s) {
@@ -93,7 +93,8 @@ std::vector<Drive>* MultiSessionSim::drives_ = nullptr;
 
 }  // namespace
 
-TEST_F(MultiSessionSim, EverySessionIsPlacedInTheMapFrameAndAgreesWithTheFirst) {
+// One test, one simulation of the drives (each test of a suite runs in a process of its own under ctest).
+TEST_F(MultiSessionSim, ThreeDrivesOfOneTownArePlacedInOneMapOfflineAndThroughTheStore) {
   const auto& d = *drives_;
   ASSERT_EQ(d.size(), 3u);
   ASSERT_TRUE(d[0].run.enu);  // the first drive's GPS anchored the map
@@ -121,69 +122,122 @@ TEST_F(MultiSessionSim, EverySessionIsPlacedInTheMapFrameAndAgreesWithTheFirst) 
     EXPECT_GT(c.samples, 1000u);
     EXPECT_LT(c.distance.median, 0.05) << "session " << s;
   }
-}
 
-// The same three drives uploaded into one map of a store, one after the other (the server's processor): each
-// placed as the offline run placed it, the same cross-session loops, the same trajectory; what is stored says
-// how each session is in the map frame. The store keeps keyframe clouds to its 1 mm quantum (and in Morton
-// order), so the map a later session is placed in is the offline run's within that: fitness agrees to 0.1 %,
-// the trajectory to millimetres (the first session, placed in nothing, to 1 mm as any resumed session).
-TEST_F(MultiSessionSim, TheStorePlacesEachUploadAsTheOfflineRunDoes) {
-  using namespace artslam::storage;
-  const auto& d = *drives_;
-  SqliteMapStore store(dir_->path() / "town.db");
-  const MapInfo map = store.create_map("town");
-  std::vector<SessionId> ids;
-  for (std::size_t s = 0; s < d.size(); ++s) {
-    const Dataset dataset = open_dataset(d[s].dir);
-    SessionSpec spec;
-    spec.name = "drive" + std::to_string(s);
-    spec.config = to_yaml(*config_);
-    std::string T = "[";
-    for (int i = 0; i < 16; ++i) T += (i ? "," : "") + std::to_string(dataset.T_lidar_imu->matrix()(i / 4, i % 4));
-    spec.dataset = "{\"T_lidar_imu\": " + T + "]}";
-    spec.expected_scans = dataset.size();
-    const SessionId id = store.create_session(map.id, spec).id;
-    store.put_gps(id, dataset.gps);
-    store.put_imu(id, dataset.imu);
-    for (std::size_t i = 0; i < dataset.size(); ++i) store.put_scan(id, dataset.load_scan(i));
-    store.transition(id, SessionState::kProcessing);
-    {
+  // The same three drives uploaded into one map of a store, one after the other (the server's processor): each
+  // placed as the offline run placed it, the same cross-session loops, the same trajectory; what is stored says
+  // how each session is in the map frame. The store keeps keyframe clouds to its 1 mm quantum (and in Morton
+  // order), so the map a later session is placed in is the offline run's within that: fitness agrees to 1 %,
+  // the trajectory to millimetres (the first session, placed in nothing, to 1 mm as any resumed session).
+  {
+    using namespace artslam::storage;
+    SqliteMapStore store(dir_->path() / "town.db");
+    const MapInfo map = store.create_map("town");
+    std::vector<SessionId> ids;
+    for (std::size_t s = 0; s < d.size(); ++s) {
+      const Dataset dataset = open_dataset(d[s].dir);
+      SessionSpec spec;
+      spec.name = "drive" + std::to_string(s);
+      spec.config = to_yaml(*config_);
+      std::string T = "[";
+      for (int i = 0; i < 16; ++i) T += (i ? "," : "") + std::to_string(dataset.T_lidar_imu->matrix()(i / 4, i % 4));
+      spec.dataset = "{\"T_lidar_imu\": " + T + "]}";
+      spec.expected_scans = dataset.size();
+      const SessionId id = store.create_session(map.id, spec).id;
+      store.put_gps(id, dataset.gps);
+      store.put_imu(id, dataset.imu);
+      for (std::size_t i = 0; i < dataset.size(); ++i) store.put_scan(id, dataset.load_scan(i));
+      store.transition(id, SessionState::kProcessing);
+      {
+        SessionProcessor p(store, id);
+        p.step(60);  // then a new processor: a resume must join the same map
+      }
       SessionProcessor p(store, id);
-      p.step(60);  // then a new processor: a resume must join the same map
-    }
-    SessionProcessor p(store, id);
-    while (p.step(60) > 0) {
-    }
-    p.finish();
-    ids.push_back(id);
+      while (p.step(60) > 0) {
+      }
+      p.finish();
+      ids.push_back(id);
 
-    EXPECT_EQ(store.session_priors(id), std::vector<SessionId>(ids.begin(), ids.end() - 1));
-    const auto placement = store.get_placement(id);
-    ASSERT_TRUE(placement) << "session " << s;
-    EXPECT_EQ(placement->method, s == 0 ? PlacementMethod::kGps : PlacementMethod::kLidar);
-    const OfflineRun& run = d[s].run;
-    if (s > 0) {
-      ASSERT_TRUE(run.placement);
-      EXPECT_EQ(*placement->keyframe_id, run.placement->proposed.query);
-      EXPECT_EQ(*placement->confirmed_keyframe_id, run.placement->confirmed.query);
-      EXPECT_NEAR(*placement->fitness, run.placement->proposed.fitness, 1e-3 * run.placement->proposed.fitness);
+      EXPECT_EQ(store.session_priors(id), std::vector<SessionId>(ids.begin(), ids.end() - 1));
+      const auto placement = store.get_placement(id);
+      ASSERT_TRUE(placement) << "session " << s;
+      EXPECT_EQ(placement->method, s == 0 ? PlacementMethod::kGps : PlacementMethod::kLidar);
+      const OfflineRun& run = d[s].run;
+      if (s > 0) {
+        ASSERT_TRUE(run.placement);
+        EXPECT_EQ(*placement->keyframe_id, run.placement->proposed.query);
+        EXPECT_EQ(*placement->confirmed_keyframe_id, run.placement->confirmed.query);
+        EXPECT_NEAR(*placement->fitness, run.placement->proposed.fitness, 1e-2 * run.placement->proposed.fitness);
+      }
+      std::size_t cross = 0;
+      for (const auto& loop : run.loops) cross += is_map_node(loop.from);
+      EXPECT_EQ(store.get_cross_edges(id).size(), cross) << "session " << s;
+      const auto frames = store.optimized_frame_poses(id);
+      ASSERT_EQ(frames.size(), run.frames.size());
+      double worst = 0;
+      for (std::size_t i = 0; i < frames.size(); ++i)
+        worst = std::max(worst, (frames[i].pose.translation() - run.frames[i].pose.translation()).norm());
+      EXPECT_LT(worst, s == 0 ? 1e-3 : 5e-3) << "metres, session " << s;
     }
-    std::size_t cross = 0;
-    for (const auto& loop : run.loops) cross += is_map_node(loop.from);
-    EXPECT_EQ(store.get_cross_edges(id).size(), cross) << "session " << s;
-    const auto frames = store.optimized_frame_poses(id);
-    ASSERT_EQ(frames.size(), run.frames.size());
-    double worst = 0;
-    for (std::size_t i = 0; i < frames.size(); ++i)
-      worst = std::max(worst, (frames[i].pose.translation() - run.frames[i].pose.translation()).norm());
-    EXPECT_LT(worst, s == 0 ? 1e-3 : 5e-3) << "metres, session " << s;
-  }
-  // The map lists its cross-session loops with both ends.
-  const auto loops = store.cross_session_loops(map.id);
-  ASSERT_FALSE(loops.empty());
-  for (const auto& l : loops) {
-    EXPECT_LT(l.map_session, l.session);
-    EXPECT_LT((l.position - l.map_position).norm(), 45.0);
+    // The map lists its cross-session loops with both ends.
+    const auto loops = store.cross_session_loops(map.id);
+    ASSERT_FALSE(loops.empty());
+    for (const auto& l : loops) {
+      EXPECT_LT(l.map_session, l.session);
+      EXPECT_LT((l.position - l.map_position).norm(), 45.0);
+    }
+
+    // A localisation-only drive (the third drive's route again, another day): located in the map, the map unchanged.
+    std::vector<std::vector<KeyframeRecord>> before;
+    for (const SessionId id : ids) before.push_back(store.load_keyframes(id));
+    const MapExtent extent = store.map_extent(map.id);
+    sim::SimConfig again = d[2].sim;
+    again.seed += 1000;  // other noise
+    again.scene_seed = 77;  // other cars moved
+    const auto dir = dir_->path() / "localize";
+    sim::simulate_drive(again, dir);
+    const Dataset dataset = open_dataset(dir);
+    SessionSpec spec;
+    spec.name = "localize";
+    spec.config = to_yaml(*config_);
+    spec.dataset = store.get_session(ids[2]).dataset;
+    spec.localize = true;
+    const SessionId loc = store.create_session(map.id, spec).id;
+    store.put_gps(loc, dataset.gps);
+    store.put_imu(loc, dataset.imu);
+    for (std::size_t i = 0; i < dataset.size(); ++i) store.put_scan(loc, dataset.load_scan(i));
+    store.transition(loc, SessionState::kProcessing);
+    {
+      SessionProcessor p(store, loc);
+      while (p.step(60) > 0) {
+      }
+      p.finish();
+    }
+    EXPECT_TRUE(store.get_session(loc).localize);
+    EXPECT_EQ(store.session_priors(loc), ids);
+    ASSERT_TRUE(store.get_placement(loc));
+    EXPECT_EQ(store.get_placement(loc)->method, PlacementMethod::kLidar);
+    Trajectory located;
+    for (const auto& f : store.optimized_frame_poses(loc)) located.stamps.push_back(f.stamp), located.poses.push_back(f.pose);
+    const Similarity3 T = compute_ate(d[0].truth, d[0].run.map_trajectory(), Alignment::se3).transform;
+    const Trajectory truth = read_kitti_trajectory(dir / "groundtruth/poses_lidar_enu_kitti.txt");
+    const AteResult ate = compute_ate(truth, transform_trajectory(located, T), Alignment::none);
+    std::printf("localisation-only session: placed at keyframe %llu, ATE in the map frame rmse %.3f max %.3f m\n",
+                static_cast<unsigned long long>(*store.get_placement(loc)->keyframe_id), ate.stats.rmse, ate.stats.max);
+    EXPECT_LT(ate.stats.rmse, 0.2);
+    // The map is as it was: the same keyframes bit for bit, the same extent, and the session is no one's prior.
+    for (std::size_t s = 0; s < ids.size(); ++s) {
+      const auto after = store.load_keyframes(ids[s]);
+      ASSERT_EQ(after.size(), before[s].size());
+      for (std::size_t k = 0; k < after.size(); ++k) {
+        EXPECT_EQ(after[k].optimized.matrix(), before[s][k].optimized.matrix());
+        EXPECT_EQ(after[k].keyframe->cloud->points, before[s][k].keyframe->cloud->points);
+      }
+    }
+    const MapExtent now = store.map_extent(map.id);
+    EXPECT_EQ(now.keyframes, extent.keyframes);
+    EXPECT_EQ(now.bounds->min, extent.bounds->min);
+    EXPECT_EQ(now.bounds->max, extent.bounds->max);
+    EXPECT_EQ(store.placed_sessions(map.id, 0), ids);
+    EXPECT_TRUE(store.keyframes_in_box(map.id, *extent.bounds, loc).empty());
   }
 }

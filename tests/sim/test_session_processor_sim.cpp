@@ -14,11 +14,15 @@ using artslam::test::TempDir;
 
 namespace {
 
-// A session holding the whole simulated drive: scans, GPS, IMU, the calibration, a sequential config.
-SessionId fill_session(MapStore& store, const Dataset& dataset, const std::string& name) {
+// A session holding the whole simulated drive: scans, GPS, IMU, the calibration, a sequential config. Each in a
+// map of its own unless told: a session of a map is placed among the map's earlier sessions (issue 17), so two
+// runs of one drive compared with each other must not share a map.
+SessionId fill_session(MapStore& store, const Dataset& dataset, const std::string& name,
+                       const std::string& map_name = "") {
   SlamConfig config;
   config.run.threaded = false;
-  const MapInfo map = store.find_map("m") ? *store.find_map("m") : store.create_map("m");
+  const std::string m = map_name.empty() ? "map-" + name : map_name;
+  const MapInfo map = store.find_map(m) ? *store.find_map(m) : store.create_map(m);
   SessionSpec spec;
   spec.name = name;
   spec.config = to_yaml(config);
@@ -142,7 +146,7 @@ TEST(SessionProcessorSim, OfflineAndStoreGiveTheSameTrajectoryAndLoopsWhateverTh
     p.finish();
   }
   // GPS and IMU after the scans, in pieces, while receiving (nothing declared: the pipeline waits for them).
-  const MapInfo map = *store.find_map("m");
+  const MapInfo map = store.create_map("late");
   SessionSpec spec;
   spec.name = "gps-late";
   spec.config = to_yaml(config);

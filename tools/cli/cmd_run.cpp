@@ -140,6 +140,8 @@ void add_run_command(CLI::App& app) {
   cmd->add_option("--store", o->store.store, "Write into (and resume from) this map store: a SQLite file (or sqlite:FILE)");
   cmd->add_option("--map", o->store.map, "Map in the store")->capture_default_str();
   cmd->add_option("--session", o->store.session, "Session in the map (default: the dataset folder's name)");
+  cmd->add_flag("--localize", o->store.localize,
+                "With --store: place the drive in the map's earlier sessions and track it there, changing nothing of the map");
   cmd->callback([o] {
     SlamConfig config = load_config_layers(o->configs);
     if (o->sequential) config.run.threaded = false;

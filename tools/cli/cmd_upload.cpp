@@ -38,7 +38,7 @@ struct UploadOptions {
   ServerOptions server;
   std::string dataset, map, session;
   std::vector<std::string> configs;
-  bool wait = false, json = false, no_truth = false, keep_raw = false;
+  bool wait = false, json = false, no_truth = false, keep_raw = false, localize = false;
   DriveOptions drive;
   int parallel = 2;
   std::optional<std::uint64_t> limit;
@@ -179,6 +179,7 @@ int run_upload(const UploadOptions& o) {
   request.dataset = dataset_json(d, frames);
   request.expected_scans = frames;
   if (o.keep_raw) request.keep_raw = true;
+  if (o.localize) request.mode = "localize";
   auto session = client.ensure_session(map.name, request);
   const std::string ref = std::to_string(session.id);
   std::cerr << "map '" << map.name << "' (id " << map.id << "), session '" << session.name << "' (id " << session.id
@@ -243,6 +244,8 @@ void add_upload_command(CLI::App& app) {
   cmd->add_option("--parallel", o->parallel, "Concurrent uploads")->check(CLI::Range(1, 16))->capture_default_str();
   cmd->add_option("--frames", o->limit, "Upload only the first N scans");
   cmd->add_flag("--keep-raw", o->keep_raw, "Keep the raw scans once done, so the session can be reprocessed");
+  cmd->add_flag("--localize", o->localize,
+                "Localisation only: place the drive in the map and return its trajectory there, changing nothing of the map");
   cmd->add_option("--scan-format", o->scan_format,
                   "auto (compact when the server reads it), compact (1 mm, zstd; ~22 % of a .bin) or raw (files as they are)")
       ->check(CLI::IsMember({"auto", "compact", "raw"}))

@@ -41,6 +41,19 @@ void print_session(const api::SessionStatus& s, bool json) {
   if (s.expected_scans) std::cout << " of " << *s.expected_scans;
   std::cout << ", processed " << s.scans_processed << ", keyframes " << s.keyframes << ", loops " << s.loops
             << ", GPS fixes " << s.gps_fixes << ", IMU samples " << s.imu_samples << '\n';
+  if (s.cross_session_loops > 0) std::cout << "  loops to earlier sessions of the map " << s.cross_session_loops << '\n';
+  if (s.placement) {
+    const auto& p = *s.placement;
+    std::cout << "  in the map frame by " << p.method;
+    if (p.method == "lidar" && p.keyframe_id && p.map_session_id && p.map_keyframe_id)
+      std::cout << ": keyframe " << *p.keyframe_id << " matched keyframe " << *p.map_keyframe_id << " of session "
+                << *p.map_session_id << " (fitness " << p.fitness.value_or(0) << " m², overlap "
+                << p.overlap.value_or(0) << ", after " << p.searches.value_or(0) << " searches), confirmed by keyframe "
+                << p.confirmed_keyframe_id.value_or(0);
+    std::cout << '\n';
+  } else if (s.state == "done") {
+    std::cout << "  not placed in the map frame (its own frame)\n";
+  }
   if (s.scans_per_s > 0) std::cout << "  processing " << s.scans_per_s << " scans/s\n";
   if (!s.error.empty()) std::cout << "  error: " << s.error << '\n';
 }

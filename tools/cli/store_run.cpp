@@ -56,6 +56,22 @@ void write_store_outputs(const MapStore& store, SessionId session, const fs::pat
                            {"gps_fixes", info.gps_fixes},
                            {"wall_s", wall_s},
                            {"scans_per_s", wall_s > 0 ? static_cast<double>(info.frames) / wall_s : 0.0}};
+  // Issue 17: how the session is in the map frame, and its loops to earlier sessions of the map.
+  report["cross_session_loops"] = store.get_cross_edges(session).size();
+  if (const auto p = store.get_placement(session)) {
+    nlohmann::json placement = {{"method", std::string(to_string(p->method))}};
+    if (p->method == PlacementMethod::kLidar)
+      placement.update({{"keyframe_id", *p->keyframe_id},
+                        {"confirmed_keyframe_id", p->confirmed_keyframe_id.value_or(0)},
+                        {"map_session_id", *p->map_session},
+                        {"map_keyframe_id", *p->map_keyframe_id},
+                        {"fitness", p->fitness.value_or(0)},
+                        {"overlap", p->overlap.value_or(0)},
+                        {"searches", p->searches.value_or(0)}});
+    report["placement"] = placement;
+  } else {
+    report["placement"] = nullptr;
+  }
   if (processor) {  // this run processed the session: its graph's consistency, as artslam run reports it
     report["graph"] = graph_report(processor->chi2());
     const GpsUsage u = processor->gps_usage();
@@ -84,6 +100,7 @@ void run_into_store(const Dataset& dataset, const SlamConfig& config, const Stor
     spec.config = to_yaml(config);
     spec.dataset = dataset_json(dataset);
     spec.expected_scans = dataset.size();
+    spec.localize = options.localize;
     session = store.create_session(map.id, spec);
   }
   const SessionId id = session->id;
@@ -126,6 +143,13 @@ void run_into_store(const Dataset& dataset, const SlamConfig& config, const Stor
   std::cout << "run: " << p.scans_processed << " scans, " << p.keyframes << " keyframes, " << p.loops << " loops, "
             << std::fixed << std::setprecision(2) << p.scans_per_s << " scans/s, session '" << session_name
             << "' done in " << options.store.string() << " -> " << out.string() << '\n';
+  if (const auto placed = store.get_placement(id); placed && placed->method == PlacementMethod::kLidar)
+    std::cout << "run: placed in map '" << map.name << "' at keyframe " << *placed->keyframe_id << " against session "
+              << *placed->map_session << " keyframe " << *placed->map_keyframe_id << " (fitness "
+              << std::setprecision(3) << placed->fitness.value_or(0) << " m²), " << p.cross_session_loops
+              << " loops to earlier sessions\n";
+  else if (!store.session_priors(id).empty() && !placed)
+    std::cout << "run: not placed in map '" << map.name << "' (no confirmed match): the session keeps its own frame\n";
 }
 
 }  // namespace artslam::cli

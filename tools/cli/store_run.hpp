@@ -11,6 +11,7 @@ struct StoreRunOptions {
   std::filesystem::path store;
   std::string map = "default";
   std::string session;  // default: the dataset folder's name
+  bool localize = false;  // a localisation-only session (storage SessionSpec::localize)
 };
 
 // `artslam run DATASET --store FILE.db`: the drive goes into the store's inbox (what is already there is

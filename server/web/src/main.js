@@ -2,7 +2,7 @@
 // points, trajectories, keyframes and loop closures in 3D, region and whole-map downloads, and the
 // accuracy report of sessions with ground truth. Deep links: #map=ID[&session=ID].
 import { Api, boxParam, seg } from './api.js';
-import { cssColour, LOOP_COLOUR, Overlays, sessionColour } from './overlays.js';
+import { cssColour, CROSS_LOOP_COLOUR, LOOP_COLOUR, Overlays, sessionColour } from './overlays.js';
 import { keyframeBounds, PointTiles } from './point_tiles.js';
 import { RegionBox } from './region.js';
 import { ReportPanel } from './report.js';
@@ -101,6 +101,10 @@ function renderSessions() {
     const total = s.expected_scans ?? s.scans_received;
     const parts = [`${s.scans_processed}/${total} scans`, `${s.keyframes} keyframes`, `${s.loops} loops`];
     if (s.scans_per_s > 0) parts.push(`${s.scans_per_s.toFixed(1)} scans/s`);
+    if (s.cross_session_loops) parts.push(`${s.cross_session_loops} to earlier sessions`);
+    if (s.placement?.method === 'lidar') parts.push(`placed at keyframe ${s.placement.keyframe_id} (fitness ${s.placement.fitness.toFixed(3)} m²)`);
+    else if (s.placement) parts.push(`map frame by ${s.placement.method}`);
+    else if (s.state === 'done') parts.push('own frame (not placed)');
     if (s.gps_fixes) parts.push(`${s.gps_fixes} GPS fixes`);
     if (s.ground_truth) parts.push('ground truth');
     if (s.error) parts.push(`error: ${s.error}`);
@@ -119,6 +123,8 @@ function renderLegend() {
   if (state.sessions.length) rows.push(...state.sessions.map((s, i) =>
     `<span class="swatch" style="background:${cssColour(sessionColour(i))}"></span>${escapeHtml(s.name)}`));
   rows.push(`<span class="swatch" style="background:${cssColour(LOOP_COLOUR)}"></span>loop closures`);
+  if (state.sessions.some((s) => s.cross_session_loops))
+    rows.push(`<span class="swatch" style="background:${cssColour(CROSS_LOOP_COLOUR)}"></span>loops across sessions`);
   if (points.ranges) {
     const mode = $('colour-by').value;
     const [lo, hi] = points.ranges[mode];

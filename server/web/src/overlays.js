@@ -5,6 +5,7 @@ import { seg } from './api.js';
 
 const SESSION_COLOURS = [0xffd23f, 0x4fa3ff, 0x3fbf7f, 0xff7f50, 0xc080ff, 0x40e0d0, 0xff6fb0, 0xb0b0b0];
 export const LOOP_COLOUR = 0xff3fd0;
+export const CROSS_LOOP_COLOUR = 0x3fe0ff;  // loops to an earlier session of the map
 // The colour of the i-th session of a map's list (the 3D lines and dots, the list and the legend).
 export const sessionColour = (i) => SESSION_COLOURS[Math.max(0, i) % SESSION_COLOURS.length];
 export const cssColour = (c) => `#${c.toString(16).padStart(6, '0')}`;
@@ -104,16 +105,20 @@ export class Overlays {
     this.counts.keyframes = keyframes.length;
 
     Overlays.clearGroup(this.loops);
-    if (loops.length) {
-      const xyz = new Float32Array(loops.length * 6);
-      loops.forEach((l, i) => { xyz.set(l.from_position, 6 * i); xyz.set(l.to_position, 6 * i + 3); });
+    // Loops within a session in one colour, loops to an earlier session of the map (from_session_id) in another.
+    for (const [cross, colour] of [[false, LOOP_COLOUR], [true, CROSS_LOOP_COLOUR]]) {
+      const some = loops.filter((l) => (l.from_session_id != null) === cross);
+      if (!some.length) continue;
+      const xyz = new Float32Array(some.length * 6);
+      some.forEach((l, i) => { xyz.set(l.from_position, 6 * i); xyz.set(l.to_position, 6 * i + 3); });
       const g = new THREE.BufferGeometry();
       g.setAttribute('position', new THREE.BufferAttribute(xyz, 3));
-      const segs = new THREE.LineSegments(g, new THREE.LineBasicMaterial({ color: LOOP_COLOUR, depthTest: false }));
+      const segs = new THREE.LineSegments(g, new THREE.LineBasicMaterial({ color: colour, depthTest: false }));
       segs.frustumCulled = false;
       this.loops.add(segs);
     }
     this.counts.loops = loops.length;
+    this.counts.cross_session_loops = loops.filter((l) => l.from_session_id != null).length;
     this.view.requestRender();
   }
 
