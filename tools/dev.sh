@@ -52,8 +52,26 @@ demo() {
   echo "== artslam export: a 100 m region of the map in UTM from the store"
   "$artslam" export --store "$store" --map demo --format pcd --crs utm --bbox -50,-50,50,50 --voxel 0.2 \
     -o "$BUILD_DIR/demo/region_utm.pcd"
+  town_demo
   serve_demo "$drive"
   cluster_demo "$drive"
+}
+
+# Many drives, one map (docs/multi-session.md): two drives through one town, the second another route without
+# GPS and with parked cars moved, into one map of a store; the second is placed in the first's map.
+town_demo() {
+  local artslam="$PREFIX/bin/artslam" out="$BUILD_DIR/demo/town"
+  rm -rf "$out" && mkdir -p "$out"
+  echo "== many drives, one map: two simulated drives of one town (the second without GPS) -> $out/town.db"
+  "$artslam" sim --town-seed 5 --town-block 40 --route-variant 0 --frames 120 --length 120 --seed 1 -o "$out/drive_gps"
+  "$artslam" sim --town-seed 5 --town-block 40 --route-variant 6 --frames 120 --length 120 --seed 2 --scene-seed 11 \
+    --no-gps -o "$out/drive_no_gps"
+  for d in drive_gps drive_no_gps; do
+    "$artslam" run "$out/$d" -c "$PREFIX/share/artslam/configs/sim.yaml" --store "$out/town.db" --map town -o "$out/run_$d"
+  done
+  grep -q '"method": "lidar"' "$out/run_drive_no_gps/report.json" \
+    || { echo "town demo: the drive without GPS was not placed in the map" >&2; return 1; }
+  echo "   placement and loops across sessions: $out/run_drive_no_gps/report.json"
 }
 
 # The map server: a throwaway artslam-server on a free loopback port with its own store and token, the

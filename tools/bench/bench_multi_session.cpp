@@ -1,4 +1,5 @@
-// Many drives, one map (issue 17): what the n-th session of a map costs as the map grows. Ten simulated drives
+// Many drives, one map (issue 17): what the n-th session of a map costs as the map grows. Sequential pipeline
+// (configs/sim.yaml), so the stages' times add up in scans_per_s. Ten simulated drives
 // through one town (tools/sim: town seed 5, 40 m blocks, 120 m each, HDL-64; the first with GPS, the others
 // without, each another route image and start, parked cars moved), mapped one after the other into one map
 // (run_offline joining the map of the sessions before it). Reported for the last session of maps of 1, 3 and
@@ -106,10 +107,11 @@ void BM_NthSessionOfAMap(benchmark::State& state) {
     state.counters["frontend_stall_ms"] = last.frontend_stall_ms;
     state.counters["scans_per_s"] = static_cast<double>(last.frames.size()) / last.processing_s;
     state.counters["peak_rss_mb"] = peak_rss_mb();
-    state.counters["ate_map_frame_m"] =
-        compute_ate(d.truth[static_cast<std::size_t>(sessions - 1)], transform_trajectory(last.map_trajectory(), T),
-                    Alignment::none)
-            .stats.rmse;
+    // Millimetres: Google Benchmark prints small values with SI prefixes (0.003 as "3m"), which reads as metres.
+    state.counters["ate_map_frame_mm"] =
+        1000 * compute_ate(d.truth[static_cast<std::size_t>(sessions - 1)],
+                           transform_trajectory(last.map_trajectory(), T), Alignment::none)
+                   .stats.rmse;
   }
 }
 BENCHMARK(BM_NthSessionOfAMap)->Arg(1)->Arg(3)->Arg(10)->Iterations(1)->Unit(benchmark::kSecond);
