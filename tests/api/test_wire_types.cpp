@@ -47,6 +47,41 @@ TEST(WireTypes, SessionStatusRoundTrips) {
   EXPECT_DOUBLE_EQ(back.scans_per_s, 7.5);
   s.expected_scans.reset();
   EXPECT_FALSE(api::session_status_from_json(api::to_json(s)).expected_scans);
+  EXPECT_FALSE(back.placement);
+  EXPECT_EQ(back.mode, "map");
+
+  // Many drives, one map: how the session was placed, and its loops to earlier sessions.
+  s.mode = "localize";
+  s.cross_session_loops = 3;
+  api::SessionPlacementView p;
+  p.method = "lidar";
+  p.keyframe_id = 5;
+  p.confirmed_keyframe_id = 7;
+  p.map_session_id = 1;
+  p.map_keyframe_id = 30;
+  p.fitness = 0.074;
+  p.overlap = 0.96;
+  p.searches = 2;
+  p.placed_at = 1.5e9;
+  s.placement = p;
+  const auto placed = api::session_status_from_json(api::to_json(s));
+  EXPECT_EQ(placed.mode, "localize");
+  EXPECT_EQ(placed.cross_session_loops, 3u);
+  ASSERT_TRUE(placed.placement);
+  EXPECT_EQ(placed.placement->method, "lidar");
+  EXPECT_EQ(placed.placement->keyframe_id, 5u);
+  EXPECT_EQ(placed.placement->confirmed_keyframe_id, 7u);
+  EXPECT_EQ(placed.placement->map_session_id, 1);
+  EXPECT_EQ(placed.placement->map_keyframe_id, 30u);
+  EXPECT_DOUBLE_EQ(*placed.placement->fitness, 0.074);
+  EXPECT_EQ(placed.placement->searches, 2u);
+  EXPECT_DOUBLE_EQ(placed.placement->placed_at, 1.5e9);
+  p = {};
+  p.method = "gps";
+  s.placement = p;
+  const auto gps = api::session_status_from_json(api::to_json(s));
+  EXPECT_FALSE(gps.placement->keyframe_id);
+  EXPECT_TRUE(api::to_json(s)["placement"]["map_session_id"].is_null());
 }
 
 TEST(WireTypes, NewSessionTakesOneOrManyConfigLayersAndADatasetObject) {
@@ -64,6 +99,10 @@ TEST(WireTypes, NewSessionTakesOneOrManyConfigLayersAndADatasetObject) {
   EXPECT_THAT(invalid([] { api::create_session_from_json({{"name", "d"}, {"dataset", "x"}}); }), HasSubstr("'dataset'"));
   EXPECT_THAT(invalid([] { api::create_session_from_json({{"name", "d"}, {"expected_scans", -3}}); }),
               HasSubstr("'expected_scans'"));
+  EXPECT_EQ(back.mode, "map");
+  r.mode = "localize";
+  EXPECT_EQ(api::create_session_from_json(api::to_json(r)).mode, "localize");
+  EXPECT_THAT(invalid([] { api::create_session_from_json({{"name", "d"}, {"mode", "survey"}}); }), HasSubstr("'mode'"));
 }
 
 TEST(WireTypes, ImuSamplesRoundTripAndRefuseABadQuaternion) {

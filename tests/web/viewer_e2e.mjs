@@ -294,6 +294,11 @@ try {
   });
   const sessionButton = (id, action) => `#sessions li[data-session="${id}"] button[data-action=${action}]`;
   check(other && other.loops > 0, `the second session closed loops (${other?.loops})`);
+  // The second session of the map is placed in the first's (issue 17) and lists its loops to it.
+  check(other?.placement?.method === 'lidar' && other.placement.map_session_id === session.id && other.cross_session_loops > 0,
+    `the second session is placed in the first's map (${JSON.stringify(other?.placement)}, ${other?.cross_session_loops} loops across)`);
+  const across = (await api(`/v1/maps/${mapId}/loops?session=${other.id}`)).loops.filter((l) => l.from_session_id === session.id);
+  check(across.length === other.cross_session_loops, `the map's loops list those across sessions (${across.length})`);
   answer = '{loop: {enabled: false}}';
   await page.click(sessionButton(other.id, 'reprocess'));
   check(dialogs.at(-1)?.type === 'prompt' && dialogs.at(-1).message.includes('drive2'), 'reprocess asks first, naming the session');

@@ -24,7 +24,8 @@ void run_copy(const CopyOptions& o) {
   const auto r = storage::copy_store(*from, *to, [](const std::string& what) { std::cerr << "  " << what << "\n"; });
   std::cout << "copied " << r.maps << " maps, " << r.sessions << " sessions: " << r.scans << " raw scans, "
             << r.keyframes << " keyframes, " << r.edges << " edges, " << r.frames << " scan poses, " << r.gps_fixes
-            << " GPS fixes, " << r.imu_samples << " IMU samples, " << r.truth_poses << " truth poses\n";
+            << " GPS fixes, " << r.imu_samples << " IMU samples, " << r.truth_poses << " truth poses, " << r.placements
+            << " placements, " << r.cross_session_edges << " loops across sessions\n";
   const std::string check = to->integrity_check();
   if (check != "ok") throw std::runtime_error("the copy's integrity check: " + check);
 }
