@@ -113,15 +113,7 @@ void BackEnd::add(const KeyframeConstPtr& kf) {
   if (!placed_) relocalize(*kf);
   loop_ms_.push_back(ms_since(begin));
   if (loop) {
-    if (is_map_node(loop->from)) {
-      add_map_loop(*loop);
-    } else {
-      loops_.push_back(*loop);
-      const Matrix6d info = loop_information(*loop);
-      graph_.add_relative(loop->from, loop->to, loop->relative, info, config_.loop.robust_kernel,
-                          config_.loop.robust_kernel_width, EdgeKind::kLoop);
-      new_edges_.push_back(relative_edge(EdgeKind::kLoop, loop->from, loop->to, loop->relative, info, loop->fitness));
-    }
+    add_loop(*loop);
     constrained_ = true;
     optimize();
   } else if (since_alignment_optimization_ ||
@@ -164,7 +156,7 @@ void BackEnd::place(const Placement& proposed, const Placement& confirmed) {
     loop.fitness = p->fitness;
     loop.scan_context_distance = p->scan_context_distance;
     loop.overlap = p->overlap;
-    add_map_loop(loop);
+    add_loop(loop);
   }
   placed_ = true;
   candidate_.reset();
@@ -180,12 +172,14 @@ void BackEnd::place(const Placement& proposed, const Placement& confirmed) {
   associate_pending(false);
 }
 
-void BackEnd::add_map_loop(const LoopClosure& loop) {
-  const std::size_t i = map_index(loop.from);
-  if (!map_node_added_[i]) {
-    graph_.add_node(loop.from, prior_map_->keyframes[i].pose);
-    graph_.set_fixed(loop.from);
-    map_node_added_[i] = 1;
+void BackEnd::add_loop(const LoopClosure& loop) {
+  if (is_map_node(loop.from)) {
+    const std::size_t i = map_index(loop.from);
+    if (!map_node_added_[i]) {
+      graph_.add_node(loop.from, prior_map_->keyframes[i].pose);
+      graph_.set_fixed(loop.from);
+      map_node_added_[i] = 1;
+    }
   }
   loops_.push_back(loop);
   const Matrix6d info = loop_information(loop);

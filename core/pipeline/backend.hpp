@@ -115,7 +115,8 @@ class BackEnd {
   void add_floor_edge(const Keyframe& kf);
   void relocalize(const Keyframe& kf);
   void place(const Placement& proposed, const Placement& confirmed);
-  void add_map_loop(const LoopClosure& loop);  // an edge from a map keyframe (its fixed node added on first use)
+  // A loop edge; from a map keyframe, that keyframe's fixed node is added on first use.
+  void add_loop(const LoopClosure& loop);
   bool map_georeferenced() const { return prior_map_ && prior_map_->georeferenced && map_origin_.has_value(); }
 
   SlamConfig config_;
