@@ -226,6 +226,16 @@ CREATE TABLE cross_session_edges (
   FOREIGN KEY (map_session_id, map_keyframe_id) REFERENCES keyframes(session_id, keyframe_id) ON DELETE CASCADE
 );
 CREATE INDEX cross_session_edges_by_map_keyframe ON cross_session_edges(map_session_id, map_keyframe_id);
+-- Sessions mapped before: those whose GPS put them in their map's ENU frame (they have GPS edges, which the back
+-- end adds only in that frame), and in a map without an origin its first done session (its frame is the map's).
+INSERT INTO session_placements (session_id, method, placed_at)
+  SELECT s.id, 'gps', s.updated_at FROM sessions s JOIN maps m ON m.id = s.map_id
+  WHERE s.state = 'done' AND m.origin_latitude IS NOT NULL
+    AND EXISTS (SELECT 1 FROM edges e WHERE e.session_id = s.id AND e.type = 'gps');
+INSERT INTO session_placements (session_id, method, placed_at)
+  SELECT s.id, 'first', s.updated_at FROM sessions s JOIN maps m ON m.id = s.map_id
+  WHERE s.state = 'done' AND m.origin_latitude IS NULL
+    AND s.id = (SELECT min(t.id) FROM sessions t WHERE t.map_id = s.map_id AND t.state = 'done');
 )sql";
 
 constexpr std::array<Migration, 3> kMigrations{{{1, kPostgresV1}, {2, kPostgresV2}, {3, kPostgresV3}}};

@@ -158,6 +158,34 @@ TEST(StoreOpen, MigratesForwardKeepingData) {
   expect_refused_untouched(path, "newer than this build");
 }
 
+// A store mapped before schema v5 (issue 17): its done sessions learn how they are in their map's frame, so a new
+// session of the map is placed among them.
+TEST(StoreOpen, TheV5MigrationPlacesSessionsMappedBefore) {
+  TempDir dir;
+  const auto path = dir / "v4.db";
+  const std::vector<Migration> v4(artslam::storage::schema_migrations().begin(), artslam::storage::schema_migrations().begin() + 4);
+  { auto db = open_store(path, true, 1000, v4); }
+  raw_sql(path,
+          "INSERT INTO maps (id, name, origin_latitude, origin_longitude, origin_altitude, created_at) VALUES "
+          "(1, 'gps', 45.0, 9.0, 100.0, 0), (2, 'plain', NULL, NULL, NULL, 0);"
+          "INSERT INTO sessions (id, map_id, name, state, created_at, updated_at) VALUES "
+          "(1, 1, 'with-gps', 'done', 0, 5), (2, 1, 'without', 'done', 0, 6), (3, 2, 'a', 'done', 0, 7), "
+          "(4, 2, 'b', 'done', 0, 8), (5, 2, 'c', 'processing', 0, 9);"
+          "INSERT INTO keyframes (kf, session_id, keyframe_id, scan_seq, stamp, accum_distance, odom, optimized, points, "
+          "min_x, min_y, min_z, max_x, max_y, max_z) VALUES (1, 1, 0, 0, 0, 0, x'00', x'00', 0, 0, 0, 0, 0, 0, 0);"
+          "INSERT INTO edges (session_id, type, from_keyframe, measurement, information) VALUES (1, 'gps', 0, x'00', x'00');");
+  SqliteMapStore store(path);
+  ASSERT_TRUE(store.get_placement(1));
+  EXPECT_EQ(store.get_placement(1)->method, artslam::storage::PlacementMethod::kGps);
+  EXPECT_DOUBLE_EQ(store.get_placement(1)->placed_at, 5.0);
+  EXPECT_FALSE(store.get_placement(2)) << "no GPS edges: its own frame";
+  ASSERT_TRUE(store.get_placement(3));
+  EXPECT_EQ(store.get_placement(3)->method, artslam::storage::PlacementMethod::kFirst);
+  EXPECT_FALSE(store.get_placement(4));
+  EXPECT_FALSE(store.get_placement(5));
+  EXPECT_EQ(store.placed_sessions(2, 0), std::vector<artslam::storage::SessionId>{3});
+}
+
 TEST(StoreOpen, AFailedMigrationChangesNothing) {
   TempDir dir;
   const auto path = dir / "old.db";
