@@ -110,7 +110,7 @@ api::SessionStatus StoreService::status_of(const storage::SessionInfo& s, const 
   st.created_at = s.created_at;
   st.updated_at = s.updated_at;
   if (const auto p = workers_.progress(s.id)) st.scans_per_s = p->scans_per_s;
-  st.cross_session_loops = answer_errors([&] { return store_.get_cross_edges(s.id).size(); });
+  st.cross_session_loops = s.cross_session_loops;
   if (const auto p = answer_errors([&] { return store_.get_placement(s.id); })) {
     api::SessionPlacementView v;
     v.method = std::string(storage::to_string(p->method));

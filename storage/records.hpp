@@ -55,6 +55,7 @@ struct SessionInfo {
   std::uint64_t frames = 0;          // scans with a stored pose
   std::uint64_t keyframes = 0, edges = 0, gps_fixes = 0, imu_samples = 0;
   std::uint64_t loops = 0;  // its loop closures, those to keyframes of earlier sessions of the map included
+  std::uint64_t cross_session_loops = 0;  // of them, those to earlier sessions' keyframes
   std::uint64_t ground_truth = 0;    // truth poses stored (0: none)
   double created_at = 0, updated_at = 0;
 };

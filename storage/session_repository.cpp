@@ -13,12 +13,12 @@ constexpr std::string_view kSelect =
     "(SELECT count(*) FROM frame_poses WHERE session_id = s.id), "
     "(SELECT count(*) FROM keyframes WHERE session_id = s.id), "
     "(SELECT count(*) FROM edges WHERE session_id = s.id), "
-    "(SELECT count(*) FROM edges WHERE session_id = s.id AND type = 'loop') + "
-    "(SELECT count(*) FROM cross_session_edges WHERE session_id = s.id), "
+    "(SELECT count(*) FROM edges WHERE session_id = s.id AND type = 'loop'), "
     "(SELECT count(*) FROM gps_fixes WHERE session_id = s.id), "
     "(SELECT count(*) FROM imu_samples WHERE session_id = s.id), "
     "s.created_at, s.updated_at, "
-    "(SELECT count(*) FROM ground_truth WHERE session_id = s.id), s.localize FROM sessions s ";
+    "(SELECT count(*) FROM ground_truth WHERE session_id = s.id), s.localize, "
+    "(SELECT count(*) FROM cross_session_edges WHERE session_id = s.id) FROM sessions s ";
 
 SessionInfo read_session(SqlStatement& q) {
   SessionInfo s;
@@ -44,6 +44,8 @@ SessionInfo read_session(SqlStatement& q) {
   s.updated_at = q.column_double(18);
   s.ground_truth = count(19);
   s.localize = q.column_int(20) != 0;
+  s.cross_session_loops = count(21);
+  s.loops += s.cross_session_loops;
   return s;
 }
 

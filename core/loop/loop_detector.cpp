@@ -9,10 +9,6 @@ namespace artslam {
 
 namespace {
 
-// Below this share of all keyframes, phase 1's few are ranked directly: the tree would have to be asked
-// for about m / share neighbours to find m of them.
-constexpr std::size_t kDirectShare = 16;
-
 struct Survivor {
   std::size_t entry;
   ScanContextMatch match;
@@ -42,25 +38,6 @@ void LoopDetector::update_poses(const std::function<Eigen::Isometry3d(std::uint6
 void LoopDetector::add_map_keyframe(const KeyframeConstPtr& kf, const Eigen::Isometry3d& pose, ScanContext context) {
   ring_keys_.add(context.ring_key);
   entries_.push_back({kf, pose, std::move(context), nullptr, true});
-}
-
-std::vector<std::size_t> LoopDetector::nearest_ring_keys(const Eigen::VectorXf& key, std::size_t m,
-                                                         const std::vector<char>& eligible,
-                                                         std::size_t eligible_count) {
-  std::vector<std::size_t> out;
-  if (eligible_count * kDirectShare <= ring_keys_.size()) {
-    std::vector<std::pair<float, std::size_t>> ranked;
-    for (std::size_t i = 0; i < eligible.size(); ++i)
-      if (eligible[i]) ranked.emplace_back((entries_[i].context.ring_key - key).squaredNorm(), i);
-    const std::size_t n = std::min(m, ranked.size());
-    std::partial_sort(ranked.begin(), ranked.begin() + static_cast<std::ptrdiff_t>(n), ranked.end());
-    for (std::size_t i = 0; i < n; ++i) out.push_back(ranked[i].second);
-    return out;
-  }
-  stats_.ring_key_tree = true;
-  for (const auto& hit : ring_keys_.nearest(key, m, [&](std::size_t i) { return eligible[i] != 0; }))
-    out.push_back(hit.index);
-  return out;
 }
 
 std::optional<LoopClosure> LoopDetector::add(const KeyframeConstPtr& kf, const Eigen::Isometry3d& pose) {
@@ -95,7 +72,10 @@ std::optional<LoopClosure> LoopDetector::add(const KeyframeConstPtr& kf, const E
   const std::size_t k = static_cast<std::size_t>(sc.top_k);
   std::vector<Survivor> survivors;
   for (const ScanContext& query : queries) {
-    for (const std::size_t i : nearest_ring_keys(query.ring_key, 3 * k, eligible, stats_.phase1)) {
+    bool tree = false;
+    const auto nearest = ring_keys_.nearest_eligible(query.ring_key, 3 * k, eligible, stats_.phase1, &tree);
+    stats_.ring_key_tree = stats_.ring_key_tree || tree;
+    for (const std::size_t i : nearest) {
       const ScanContextMatch m = compare(query, entries_[i].context);
       if (!(m.distance <= sc.distance_threshold)) continue;
       const auto same = std::find_if(survivors.begin(), survivors.end(), [&](const Survivor& s) { return s.entry == i; });

@@ -58,9 +58,6 @@ class LoopDetector {
     bool map = false;                        // an earlier session's
   };
   const PreparedCloud& prepared(const Entry& e) const;
-  // Up to m phase-1 keyframes (eligible[i]) nearest to `key` in ring-key space, nearest first.
-  std::vector<std::size_t> nearest_ring_keys(const Eigen::VectorXf& key, std::size_t m,
-                                             const std::vector<char>& eligible, std::size_t eligible_count);
 
   LoopConfig config_;
   RegistrationConfig registration_config_;

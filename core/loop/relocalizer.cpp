@@ -11,8 +11,6 @@ namespace artslam {
 
 namespace {
 
-// Below this share of the map, the eligible keyframes are ranked directly (as the loop detector does).
-constexpr std::size_t kDirectShare = 16;
 // Submaps kept prepared: a session that keeps failing to place searches every few metres all drive long.
 constexpr std::size_t kMaxSubmaps = 16;
 // A descriptor's translation is known to a ring (max_range / rings, 4 m by default): the first registration
@@ -124,18 +122,7 @@ std::optional<Placement> Relocalizer::search(const Keyframe& kf, const std::opti
   const std::size_t k = static_cast<std::size_t>(sc.top_k);
   std::vector<Survivor> survivors;
   for (const auto& [query, centre] : queries) {
-    std::vector<std::size_t> nearest;
-    if (count * kDirectShare <= kfs.size()) {
-      std::vector<std::pair<float, std::size_t>> ranked;
-      for (std::size_t i = 0; i < kfs.size(); ++i)
-        if (eligible[i]) ranked.emplace_back((contexts_[i].ring_key - query.ring_key).squaredNorm(), i);
-      const std::size_t n = std::min(3 * k, ranked.size());
-      std::partial_sort(ranked.begin(), ranked.begin() + static_cast<std::ptrdiff_t>(n), ranked.end());
-      for (std::size_t i = 0; i < n; ++i) nearest.push_back(ranked[i].second);
-    } else {
-      for (const auto& hit : ring_keys_.nearest(query.ring_key, 3 * k, [&](std::size_t i) { return eligible[i] != 0; }))
-        nearest.push_back(hit.index);
-    }
+    const auto nearest = ring_keys_.nearest_eligible(query.ring_key, 3 * k, eligible, count);
     for (const std::size_t i : nearest) {
       const ScanContextMatch m = compare(query, contexts_[i]);
       if (!(m.distance <= sc.distance_threshold)) continue;

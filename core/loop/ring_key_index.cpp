@@ -1,5 +1,6 @@
 #include "core/loop/ring_key_index.hpp"
 
+#include <algorithm>
 #include <nanoflann.hpp>
 #include <stdexcept>
 #include <string>
@@ -66,6 +67,25 @@ std::vector<RingKeyIndex::Hit> RingKeyIndex::nearest(const Eigen::VectorXf& key,
       if (!keep || keep(indices[i])) kept.push_back({indices[i], distances[i]});
     if (kept.size() == k || ask == count_) return kept;
   }
+}
+
+std::vector<std::size_t> RingKeyIndex::nearest_eligible(const Eigen::VectorXf& key, std::size_t m,
+                                                        const std::vector<char>& eligible, std::size_t eligible_count,
+                                                        bool* through_tree) const {
+  std::vector<std::size_t> out;
+  const bool tree = eligible_count * kDirectShare > count_;
+  if (through_tree) *through_tree = tree;
+  if (tree) {
+    for (const auto& hit : nearest(key, m, [&](std::size_t i) { return eligible[i] != 0; })) out.push_back(hit.index);
+    return out;
+  }
+  std::vector<std::pair<float, std::size_t>> ranked;
+  for (std::size_t i = 0; i < count_; ++i)
+    if (eligible[i]) ranked.emplace_back((Eigen::Map<const Eigen::VectorXf>(&keys_[i * dims_], dims_) - key).squaredNorm(), i);
+  const std::size_t n = std::min(m, ranked.size());
+  std::partial_sort(ranked.begin(), ranked.begin() + static_cast<std::ptrdiff_t>(n), ranked.end());
+  for (std::size_t i = 0; i < n; ++i) out.push_back(ranked[i].second);
+  return out;
 }
 
 }  // namespace artslam

@@ -32,6 +32,13 @@ class RingKeyIndex {
   std::vector<Hit> nearest(const Eigen::VectorXf& key, std::size_t k,
                            const std::function<bool(std::size_t)>& keep = {}) const;
 
+  // The (up to) m nearest keys among those with eligible[i] (eligible_count of them), nearest first. A small share
+  // of all keys (one in kDirectShare or fewer) is ranked directly: the tree would have to be asked for about
+  // m / share neighbours to find m of them. `through_tree` (optional) tells which way it went.
+  static constexpr std::size_t kDirectShare = 16;
+  std::vector<std::size_t> nearest_eligible(const Eigen::VectorXf& key, std::size_t m, const std::vector<char>& eligible,
+                                            std::size_t eligible_count, bool* through_tree = nullptr) const;
+
  private:
   struct Tree;
   int dims_;

@@ -78,6 +78,24 @@ class MultiSessionSim : public ::testing::Test {
       drives_->push_back(std::move(d));
     }
   }
+  // A session of `map` holding a whole drive (scans, GPS, IMU, the calibration), uploaded and ready to map.
+  static storage::SessionId upload(storage::MapStore& store, storage::MapId map, const std::string& name,
+                                   const Dataset& dataset, bool localize) {
+    storage::SessionSpec spec;
+    spec.name = name;
+    spec.config = to_yaml(*config_);
+    std::string T = "[";
+    for (int i = 0; i < 16; ++i) T += (i ? "," : "") + std::to_string(dataset.T_lidar_imu->matrix()(i / 4, i % 4));
+    spec.dataset = "{\"T_lidar_imu\": " + T + "]}";
+    spec.expected_scans = dataset.size();
+    spec.localize = localize;
+    const storage::SessionId id = store.create_session(map, spec).id;
+    store.put_gps(id, dataset.gps);
+    store.put_imu(id, dataset.imu);
+    for (std::size_t i = 0; i < dataset.size(); ++i) store.put_scan(id, dataset.load_scan(i));
+    store.transition(id, storage::SessionState::kProcessing);
+    return id;
+  }
   static void TearDownTestSuite() {
     delete drives_;
     delete config_;
@@ -134,19 +152,7 @@ TEST_F(MultiSessionSim, ThreeDrivesOfOneTownArePlacedInOneMapOfflineAndThroughTh
     const MapInfo map = store.create_map("town");
     std::vector<SessionId> ids;
     for (std::size_t s = 0; s < d.size(); ++s) {
-      const Dataset dataset = open_dataset(d[s].dir);
-      SessionSpec spec;
-      spec.name = "drive" + std::to_string(s);
-      spec.config = to_yaml(*config_);
-      std::string T = "[";
-      for (int i = 0; i < 16; ++i) T += (i ? "," : "") + std::to_string(dataset.T_lidar_imu->matrix()(i / 4, i % 4));
-      spec.dataset = "{\"T_lidar_imu\": " + T + "]}";
-      spec.expected_scans = dataset.size();
-      const SessionId id = store.create_session(map.id, spec).id;
-      store.put_gps(id, dataset.gps);
-      store.put_imu(id, dataset.imu);
-      for (std::size_t i = 0; i < dataset.size(); ++i) store.put_scan(id, dataset.load_scan(i));
-      store.transition(id, SessionState::kProcessing);
+      const SessionId id = upload(store, map.id, "drive" + std::to_string(s), open_dataset(d[s].dir), false);
       {
         SessionProcessor p(store, id);
         p.step(60);  // then a new processor: a resume must join the same map
@@ -195,17 +201,7 @@ TEST_F(MultiSessionSim, ThreeDrivesOfOneTownArePlacedInOneMapOfflineAndThroughTh
     again.scene_seed = 77;  // other cars moved
     const auto dir = dir_->path() / "localize";
     sim::simulate_drive(again, dir);
-    const Dataset dataset = open_dataset(dir);
-    SessionSpec spec;
-    spec.name = "localize";
-    spec.config = to_yaml(*config_);
-    spec.dataset = store.get_session(ids[2]).dataset;
-    spec.localize = true;
-    const SessionId loc = store.create_session(map.id, spec).id;
-    store.put_gps(loc, dataset.gps);
-    store.put_imu(loc, dataset.imu);
-    for (std::size_t i = 0; i < dataset.size(); ++i) store.put_scan(loc, dataset.load_scan(i));
-    store.transition(loc, SessionState::kProcessing);
+    const SessionId loc = upload(store, map.id, "localize", open_dataset(dir), true);
     {
       SessionProcessor p(store, loc);
       while (p.step(60) > 0) {

@@ -57,7 +57,7 @@ void write_store_outputs(const MapStore& store, SessionId session, const fs::pat
                            {"wall_s", wall_s},
                            {"scans_per_s", wall_s > 0 ? static_cast<double>(info.frames) / wall_s : 0.0}};
   // Issue 17: how the session is in the map frame, and its loops to earlier sessions of the map.
-  report["cross_session_loops"] = store.get_cross_edges(session).size();
+  report["cross_session_loops"] = info.cross_session_loops;
   if (const auto p = store.get_placement(session)) {
     nlohmann::json placement = {{"method", std::string(to_string(p->method))}};
     if (p->method == PlacementMethod::kLidar)
