@@ -150,6 +150,11 @@ graph:                            # pose graph construction and optimisation
   imu_misalignment_stddev: 0.02   # rad; prior of the INS mounting error the graph estimates (0 = calibration exact)
   gps_estimate_noise: true        # estimate the GPS noise from its agreement with the LiDAR (per axis group)
   gps_noise_max_scale: 10000.0    # largest variance multiplier that estimate may reach
+  map_graph:                      # the map-level graph over a map's sessions (issue 17)
+    enabled: true                 # optimise a map's sessions together when one joins (cross-session loops)
+    window_radius: 100.0          # m; earlier sessions' keyframes this close to the joining one are optimised,
+                                  #   those joined to them by an edge held fixed, the rest left out (bounded cost)
+    max_free_keyframes: 3000      # at most this many earlier keyframes optimised, nearest first
 
 map:                              # map export
   voxel_resolution: 0.1           # m; voxel grid of the exported point cloud

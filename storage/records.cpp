@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <stdexcept>
 #include <string>
 
 #include "storage/sqlite.hpp"
@@ -41,14 +42,11 @@ EdgeRecord loop_edge(const LoopClosure& loop) {
 }
 
 Eigen::Isometry3d relative_pose(const EdgeRecord& edge) {
-  if (!edge.to || edge.measurement.size() != 12)
-    throw StoreError("a " + std::string(to_string(edge.kind)) + " edge from keyframe " + std::to_string(edge.from) +
-                         " is not a relative-pose edge",
-                     StoreErrc::kInvalid);
-  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 4; ++c) pose.matrix()(r, c) = edge.measurement[static_cast<std::size_t>(r * 4 + c)];
-  return pose;
+  try {
+    return relative_measurement(edge);
+  } catch (const std::invalid_argument& e) {
+    throw StoreError(e.what(), StoreErrc::kInvalid);
+  }
 }
 
 }  // namespace artslam::storage

@@ -345,6 +345,23 @@ struct LoopConfig {
 };
 
 // Pose graph construction and optimisation.
+// The map-level pose graph (core/graph/map_graph.hpp): when a session joins a map, it and the keyframes of
+// earlier sessions around it are optimised together; the rest of the map holds still.
+struct MapGraphConfig {
+  bool enabled = true;
+  double window_radius = 100.0;   // m; earlier sessions' keyframes this close to the joining session move with it
+  int max_free_keyframes = 3000;  // at most this many keyframes of earlier sessions, nearest first
+
+  template <class V>
+  void visit(V& v) {
+    v("enabled", enabled, "optimise a map's sessions together when one joins (cross-session loops)");
+    v("window_radius", window_radius, "m; earlier sessions' keyframes this close to the joining one are optimised",
+      positive());
+    v("max_free_keyframes", max_free_keyframes, "at most this many earlier keyframes optimised, nearest first",
+      at_least(0));
+  }
+};
+
 struct GraphConfig {
   int optimize_every_keyframes = 10;        // optimise after this many new keyframes
   int max_iterations = 50;                  // solver iterations per optimisation
@@ -385,6 +402,7 @@ struct GraphConfig {
   // a receiver worse than it says is down-weighted, so loops and odometry win. Never trusted beyond its word.
   bool gps_estimate_noise = true;
   double gps_noise_max_scale = 1e4;  // largest variance multiplier the estimate may reach
+  MapGraphConfig map_graph;
 
   template <class V>
   void visit(V& v) {
@@ -429,6 +447,7 @@ struct GraphConfig {
     v("gps_estimate_noise", gps_estimate_noise, "estimate the GPS noise from its agreement with the LiDAR");
     v("gps_noise_max_scale", gps_noise_max_scale, "largest GPS variance multiplier the estimate may reach",
       at_least(1.0));
+    v.section("map_graph", map_graph, "the map-level graph over a map's sessions");
   }
 };
 

@@ -16,7 +16,8 @@ namespace artslam {
 //                   [rotation, translation]; loops also their fitness
 //   gps:            the antenna's ENU position (3) and the lever arm in the LiDAR frame (3); information 3×3,
 //                   the fix's covariance inverted and divided by the GPS noise scale (GpsUsage::noise_scale)
-//                   the graph ended with; its Gauss-Markov bias chain follows from the config and the stamps
+//                   the graph ended with; its Gauss-Markov bias chain follows from the config and the stamps,
+//                   its variance multipliers (3 more doubles, when the estimate moved them; else 1)
 //   imu:            the LiDAR's orientation in ENU as a quaternion (x, y, z, w); information 3×3 diagonal
 //                   (tilt, tilt, yaw) in the map frame
 //   floor:          the plane (a, b, c, d) in the keyframe's frame and the floor plane node's id (5);
@@ -33,5 +34,7 @@ struct GraphEdge {
 // A relative edge (odometry, loop): the pose of `to` in the frame of `from` as its 12 doubles.
 GraphEdge relative_edge(EdgeKind kind, std::uint64_t from, std::uint64_t to, const Eigen::Isometry3d& relative,
                         const Matrix6d& information, std::optional<double> fitness = {});
+// The pose a relative edge measured; std::invalid_argument for an edge that is not one.
+Eigen::Isometry3d relative_measurement(const GraphEdge& edge);
 
 }  // namespace artslam

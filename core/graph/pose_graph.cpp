@@ -187,6 +187,7 @@ struct PoseGraph::Impl {
   // Heap cells: the cost functors point at them.
   std::unique_ptr<Eigen::Vector3d> white_inv_sqrt_scale = std::make_unique<Eigen::Vector3d>(Eigen::Vector3d::Ones());
   std::unique_ptr<Eigen::Vector3d> bias_inv_sqrt_scale = std::make_unique<Eigen::Vector3d>(Eigen::Vector3d::Ones());
+  std::vector<std::unique_ptr<Eigen::Vector3d>> own_bias_scales;  // add_bias's variance_scale, inverse square roots
 
   void add(ceres::ResidualBlockId id, EdgeKind kind) {
     blocks.emplace_back(id, kind);
@@ -266,13 +267,19 @@ void PoseGraph::add_position_prior(std::uint64_t id, const Eigen::Vector3d& posi
 }
 
 void PoseGraph::add_bias(std::uint64_t bias_id, double sigma, double tau, std::optional<std::uint64_t> previous,
-                         double dt) {
+                         double dt, std::optional<Eigen::Vector3d> variance_scale) {
   if (!(sigma > 0) || !(tau > 0) || !(dt >= 0)) throw std::invalid_argument("pose graph: bias needs sigma, tau > 0");
+  if (variance_scale && !(variance_scale->minCoeff() > 0 && variance_scale->allFinite()))
+    throw std::invalid_argument("pose graph: bias variance scale must be positive and finite");
   auto [it, inserted] = impl_->biases.emplace(bias_id, previous ? impl_->bias(*previous) : Eigen::Vector3d::Zero());
   if (!inserted) throw std::invalid_argument("pose graph: bias node " + std::to_string(bias_id) + " exists");
   double* b = it->second.data();
   impl_->problem.AddParameterBlock(b, 3);
   const Eigen::Vector3d* scale = impl_->bias_inv_sqrt_scale.get();
+  if (variance_scale) {
+    impl_->own_bias_scales.push_back(std::make_unique<Eigen::Vector3d>(variance_scale->cwiseSqrt().cwiseInverse()));
+    scale = impl_->own_bias_scales.back().get();
+  }
   if (!previous) {
     impl_->add(impl_->problem.AddResidualBlock(
                    new ceres::AutoDiffCostFunction<BiasError, 3, 3>(new BiasError{0.0, 1.0 / sigma, scale}), nullptr, b),

@@ -74,8 +74,10 @@ class PoseGraph {
   // A 3-vector node (m) for the error of a positioning sensor that drifts slowly, first-order Gauss-Markov:
   // b ~ N(0, sigma²) on its own; linked to `previous` after dt seconds with correlation time tau:
   // b = exp(-dt/tau)·b_prev + w, w ~ N(0, sigma²(1 - exp(-2dt/tau))).
+  // `variance_scale`: this node's own variance multipliers per axis, in place of the graph's
+  // (set_position_noise_scale), for a graph that joins chains estimated apart (the map-level graph).
   void add_bias(std::uint64_t bias_id, double sigma, double tau, std::optional<std::uint64_t> previous = std::nullopt,
-                double dt = 0.0);
+                double dt = 0.0, std::optional<Eigen::Vector3d> variance_scale = std::nullopt);
   Eigen::Vector3d bias(std::uint64_t bias_id) const;
 
   // Multiplies the variances of every position prior (white: their covariances; bias: the bias chain's) by

@@ -191,10 +191,13 @@ void BackEnd::add_loop(const LoopClosure& loop) {
 void BackEnd::finish() {
   associate_pending(true);
   if (constrained_) optimize();
-  if (gps_usage_.noise_scale != Eigen::Vector3d::Ones()) {
+  const bool bias_scaled = config_.graph.gps_bias_stddev > 0 && gps_usage_.bias_noise_scale != Eigen::Vector3d::Ones();
+  if (gps_usage_.noise_scale != Eigen::Vector3d::Ones() || bias_scaled) {
     const Eigen::Matrix3d inv_scale = gps_usage_.noise_scale.cwiseInverse().cwiseSqrt().asDiagonal();
     for (GraphEdge e : gps_edges_) {
       e.information = inv_scale * e.information * inv_scale;
+      if (bias_scaled)
+        for (int i = 0; i < 3; ++i) e.measurement.push_back(gps_usage_.bias_noise_scale[i]);
       new_edges_.push_back(std::move(e));
     }
   }
