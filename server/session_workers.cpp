@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "storage/map_optimizer.hpp"
+
 namespace artslam::server {
 
 SessionWorkers::SessionWorkers(storage::MapStore& store, RunnerFactory factory, WorkerOptions options, Logger& log)
@@ -113,6 +115,16 @@ std::vector<std::unique_ptr<SessionRunner>> SessionWorkers::release_locked() {
 void SessionWorkers::work() {
   std::unique_lock lock(mutex_);
   for (;;) {
+    if (map_work_ && !map_running_ && !stopping_) {
+      map_work_ = false;
+      map_running_ = true;
+      lock.unlock();
+      run_map_optimizations();
+      lock.lock();
+      map_running_ = false;
+      idle_.notify_all();
+      continue;
+    }
     // Woken by work, or every second to let go of pipelines idle too long.
     if (!wake_.wait_for(lock, std::chrono::seconds(1), [this] { return stopping_ || !ready_.empty(); })) {
       auto released = release_locked();
@@ -187,6 +199,11 @@ void SessionWorkers::poll() {
         last_renewal = Clock::now();
       }
       claimable = store_.unclaimed_sessions();
+      if (!store_.runnable_map_optimizations().empty()) {
+        std::lock_guard map_lock(mutex_);
+        map_work_ = true;
+        wake_.notify_one();
+      }
     } catch (const std::exception& e) {
       log_.warn(std::string("lease poll: ") + e.what());  // the store is away for a moment: next poll
     }
@@ -221,6 +238,27 @@ void SessionWorkers::poll() {
       dropped.clear();  // pipelines' threads are joined outside the lock
       lock.lock();
     }
+  }
+}
+
+void SessionWorkers::run_map_optimizations() {
+  try {
+    for (const auto& r : storage::run_pending_map_optimizations(store_)) {
+      {
+        std::lock_guard lock(mutex_);
+        ++totals_.map_optimizations;
+      }
+      const std::string what = "map " + std::to_string(r.map) + ": map-level optimisation " + std::to_string(r.id) +
+                               " (session " + std::to_string(r.session) + " joined) ";
+      if (r.state == storage::MapOptimizationState::kDone)
+        log_.info(what + "done: " + std::to_string(r.sessions) + " sessions, " + std::to_string(r.free_keyframes) +
+                  " keyframes optimised, " + std::to_string(r.fixed_keyframes) + " held, " +
+                  std::to_string(static_cast<int>(r.ms)) + " ms, largest move " + std::to_string(r.max_shift) + " m");
+      else
+        log_.warn(what + std::string(storage::to_string(r.state)) + ": " + r.error);
+    }
+  } catch (const std::exception& e) {
+    log_.warn(std::string("map-level optimisation: ") + e.what() + " (retried at the next poll)");
   }
 }
 
@@ -310,7 +348,11 @@ void SessionWorkers::turn(storage::SessionId id, Slot& slot) {
     slot.runner.reset();  // its memory goes; the store holds the results
     slot.again = false;
     finished ? ++totals_.finished : ++totals_.failed;
-    if (finished) log_.info("session " + std::to_string(id) + ": done");
+    if (finished) {
+      log_.info("session " + std::to_string(id) + ": done");
+      map_work_ = true;  // it may have joined its map: a worker runs the map-level optimisation it asked for
+      wake_.notify_one();
+    }
   } else if (processed > 0) {
     slot.again = true;  // more may be pending: back of the queue, so other sessions get their turn
     slot.idle_since.reset();

@@ -35,6 +35,7 @@ struct WorkerStats {
   std::size_t queued = 0, running = 0, held = 0;  // sessions waiting for a worker, being stepped, with a runner
   std::uint64_t steps = 0, scans_processed = 0, finished = 0, failed = 0, released = 0;
   std::uint64_t claims_refused = 0, leases_lost = 0, renewals = 0;  // turns skipped: another process held the session
+  std::uint64_t map_optimizations = 0;  // map-level optimisations run (storage/map_optimizer.hpp)
 };
 
 // The bounded pool that maps sessions as their scans arrive (issue 7): `threads` workers take sessions
@@ -84,6 +85,9 @@ class SessionWorkers {
   // The poller: renews held leases, re-notifies held sessions waiting for scans, notifies claimable ones.
   void poll();
   void enqueue_locked(storage::SessionId id, Slot& slot);
+  // Runs the store's runnable map-level optimisations (unlocked, on a worker: a session that finished asked for
+  // one, or the poller found one left by a process that died).
+  void run_map_optimizations();
   // Runners to drop (idle too long, or beyond max_held, longest idle first); destroyed by the caller, unlocked.
   std::vector<std::unique_ptr<SessionRunner>> release_locked();
 
@@ -96,6 +100,8 @@ class SessionWorkers {
   std::deque<storage::SessionId> ready_;
   std::map<storage::SessionId, Slot> slots_;
   bool stopping_ = false;
+  bool map_work_ = true;       // runnable map optimisations may exist (true at start: a crash may have left some)
+  bool map_running_ = false;   // a worker runs them (one at a time per process)
   std::size_t running_ = 0, alive_ = 0;
   WorkerStats totals_;
   std::vector<std::thread> threads_;

@@ -120,8 +120,10 @@ class MapStore {
   virtual std::vector<EdgeRecord> get_edges(SessionId session) const = 0;            // in insertion order
   virtual std::vector<FramePose> get_frame_poses(SessionId session) const = 0;       // odometry frame, in seq order
   // Every scan's pose in the map frame: its odometry pose under the correction interpolated between its
-  // neighbouring keyframes (core/graph/scan_correction.hpp, as the offline run does).
-  virtual std::vector<FramePose> optimized_frame_poses(SessionId session) const = 0;
+  // neighbouring keyframes (core/graph/scan_correction.hpp, as the offline run does); in the latest version of
+  // the trajectory, or in `version` (kNotFound beyond the latest).
+  virtual std::vector<FramePose> optimized_frame_poses(SessionId session,
+                                                       std::optional<std::uint64_t> version = {}) const = 0;
   // Loop closures of every session of the map (or of `session`) with their keyframes' scans and
   // optimised map-frame positions, by session then the order they were found.
   virtual std::vector<LoopEdge> loop_edges(MapId map, std::optional<SessionId> session = {}) const = 0;
@@ -146,6 +148,25 @@ class MapStore {
   virtual std::vector<CrossSessionEdge> get_cross_edges(SessionId session) const = 0;
   // The cross-session loops of the map (or those `session` found), with both keyframes' scans and positions.
   virtual std::vector<CrossSessionLoop> cross_session_loops(MapId map, std::optional<SessionId> session = {}) const = 0;
+
+  // --- The map-level graph (issue 17; core/graph/map_graph.hpp, storage/map_optimizer.hpp) -------------------
+  // Going to done, a session that joined its map (not localisation-only, with loops to earlier sessions) asks for
+  // an optimisation of the map, in the same transaction: pending survives a crash, and whoever processes sessions
+  // runs it from the stored graph. Applying one writes a new version of each trajectory it moved; the keyframes'
+  // optimised poses (and so region queries, exports, the spatial index) are always the latest version.
+  virtual std::vector<MapOptimizationRecord> map_optimizations(MapId map) const = 0;  // in request order
+  // Pending optimisations whose joining session is done (of `map`, or of every map), oldest first.
+  virtual std::vector<MapOptimizationRecord> runnable_map_optimizations(std::optional<MapId> map = {}) const = 0;
+  // The map's graph in one snapshot (MapGraphInput).
+  virtual MapGraphInput map_graph(MapId map) const = 0;
+  // One transaction: false when `id` is no longer pending (applied by another process); kConflict when the map's
+  // graph moved since `graph_version` was read (solve again).
+  virtual bool apply_map_optimization(MapOptimizationId id, std::int64_t graph_version, const MapGraphResult& result) = 0;
+  virtual void close_map_optimization(MapOptimizationId id, MapOptimizationState state, const std::string& why) = 0;
+  // The versions after the first of a session's trajectory, ascending (SessionInfo::trajectory_version is the latest).
+  virtual std::vector<TrajectoryVersion> trajectory_versions(SessionId session) const = 0;
+  // Every keyframe's optimised pose in `version` (latest when none), in id order.
+  virtual std::vector<KeyframePose> keyframe_poses(SessionId session, std::optional<std::uint64_t> version = {}) const = 0;
 
   // --- Region queries (map frame: ENU at the map's origin) ---------------------------------------------
   // Keyframes of every session of the map (or of `session`) whose map-frame bounds intersect the box,

@@ -37,6 +37,23 @@ PlacementMethod parse_placement_method(std::string_view text) {
   throw StoreError("unknown placement method '" + std::string(text) + "'", StoreErrc::kBadFile);
 }
 
+std::string_view to_string(MapOptimizationState s) {
+  switch (s) {
+    case MapOptimizationState::kPending: return "pending";
+    case MapOptimizationState::kDone: return "done";
+    case MapOptimizationState::kFailed: return "failed";
+    case MapOptimizationState::kSkipped: return "skipped";
+  }
+  return "?";
+}
+
+MapOptimizationState parse_map_optimization_state(std::string_view text) {
+  for (const auto s : {MapOptimizationState::kPending, MapOptimizationState::kDone, MapOptimizationState::kFailed,
+                       MapOptimizationState::kSkipped})
+    if (text == to_string(s)) return s;
+  throw StoreError("unknown map optimisation state '" + std::string(text) + "'", StoreErrc::kBadFile);
+}
+
 EdgeRecord loop_edge(const LoopClosure& loop) {
   return relative_edge(EdgeType::kLoop, loop.from, loop.to, loop.relative, loop.information, loop.fitness);
 }

@@ -8,6 +8,7 @@
 
 #include "core/geo/enu_frame.hpp"
 #include "core/graph/graph_edge.hpp"
+#include "core/graph/map_graph.hpp"
 #include "core/loop/scan_context.hpp"
 #include "core/tracking/frame_pose.hpp"
 #include "core/types/scan.hpp"
@@ -57,6 +58,8 @@ struct SessionInfo {
   std::uint64_t loops = 0;  // its loop closures, those to keyframes of earlier sessions of the map included
   std::uint64_t cross_session_loops = 0;  // of them, those to earlier sessions' keyframes
   std::uint64_t ground_truth = 0;    // truth poses stored (0: none)
+  // Its trajectory's version: 0 as its own back end left it, +1 each time a map-level optimisation moved it.
+  std::uint64_t trajectory_version = 0;
   double created_at = 0, updated_at = 0;
 };
 
@@ -166,6 +169,43 @@ struct PlacementRecord {
   std::optional<double> fitness, overlap, scan_context_distance;
   std::optional<std::uint64_t> searches;
   double placed_at = 0;  // Unix seconds (set by the store)
+};
+
+// The map-level graph (issue 17): an optimisation of a map's sessions together, asked for when a session with loops
+// to earlier sessions is done, and run by whoever processes sessions (storage/map_optimizer.hpp).
+using MapOptimizationId = std::int64_t;
+enum class MapOptimizationState { kPending, kDone, kFailed, kSkipped };
+std::string_view to_string(MapOptimizationState s);
+MapOptimizationState parse_map_optimization_state(std::string_view text);  // StoreError kBadFile on an unknown name
+
+struct MapOptimizationRecord {
+  MapOptimizationId id = 0;
+  MapId map = 0;
+  SessionId session = 0;  // the joining session
+  MapOptimizationState state = MapOptimizationState::kPending;
+  double requested_at = 0;
+  std::optional<double> finished_at;
+  // When done: what it solved (core/graph/map_graph.hpp MapGraphResult).
+  std::size_t sessions = 0, free_keyframes = 0, fixed_keyframes = 0, edges = 0;
+  int iterations = 0;
+  double initial_cost = 0, final_cost = 0, ms = 0, max_shift = 0;
+  std::string error;  // failed, skipped: why
+};
+
+// A version of a session's trajectory after the first: which map optimisation made it, when.
+struct TrajectoryVersion {
+  std::uint64_t version = 0;
+  std::optional<MapOptimizationId> optimization;
+  double created_at = 0;
+};
+
+// What a map-level optimisation reads, in one snapshot: the map's done sessions in its frame (not localisation-only)
+// with their keyframes, edges and configs, their loops across sessions, and the map's graph version (an
+// optimisation is applied only onto the version it read).
+struct MapGraphInput {
+  std::int64_t graph_version = 0;
+  std::vector<MapGraphSession> sessions;
+  std::vector<MapGraphLink> links;
 };
 
 // A loop edge from a keyframe of an earlier session of the map to one of this session's.

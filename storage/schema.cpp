@@ -242,8 +242,46 @@ INSERT INTO session_placements (session_id, method, placed_at)
     AND s.id = (SELECT min(t.id) FROM sessions t WHERE t.map_id = s.map_id AND t.state = 'done');
 )sql";
 
-constexpr std::array<Migration, 5> kMigrations{
-    {{1, kSchemaV1}, {2, kSchemaV2}, {3, kSchemaV3}, {4, kSchemaV4}, {5, kSchemaV5}}};
+// v6: the map-level graph (issue 17). An optimisation of a map's sessions together, asked for when a session
+// with loops to earlier sessions is done (pending survives a crash: it is run again from the same stored graph),
+// and the earlier versions of every trajectory it moved: keyframes.optimized is the latest version; a keyframe's
+// pose in version v is its trajectory_versions row with the smallest version >= v, else the latest.
+// storage/map_graph_repository.cpp.
+constexpr std::string_view kSchemaV6 = R"sql(
+ALTER TABLE sessions ADD COLUMN trajectory_version INTEGER NOT NULL DEFAULT 0;
+ALTER TABLE maps ADD COLUMN graph_version INTEGER NOT NULL DEFAULT 0;  -- bumped by each applied optimisation
+CREATE TABLE map_optimizations (
+  id INTEGER PRIMARY KEY,
+  map_id INTEGER NOT NULL REFERENCES maps(id) ON DELETE CASCADE,
+  session_id INTEGER NOT NULL REFERENCES sessions(id) ON DELETE CASCADE,  -- the session whose joining asked for it
+  state TEXT NOT NULL CHECK (state IN ('pending', 'done', 'failed', 'skipped')),
+  requested_at REAL NOT NULL,
+  finished_at REAL,
+  sessions INTEGER, free_keyframes INTEGER, fixed_keyframes INTEGER, edges INTEGER, iterations INTEGER,
+  initial_cost REAL, final_cost REAL, ms REAL, max_shift REAL,
+  error TEXT NOT NULL DEFAULT ''
+);
+CREATE INDEX map_optimizations_by_map ON map_optimizations(map_id, id);
+CREATE UNIQUE INDEX map_optimizations_one_pending ON map_optimizations(session_id) WHERE state = 'pending';
+CREATE TABLE session_versions (
+  session_id INTEGER NOT NULL REFERENCES sessions(id) ON DELETE CASCADE,
+  version INTEGER NOT NULL CHECK (version > 0),  -- version 0 is what the session's own back end left
+  optimization_id INTEGER REFERENCES map_optimizations(id) ON DELETE SET NULL,
+  created_at REAL NOT NULL,
+  PRIMARY KEY (session_id, version)
+) WITHOUT ROWID;
+CREATE TABLE trajectory_versions (
+  session_id INTEGER NOT NULL,
+  keyframe_id INTEGER NOT NULL,
+  version INTEGER NOT NULL CHECK (version >= 0),
+  optimized BLOB NOT NULL,  -- the keyframe's pose in that version, as keyframes.optimized
+  PRIMARY KEY (session_id, keyframe_id, version),
+  FOREIGN KEY (session_id, keyframe_id) REFERENCES keyframes(session_id, keyframe_id) ON DELETE CASCADE
+) WITHOUT ROWID;
+)sql";
+
+constexpr std::array<Migration, 6> kMigrations{
+    {{1, kSchemaV1}, {2, kSchemaV2}, {3, kSchemaV3}, {4, kSchemaV4}, {5, kSchemaV5}, {6, kSchemaV6}}};
 
 }  // namespace
 

@@ -18,7 +18,7 @@ constexpr std::string_view kSelect =
     "(SELECT count(*) FROM imu_samples WHERE session_id = s.id), "
     "s.created_at, s.updated_at, "
     "(SELECT count(*) FROM ground_truth WHERE session_id = s.id), s.localize, "
-    "(SELECT count(*) FROM cross_session_edges WHERE session_id = s.id) FROM sessions s ";
+    "(SELECT count(*) FROM cross_session_edges WHERE session_id = s.id), s.trajectory_version FROM sessions s ";
 
 SessionInfo read_session(SqlStatement& q) {
   SessionInfo s;
@@ -45,6 +45,7 @@ SessionInfo read_session(SqlStatement& q) {
   s.ground_truth = count(19);
   s.localize = q.column_int(20) != 0;
   s.cross_session_loops = count(21);
+  s.trajectory_version = count(22);
   s.loops += s.cross_session_loops;
   return s;
 }

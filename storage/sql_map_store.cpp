@@ -8,6 +8,7 @@
 #include "storage/frontend_repository.hpp"
 #include "storage/keyframe_repository.hpp"
 #include "storage/lease_repository.hpp"
+#include "storage/map_graph_repository.hpp"
 #include "storage/placement_repository.hpp"
 #include "storage/map_repository.hpp"
 #include "storage/region_query.hpp"
@@ -115,6 +116,7 @@ bool SqlMapStore::transition(SessionId session, SessionState to, const std::stri
   auto w = pool_.writer();
   Transaction tx(w.db());
   const bool changed = update_session_state(w.db(), session, to, error);
+  if (changed && to == SessionState::kDone) request_map_optimization(w.db(), session);
   tx.commit();
   return changed;
 }
@@ -131,6 +133,7 @@ void SqlMapStore::reprocess_session(SessionId session, const std::string& config
                          std::to_string(s.scans_received) + " raw scans (keep_raw was off): it cannot be reprocessed",
                      StoreErrc::kConflict);
   clear_placement(w.db(), session);
+  clear_trajectory_versions(w.db(), session);
   clear_session_results(w.db(), session);
   update_session_config(w.db(), session, config);
   update_session_state(w.db(), session, SessionState::kProcessing, "");
@@ -333,15 +336,17 @@ std::vector<FramePose> SqlMapStore::get_frame_poses(SessionId session) const {
   return select_frame_poses(r.db(), session);
 }
 
-std::vector<FramePose> SqlMapStore::optimized_frame_poses(SessionId session) const {
+std::vector<FramePose> SqlMapStore::optimized_frame_poses(SessionId session, std::optional<std::uint64_t> version) const {
   std::vector<FramePose> frames;
   std::vector<KeyframeAnchor> anchors;
   {
     auto r = pool_.reader();
     ReadTransaction snapshot(r.db());
     frames = select_frame_poses(r.db(), session);
-    for (const KeyframeSummary& k : select_keyframe_summaries(r.db(), session))
-      anchors.push_back(KeyframeAnchor{k.scan_seq, k.odom, k.optimized});
+    const auto summaries = select_keyframe_summaries(r.db(), session);
+    const auto poses = version ? select_keyframe_poses(r.db(), session, *version) : std::vector<KeyframePose>{};
+    for (std::size_t i = 0; i < summaries.size(); ++i)
+      anchors.push_back(KeyframeAnchor{summaries[i].scan_seq, summaries[i].odom, version ? poses[i].pose : summaries[i].optimized});
   }
   return corrected_scan_poses(std::move(frames), anchors);
 }
@@ -453,6 +458,53 @@ EnuFrame frame_of(const MapInfo& m) {
 }
 
 }  // namespace
+
+// --- The map-level graph -----------------------------------------------------------------------------
+
+std::vector<MapOptimizationRecord> SqlMapStore::map_optimizations(MapId map) const {
+  auto r = pool_.reader();
+  return select_map_optimizations(r.db(), map, std::nullopt);
+}
+
+std::vector<MapOptimizationRecord> SqlMapStore::runnable_map_optimizations(std::optional<MapId> map) const {
+  auto r = pool_.reader();
+  return select_runnable_map_optimizations(r.db(), map);
+}
+
+MapGraphInput SqlMapStore::map_graph(MapId map) const {
+  auto r = pool_.reader();
+  ReadTransaction snapshot(r.db());
+  return select_map_graph(r.db(), map);
+}
+
+bool SqlMapStore::apply_map_optimization(MapOptimizationId id, std::int64_t graph_version, const MapGraphResult& result) {
+  auto w = pool_.writer();
+  Transaction tx(w.db());
+  const bool applied = storage::apply_map_optimization(w.db(), id, graph_version, result);
+  tx.commit();
+  return applied;
+}
+
+void SqlMapStore::close_map_optimization(MapOptimizationId id, MapOptimizationState state, const std::string& why) {
+  auto w = pool_.writer();
+  Transaction tx(w.db());
+  storage::close_map_optimization(w.db(), id, state, why);
+  tx.commit();
+}
+
+std::vector<TrajectoryVersion> SqlMapStore::trajectory_versions(SessionId session) const {
+  auto r = pool_.reader();
+  ReadTransaction snapshot(r.db());
+  require_session_head(r.db(), session);
+  return select_trajectory_versions(r.db(), session);
+}
+
+std::vector<KeyframePose> SqlMapStore::keyframe_poses(SessionId session, std::optional<std::uint64_t> version) const {
+  auto r = pool_.reader();
+  ReadTransaction snapshot(r.db());
+  const SessionInfo info = require_session(r.db(), session);
+  return select_keyframe_poses(r.db(), session, version.value_or(info.trajectory_version));
+}
 
 std::vector<KeyframeSummary> SqlMapStore::keyframes_in_box(MapId map, const BBox& box,
                                                         std::optional<SessionId> session) const {

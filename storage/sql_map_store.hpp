@@ -56,7 +56,7 @@ class SqlMapStore : public MapStore {
   std::vector<KeyframeRecord> load_keyframes(SessionId session) const override;
   std::vector<EdgeRecord> get_edges(SessionId session) const override;
   std::vector<FramePose> get_frame_poses(SessionId session) const override;
-  std::vector<FramePose> optimized_frame_poses(SessionId session) const override;
+  std::vector<FramePose> optimized_frame_poses(SessionId session, std::optional<std::uint64_t> version = {}) const override;
   std::vector<LoopEdge> loop_edges(MapId map, std::optional<SessionId> session = {}) const override;
   std::vector<SessionId> session_priors(SessionId session) const override;
   std::vector<SessionId> placed_sessions(MapId map, SessionId except) const override;
@@ -64,6 +64,13 @@ class SqlMapStore : public MapStore {
   std::optional<PlacementMethod> settle_placement(SessionId session, bool gps_in_map_frame) override;
   std::vector<CrossSessionEdge> get_cross_edges(SessionId session) const override;
   std::vector<CrossSessionLoop> cross_session_loops(MapId map, std::optional<SessionId> session = {}) const override;
+  std::vector<MapOptimizationRecord> map_optimizations(MapId map) const override;
+  std::vector<MapOptimizationRecord> runnable_map_optimizations(std::optional<MapId> map = {}) const override;
+  MapGraphInput map_graph(MapId map) const override;
+  bool apply_map_optimization(MapOptimizationId id, std::int64_t graph_version, const MapGraphResult& result) override;
+  void close_map_optimization(MapOptimizationId id, MapOptimizationState state, const std::string& why) override;
+  std::vector<TrajectoryVersion> trajectory_versions(SessionId session) const override;
+  std::vector<KeyframePose> keyframe_poses(SessionId session, std::optional<std::uint64_t> version = {}) const override;
   std::vector<KeyframeSummary> keyframes_in_box(MapId map, const BBox& box,
                                                 std::optional<SessionId> session = {}) const override;
   std::vector<KeyframeSummary> keyframes_in_box(MapId map, const BBoxWgs84& box,

@@ -14,6 +14,8 @@
 #include "core/temp_dir.hpp"
 #include "core/util/geometry.hpp"
 #include "storage/session_processor.hpp"
+#include "core/eval/umeyama.hpp"
+#include "storage/map_optimizer.hpp"
 #include "storage/sqlite_map_store.hpp"
 #include "tools/sim/simulate.hpp"
 
@@ -191,6 +193,89 @@ TEST_F(MultiSessionSim, ThreeDrivesOfOneTownArePlacedInOneMapOfflineAndThroughTh
       EXPECT_LT(l.map_session, l.session);
       EXPECT_LT((l.position - l.map_position).norm(), 45.0);
     }
+
+    // The map-level graph: the second and third sessions joined the map (each asked for an optimisation when it was
+    // done); run as the server's workers run them. Earlier sessions are refined and versioned, version 0 kept bit
+    // for bit; every session stays within the bars in the map frame, against the common truth.
+    std::vector<std::vector<KeyframePose>> first_version;
+    for (const SessionId id : ids) first_version.push_back(store.keyframe_poses(id));
+    const auto runnable = store.runnable_map_optimizations(map.id);
+    ASSERT_EQ(runnable.size(), 2u);
+    EXPECT_EQ(runnable[0].session, ids[1]);
+    EXPECT_EQ(runnable[1].session, ids[2]);
+    for (const auto& r : run_pending_map_optimizations(store, map.id)) {
+      EXPECT_EQ(r.state, MapOptimizationState::kDone) << r.error;
+      EXPECT_GE(r.sessions, 2u);
+      std::printf("map optimisation %lld (session %lld joined): %zu sessions, %zu keyframes free, %zu held, %zu edges, "
+                  "%d iterations, %.1f ms, largest move %.4f m\n",
+                  static_cast<long long>(r.id), static_cast<long long>(r.session), r.sessions, r.free_keyframes,
+                  r.fixed_keyframes, r.edges, r.iterations, r.ms, r.max_shift);
+    }
+    EXPECT_TRUE(store.runnable_map_optimizations(map.id).empty());
+    const auto trajectory = [&](SessionId id, std::optional<std::uint64_t> version) {
+      Trajectory t;
+      for (const auto& f : store.optimized_frame_poses(id, version)) t.stamps.push_back(f.stamp), t.poses.push_back(f.pose);
+      return transform_trajectory(t, T);
+    };
+    const auto cloud = [&](SessionId id) {
+      PointCloud out;
+      for (const auto& k : store.load_keyframes(id)) {
+        Eigen::Isometry3d pose = k.optimized;
+        pose.linear() = T.rotation * pose.linear();
+        pose.translation() = T * k.optimized.translation();
+        const Eigen::Isometry3f Tf = pose.cast<float>();
+        for (const auto& p : k.keyframe->cloud->points) out.points.push_back(Tf * p);
+      }
+      return out;
+    };
+    // The map against the truth as a whole: one rigid alignment of every session's trajectory at once (the map
+    // frame's own offset from the truth's, what GPS leaves uncertain, taken out), per version.
+    const auto joint_frame = [&](std::optional<std::uint64_t> version) {
+      std::vector<Eigen::Vector3d> est, gt;
+      for (std::size_t s = 0; s < ids.size(); ++s) {
+        const auto frames = store.optimized_frame_poses(ids[s], version);
+        for (std::size_t i = 0; i < frames.size() && i < d[s].truth.poses.size(); ++i)
+          est.push_back(frames[i].pose.translation()), gt.push_back(d[s].truth.poses[i].translation());
+      }
+      Eigen::Matrix3Xd src(3, static_cast<Eigen::Index>(est.size())), dst(3, static_cast<Eigen::Index>(gt.size()));
+      for (std::size_t i = 0; i < est.size(); ++i)
+        src.col(static_cast<Eigen::Index>(i)) = est[i], dst.col(static_cast<Eigen::Index>(i)) = gt[i];
+      return umeyama(src, dst, false);
+    };
+    const Similarity3 joint_before = joint_frame(0), joint_after = joint_frame(std::nullopt);
+    const auto in_frame = [&](SessionId id, std::optional<std::uint64_t> version, const Similarity3& frame) {
+      Trajectory t;
+      for (const auto& f : store.optimized_frame_poses(id, version)) t.stamps.push_back(f.stamp), t.poses.push_back(f.pose);
+      return transform_trajectory(t, frame);
+    };
+    const PointCloud first_cloud = cloud(ids[0]);
+    for (std::size_t s = 0; s < ids.size(); ++s) {
+      const SessionInfo info = store.get_session(ids[s]);
+      EXPECT_GE(info.trajectory_version, 1u) << "session " << s;
+      EXPECT_EQ(store.trajectory_versions(ids[s]).size(), info.trajectory_version);
+      const auto old = store.keyframe_poses(ids[s], 0);
+      ASSERT_EQ(old.size(), first_version[s].size());
+      for (std::size_t k = 0; k < old.size(); ++k) EXPECT_EQ(old[k].pose.matrix(), first_version[s][k].pose.matrix());
+      const AteResult before = compute_ate(d[s].truth, trajectory(ids[s], 0), Alignment::none);
+      const AteResult after = compute_ate(d[s].truth, trajectory(ids[s], std::nullopt), Alignment::none);
+      const AteResult joint0 = compute_ate(d[s].truth, in_frame(ids[s], 0, joint_before), Alignment::none);
+      const AteResult joint1 = compute_ate(d[s].truth, in_frame(ids[s], std::nullopt, joint_after), Alignment::none);
+      const AteResult shape0 = compute_ate(d[s].truth, trajectory(ids[s], 0), Alignment::se3);
+      const AteResult shape1 = compute_ate(d[s].truth, trajectory(ids[s], std::nullopt), Alignment::se3);
+      std::printf("session %zu: trajectory version %llu; ATE rmse before -> after the map graph: in the first session's "
+                  "frame %.4f -> %.4f m, the map aligned as a whole %.4f -> %.4f m, alone %.4f -> %.4f m\n",
+                  s, static_cast<unsigned long long>(info.trajectory_version), before.stats.rmse, after.stats.rmse,
+                  joint0.stats.rmse, joint1.stats.rmse, shape0.stats.rmse, shape1.stats.rmse);
+      EXPECT_LT(after.stats.rmse, 0.3) << "session " << s;
+      // The map may move as a whole within what GPS leaves open (a centimetre here); its shape must not suffer.
+      EXPECT_LT(joint1.stats.rmse, joint0.stats.rmse + 0.002) << "session " << s;
+      EXPECT_LT(shape1.stats.rmse, shape0.stats.rmse + 0.001) << "session " << s;
+      if (s == 0) continue;
+      const ConsistencyResult c = point_to_plane_consistency(cloud(ids[s]), first_cloud, 0.5, 10, 3);
+      std::printf("session %zu against session 0 after the map graph: point-to-plane median %.4f m\n", s, c.distance.median);
+      EXPECT_LT(c.distance.median, 0.05) << "session " << s;
+    }
+    EXPECT_THROW(store.keyframe_poses(ids[0], store.get_session(ids[0]).trajectory_version + 1), StoreError);
 
     // A localisation-only drive (the third drive's route again, another day): located in the map, the map unchanged.
     std::vector<std::vector<KeyframeRecord>> before;

@@ -8,6 +8,7 @@
 
 #include "core/config/config.hpp"
 #include "core/io/trajectory_io.hpp"
+#include "storage/map_optimizer.hpp"
 #include "storage/open_map_store.hpp"
 #include "storage/session_processor.hpp"
 #include "tools/cli/graph_report.hpp"
@@ -72,6 +73,22 @@ void write_store_outputs(const MapStore& store, SessionId session, const fs::pat
   } else {
     report["placement"] = nullptr;
   }
+  // The map-level optimisations this session's joining asked for, and its trajectory's version.
+  report["trajectory_version"] = info.trajectory_version;
+  nlohmann::json optimizations = nlohmann::json::array();
+  for (const auto& o : store.map_optimizations(info.map_id))
+    if (o.session == session)
+      optimizations.push_back({{"id", o.id},
+                               {"state", std::string(to_string(o.state))},
+                               {"sessions", o.sessions},
+                               {"free_keyframes", o.free_keyframes},
+                               {"fixed_keyframes", o.fixed_keyframes},
+                               {"edges", o.edges},
+                               {"iterations", o.iterations},
+                               {"ms", o.ms},
+                               {"max_shift_m", o.max_shift},
+                               {"error", o.error}});
+  report["map_optimizations"] = optimizations;
   if (processor) {  // this run processed the session: its graph's consistency, as artslam run reports it
     report["graph"] = graph_report(processor->chi2());
     const GpsUsage u = processor->gps_usage();
@@ -137,6 +154,15 @@ void run_into_store(const Dataset& dataset, const SlamConfig& config, const Stor
   if (!processor.ready_to_finish())
     throw std::runtime_error("session '" + session_name + "': scans are missing from the store");
   processor.finish(out);
+  // Its joining refines the map: the earlier sessions around it are optimised with it (new trajectory versions).
+  for (const auto& o : run_pending_map_optimizations(store, map.id)) {
+    if (o.state == MapOptimizationState::kDone)
+      std::cout << "run: map-level optimisation: " << o.sessions << " sessions, " << o.free_keyframes
+                << " keyframes optimised (" << o.fixed_keyframes << " held), " << std::fixed << std::setprecision(1)
+                << o.ms << " ms, largest move " << std::setprecision(3) << o.max_shift << " m\n";
+    else
+      std::cout << "run: map-level optimisation " << to_string(o.state) << ": " << o.error << '\n';
+  }
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
   write_store_outputs(store, id, out, wall_s, &processor);
   const auto p = processor.progress();
