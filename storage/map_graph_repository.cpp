@@ -63,14 +63,18 @@ std::uint64_t session_trajectory_version(SqlConnection& db, SessionId session) {
 
 }  // namespace
 
-void request_map_optimization(SqlConnection& db, SessionId session) {
+std::optional<MapOptimizationId> request_map_optimization(SqlConnection& db, SessionId session) {
   auto q = db.cached(
       "INSERT INTO map_optimizations (map_id, session_id, state, requested_at) "
       "SELECT s.map_id, s.id, 'pending', ? FROM sessions s WHERE s.id = ? AND s.localize = 0 "
       "AND EXISTS (SELECT 1 FROM cross_session_edges c WHERE c.session_id = s.id) "
-      "AND NOT EXISTS (SELECT 1 FROM map_optimizations o WHERE o.session_id = s.id AND o.state = 'pending')");
+      "AND NOT EXISTS (SELECT 1 FROM map_optimizations o WHERE o.session_id = s.id AND o.state = 'pending') "
+      "RETURNING id");
   q->bind(1, unix_now()).bind(2, session);
+  if (!q->step()) return std::nullopt;
+  const MapOptimizationId id = q->column_int(0);
   q->run();
+  return id;
 }
 
 std::vector<MapOptimizationRecord> select_map_optimizations(SqlConnection& db, std::optional<MapId> map,

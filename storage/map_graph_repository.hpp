@@ -11,8 +11,8 @@
 namespace artslam::storage {
 
 // Asks for an optimisation of `session`'s map, now that it is done, if it joined the map (not localisation-only,
-// with loops to earlier sessions' keyframes). At most one pending per session.
-void request_map_optimization(SqlConnection& db, SessionId session);
+// with loops to earlier sessions' keyframes). At most one pending per session: the new one's id, if asked now.
+std::optional<MapOptimizationId> request_map_optimization(SqlConnection& db, SessionId session);
 
 // Of `map` (or every map), in `state` (or any), in request order.
 std::vector<MapOptimizationRecord> select_map_optimizations(SqlConnection& db, std::optional<MapId> map,

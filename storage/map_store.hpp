@@ -155,6 +155,9 @@ class MapStore {
   // runs it from the stored graph. Applying one writes a new version of each trajectory it moved; the keyframes'
   // optimised poses (and so region queries, exports, the spatial index) are always the latest version.
   virtual std::vector<MapOptimizationRecord> map_optimizations(MapId map) const = 0;  // in request order
+  // Asks for one now with `session` joining (done, not localisation-only, with loops to earlier sessions): its id,
+  // or none when the session cannot join or one is pending for it already (artslam optimize-map --session).
+  virtual std::optional<MapOptimizationId> request_map_optimization(SessionId session) = 0;
   // Pending optimisations whose joining session is done (of `map`, or of every map), oldest first.
   virtual std::vector<MapOptimizationRecord> runnable_map_optimizations(std::optional<MapId> map = {}) const = 0;
   // The map's graph in one snapshot (MapGraphInput).

@@ -116,7 +116,7 @@ bool SqlMapStore::transition(SessionId session, SessionState to, const std::stri
   auto w = pool_.writer();
   Transaction tx(w.db());
   const bool changed = update_session_state(w.db(), session, to, error);
-  if (changed && to == SessionState::kDone) request_map_optimization(w.db(), session);
+  if (changed && to == SessionState::kDone) storage::request_map_optimization(w.db(), session);
   tx.commit();
   return changed;
 }
@@ -464,6 +464,16 @@ EnuFrame frame_of(const MapInfo& m) {
 std::vector<MapOptimizationRecord> SqlMapStore::map_optimizations(MapId map) const {
   auto r = pool_.reader();
   return select_map_optimizations(r.db(), map, std::nullopt);
+}
+
+std::optional<MapOptimizationId> SqlMapStore::request_map_optimization(SessionId session) {
+  auto w = pool_.writer();
+  Transaction tx(w.db());
+  const SessionInfo info = require_session(w.db(), session);
+  std::optional<MapOptimizationId> id;
+  if (info.state == SessionState::kDone) id = storage::request_map_optimization(w.db(), session);
+  tx.commit();
+  return id;
 }
 
 std::vector<MapOptimizationRecord> SqlMapStore::runnable_map_optimizations(std::optional<MapId> map) const {

@@ -65,6 +65,7 @@ class SqlMapStore : public MapStore {
   std::vector<CrossSessionEdge> get_cross_edges(SessionId session) const override;
   std::vector<CrossSessionLoop> cross_session_loops(MapId map, std::optional<SessionId> session = {}) const override;
   std::vector<MapOptimizationRecord> map_optimizations(MapId map) const override;
+  std::optional<MapOptimizationId> request_map_optimization(SessionId session) override;
   std::vector<MapOptimizationRecord> runnable_map_optimizations(std::optional<MapId> map = {}) const override;
   MapGraphInput map_graph(MapId map) const override;
   bool apply_map_optimization(MapOptimizationId id, std::int64_t graph_version, const MapGraphResult& result) override;
