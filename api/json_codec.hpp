@@ -58,6 +58,7 @@ nlohmann::json to_json(const RegionPoints& points);
 nlohmann::json to_json(const Health& health);
 // {"session_id", "from", "to", "from_scan", "to_scan", "from_position": [3], "to_position": [3], "fitness"}
 nlohmann::json to_json(const LoopView& loop);
+nlohmann::json to_json(const MapOptimizationView& o);
 // {"session_id", "state", "frames_compared", "evaluation": {...}, "plots", "series": {"distance_m", "ate_m"},
 //  "xy": {"estimate": [[x, y]], "truth": [[x, y]]}}
 nlohmann::json to_json(const AccuracyReport& report);

@@ -79,6 +79,7 @@ json schemas() {
                                    {"expected_scans", integer}, {"scans_received", integer}, {"scans_processed", integer},
                                    {"keyframes", integer}, {"loops", integer}, {"gps_fixes", integer},
                                    {"imu_samples", integer}, {"ground_truth", integer}, {"scans_per_s", number},
+                                   {"trajectory_version", integer},
                                    {"error", string},
                                    {"created_at", number}, {"updated_at", number}}}}},
       {"NewSession", {{"type", "object"},
@@ -124,6 +125,16 @@ json schemas() {
                 {"properties", {{"session_id", integer}, {"from", integer}, {"to", integer}, {"from_scan", integer},
                                 {"to_scan", integer}, {"from_position", xyz}, {"to_position", xyz},
                                 {"fitness", {{"type", "number"}, {"nullable", true}}}}}}},
+      {"MapOptimization", {{"type", "object"},
+                           {"properties", {{"id", integer}, {"session_id", integer}, {"session", string},
+                                           {"state", {{"type", "string"}, {"enum", {"pending", "done", "failed", "skipped"}}}},
+                                           {"sessions", integer}, {"free_keyframes", integer}, {"fixed_keyframes", integer},
+                                           {"edges", integer}, {"iterations", integer}, {"ms", number},
+                                           {"max_shift_m", number}, {"requested_at", number},
+                                           {"finished_at", {{"type", "number"}, {"nullable", true}}}, {"error", string}}}}},
+      {"MapOptimizations", {{"type", "object"},
+                            {"properties", {{"optimizations", {{"type", "array"}, {"items", ref("MapOptimization")}}},
+                                            {"count", integer}}}}},
       {"Loops", {{"type", "object"},
                  {"properties", {{"loops", {{"type", "array"}, {"items", ref("Loop")}}}, {"count", integer}}}}},
       {"TruthStored", {{"type", "object"}, {"properties", {{"poses", integer}}}}},
@@ -148,6 +159,8 @@ json build() {
   const json bbox_wgs84 = query_param("bbox_wgs84", "WGS84 box, degrees: west,south,east,north");
   const json session_q = query_param("session", "one session only (id or name)");
   const json traj_format = query_param("format", "trajectory format", enum_of({"kitti", "tum", "geojson"}, "kitti"));
+  const json traj_version = query_param("version", "an earlier version of the session's trajectory (0: as mapped; default: the latest)",
+                                        {{"type", "integer"}, {"minimum", 0}});
   const json export_params = {query_param("format", "file format", enum_of({"pcd", "ply", "bt"}, "pcd")),
                               query_param("crs", "coordinates (bt: enu only)", enum_of({"enu", "utm", "ecef"}, "enu")),
                               bbox, bbox_wgs84,
@@ -222,13 +235,17 @@ json build() {
       op("No more uploads: process to the end and build the map", {map, session},
          {{"202", reply("processing", ref("Session"))}, {"409", reply("scans missing or wrong state", ref("Error"))}}, true,
          true, {{"required", false}, {"content", json_content(ref("Finish"))}});
-  paths[s + "/trajectory"]["get"] = op("A session's trajectory", {map, session, traj_format}, {{"200", trajectory_files}}, false);
+  paths[s + "/trajectory"]["get"] =
+      op("A session's trajectory", {map, session, traj_format, traj_version}, {{"200", trajectory_files}}, false);
   json session_export_params = {map, session};
   for (const auto& e : export_params) session_export_params.push_back(e);
   paths[s + "/export"]["get"] = op("A session's map as a file", session_export_params,
                                    {{"200", export_files}, {"409", reply("nothing to export yet", ref("Error"))}}, false);
   paths["/v1/maps/{map}/trajectory"]["get"] =
-      op("Every session's trajectory, in turn", {map, session_q, traj_format}, {{"200", trajectory_files}}, false);
+      op("Every session's trajectory, in turn", {map, session_q, traj_format, traj_version}, {{"200", trajectory_files}}, false);
+  paths["/v1/maps/{map}/optimizations"]["get"] =
+      op("The map-level optimisations: a session joined and the sessions around it were refined", {map},
+         {{"200", reply("optimizations", ref("MapOptimizations"))}}, false);
   paths["/v1/maps/{map}/keyframes"]["get"] =
       op("Keyframes whose bounds meet a box", {map, bbox, bbox_wgs84, session_q},
          {{"200", reply("keyframes", {{"type", "object"}, {"properties", {{"keyframes", {{"type", "array"}, {"items", ref("Keyframe")}}}, {"count", {{"type", "integer"}}}}}})}},

@@ -123,6 +123,14 @@ TrajectoryFormat trajectory_format(const Exchange& ex) {
   return parse_trajectory_format(ex.query("format").value_or("kitti"));
 }
 
+// ?version=N: one session's earlier trajectory (each session has its own versions).
+std::optional<std::uint64_t> trajectory_version(const Exchange& ex, bool one_session) {
+  const auto text = ex.query("version");
+  if (!text) return std::nullopt;
+  if (!one_session) throw bad_request("version names a version of one session's trajectory: give the session too");
+  return parse_count(*text, "version");
+}
+
 }  // namespace
 
 void bind_query_routes(Router& router, MapService& service) {
@@ -131,10 +139,18 @@ void bind_query_routes(Router& router, MapService& service) {
   const std::string session = map + "/sessions/{session}";
 
   router.add("GET", session + "/trajectory", Access::kRead, [&service](Exchange& ex) {
-    reply_download(ex.res, service.trajectory(ex.param("map"), ex.param("session"), trajectory_format(ex)));
+    reply_download(ex.res, service.trajectory(ex.param("map"), ex.param("session"), trajectory_format(ex),
+                                              trajectory_version(ex, true)));
   });
   router.add("GET", map + "/trajectory", Access::kRead, [&service](Exchange& ex) {
-    reply_download(ex.res, service.trajectory(ex.param("map"), ex.query("session"), trajectory_format(ex)));
+    const auto session = ex.query("session");
+    reply_download(ex.res, service.trajectory(ex.param("map"), session, trajectory_format(ex),
+                                              trajectory_version(ex, session.has_value())));
+  });
+  router.add("GET", map + "/optimizations", Access::kRead, [&service](Exchange& ex) {
+    nlohmann::json list = nlohmann::json::array();
+    for (const auto& o : service.map_optimizations(ex.param("map"))) list.push_back(to_json(o));
+    reply_json(ex.res, 200, {{"optimizations", list}, {"count", list.size()}});
   });
   router.add("GET", map + "/keyframes", Access::kRead, [&service](Exchange& ex) {
     nlohmann::json list = nlohmann::json::array();

@@ -42,12 +42,15 @@ class MapService {
   // No more uploads: the session goes to processing; its map is built once every scan is processed.
   virtual SessionStatus finish(const std::string& map, const std::string& session, const FinishRequest& request) = 0;
 
-  // Every scan's pose (a session's, or every session of the map in turn) as a file of `format`.
+  // Every scan's pose (a session's, or every session of the map in turn) as a file of `format`: the latest version
+  // of each trajectory, or a session's `version` (not_found beyond its latest).
   virtual Download trajectory(const std::string& map, const std::optional<std::string>& session,
-                              TrajectoryFormat format) = 0;
+                              TrajectoryFormat format, std::optional<std::uint64_t> version = {}) = 0;
   virtual std::vector<KeyframeView> region_keyframes(const std::string& map, const RegionQuery& query) = 0;
   virtual RegionPoints region_points(const std::string& map, const RegionQuery& query) = 0;
   virtual Download export_map(const std::string& map, const ExportRequest& request) = 0;
+  // The map's map-level optimisations, in request order.
+  virtual std::vector<MapOptimizationView> map_optimizations(const std::string& map) = 0;
   // Loop closures of every session of the map (or of `session`).
   virtual std::vector<LoopView> loops(const std::string& map, const std::optional<std::string>& session) = 0;
 

@@ -77,6 +77,8 @@ struct SessionStatus {
   std::uint64_t ground_truth = 0;  // truth poses stored for the session (0: none)
   std::uint64_t cross_session_loops = 0;  // loops to keyframes of the map's earlier sessions (counted in loops too)
   std::optional<SessionPlacementView> placement;
+  // Its trajectory's version: 0 as mapped, +1 each time a map-level optimisation refined it (GET …/trajectory?version=).
+  std::uint64_t trajectory_version = 0;
   double scans_per_s = 0;  // processing rate (0 when no worker holds the session)
   std::string error;
   double created_at = 0, updated_at = 0;
@@ -155,6 +157,18 @@ struct LoopView {
   std::uint64_t from = 0, to = 0, from_scan = 0, to_scan = 0;
   Eigen::Vector3d from_position = Eigen::Vector3d::Zero(), to_position = Eigen::Vector3d::Zero();
   std::optional<double> fitness;  // registration fitness (m²)
+};
+
+// A map-level optimisation (GET /v1/maps/{map}/optimizations): a session joined the map and the sessions around it
+// were optimised with it (storage/map_optimizer.hpp).
+struct MapOptimizationView {
+  std::int64_t id = 0, session_id = 0;  // the joining session
+  std::string session;
+  std::string state;  // pending | done | failed | skipped
+  std::uint64_t sessions = 0, free_keyframes = 0, fixed_keyframes = 0, edges = 0, iterations = 0;
+  double ms = 0, max_shift_m = 0, requested_at = 0;
+  std::optional<double> finished_at;
+  std::string error;
 };
 
 // A session's trajectory against its ground truth (docs/api.md): core/eval's evaluation and what a

@@ -121,6 +121,7 @@ nlohmann::json to_json(const SessionStatus& s) {
           {"ground_truth", s.ground_truth},
           {"cross_session_loops", s.cross_session_loops},
           {"placement", s.placement ? to_json(*s.placement) : nlohmann::json()},
+          {"trajectory_version", s.trajectory_version},
           {"scans_per_s", s.scans_per_s},
           {"error", s.error},
           {"created_at", s.created_at},
@@ -146,6 +147,7 @@ SessionStatus session_status_from_json(const nlohmann::json& j) {
   s.imu_samples = jf::optional_count(j, "imu_samples", what).value_or(0);
   s.ground_truth = jf::optional_count(j, "ground_truth", what).value_or(0);
   s.cross_session_loops = jf::optional_count(j, "cross_session_loops", what).value_or(0);
+  s.trajectory_version = jf::optional_count(j, "trajectory_version", what).value_or(0);
   if (j.contains("placement") && !j["placement"].is_null()) {
     const nlohmann::json& p = j["placement"];
     const std::string pw = what + ".placement";
@@ -335,6 +337,23 @@ nlohmann::json to_json(const RegionPoints& p) {
 
 nlohmann::json to_json(const Health& h) {
   return {{"status", h.status}, {"version", h.version}, {"uptime_s", h.uptime_s}, {"store", h.store}, {"scan_types", h.scan_types}};
+}
+
+nlohmann::json to_json(const MapOptimizationView& o) {
+  return {{"id", o.id},
+          {"session_id", o.session_id},
+          {"session", o.session},
+          {"state", o.state},
+          {"sessions", o.sessions},
+          {"free_keyframes", o.free_keyframes},
+          {"fixed_keyframes", o.fixed_keyframes},
+          {"edges", o.edges},
+          {"iterations", o.iterations},
+          {"ms", o.ms},
+          {"max_shift_m", o.max_shift_m},
+          {"requested_at", o.requested_at},
+          {"finished_at", optional_json(o.finished_at)},
+          {"error", o.error}};
 }
 
 nlohmann::json to_json(const LoopView& l) {

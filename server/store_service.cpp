@@ -111,6 +111,7 @@ api::SessionStatus StoreService::status_of(const storage::SessionInfo& s, const 
   st.updated_at = s.updated_at;
   if (const auto p = workers_.progress(s.id)) st.scans_per_s = p->scans_per_s;
   st.cross_session_loops = s.cross_session_loops;
+  st.trajectory_version = s.trajectory_version;
   if (const auto p = answer_errors([&] { return store_.get_placement(s.id); })) {
     api::SessionPlacementView v;
     v.method = std::string(storage::to_string(p->method));

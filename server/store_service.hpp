@@ -48,7 +48,8 @@ class StoreService : public api::MapService {
   api::SessionStatus finish(const std::string& map, const std::string& session, const api::FinishRequest& request) override;
 
   api::Download trajectory(const std::string& map, const std::optional<std::string>& session,
-                           api::TrajectoryFormat format) override;
+                           api::TrajectoryFormat format, std::optional<std::uint64_t> version = {}) override;
+  std::vector<api::MapOptimizationView> map_optimizations(const std::string& map) override;
   std::vector<api::KeyframeView> region_keyframes(const std::string& map, const api::RegionQuery& query) override;
   api::RegionPoints region_points(const std::string& map, const api::RegionQuery& query) override;
   api::Download export_map(const std::string& map, const api::ExportRequest& request) override;

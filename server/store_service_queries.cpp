@@ -1,3 +1,4 @@
+#include <map>
 #include <nlohmann/json.hpp>
 
 #include "api/errors.hpp"
@@ -23,7 +24,7 @@ api::EnuBox to_api(const storage::BBox& b) { return {b.min, b.max}; }
 }  // namespace
 
 api::Download StoreService::trajectory(const std::string& map, const std::optional<std::string>& session,
-                                       api::TrajectoryFormat format) {
+                                       api::TrajectoryFormat format, std::optional<std::uint64_t> version) {
   const auto m = resolve_map(map);
   std::vector<storage::SessionInfo> sessions;
   if (session) sessions.push_back(resolve_session(m, *session));
@@ -31,7 +32,8 @@ api::Download StoreService::trajectory(const std::string& map, const std::option
   return answer_errors([&] {
     const ScratchDir scratch(options_.scratch_dir);
     api::Download d;
-    const std::string stem = session ? m.name + "_" + sessions.front().name : m.name;
+    std::string stem = session ? m.name + "_" + sessions.front().name : m.name;
+    if (version) stem += "_v" + std::to_string(*version);
     if (format == api::TrajectoryFormat::kGeoJson) {
       if (!m.origin) throw api::conflict("map '" + m.name + "' has no geodetic origin (no GPS fix yet): no GeoJSON");
       const EnuFrame frame(*m.origin);
@@ -39,7 +41,7 @@ api::Download StoreService::trajectory(const std::string& map, const std::option
       nlohmann::json features = nlohmann::json::array();
       for (const auto& s : sessions) {
         std::vector<Eigen::Isometry3d> poses;
-        for (const auto& f : store_.optimized_frame_poses(s.id)) poses.push_back(f.pose);
+        for (const auto& f : store_.optimized_frame_poses(s.id, version)) poses.push_back(f.pose);
         write_trajectory_geojson(scratch / "trajectory.geojson", poses, frame);
         auto doc = nlohmann::json::parse(read_file_bytes(scratch / "trajectory.geojson"));
         for (auto& feature : doc["features"]) {
@@ -55,7 +57,7 @@ api::Download StoreService::trajectory(const std::string& map, const std::option
     }
     Trajectory all;
     for (const auto& s : sessions)
-      for (const auto& f : store_.optimized_frame_poses(s.id)) {
+      for (const auto& f : store_.optimized_frame_poses(s.id, version)) {
         all.stamps.push_back(f.stamp);
         all.poses.push_back(f.pose);
       }
@@ -67,6 +69,34 @@ api::Download StoreService::trajectory(const std::string& map, const std::option
     d.body = read_file_bytes(file);
     d.headers["X-Artslam-Poses"] = std::to_string(all.size());
     return d;
+  });
+}
+
+std::vector<api::MapOptimizationView> StoreService::map_optimizations(const std::string& map) {
+  const auto m = resolve_map(map);
+  return answer_errors([&] {
+    std::map<storage::SessionId, std::string> names;
+    for (const auto& s : store_.list_sessions(m.id)) names[s.id] = s.name;
+    std::vector<api::MapOptimizationView> out;
+    for (const auto& o : store_.map_optimizations(m.id)) {
+      api::MapOptimizationView v;
+      v.id = o.id;
+      v.session_id = o.session;
+      v.session = names[o.session];
+      v.state = std::string(storage::to_string(o.state));
+      v.sessions = o.sessions;
+      v.free_keyframes = o.free_keyframes;
+      v.fixed_keyframes = o.fixed_keyframes;
+      v.edges = o.edges;
+      v.iterations = static_cast<std::uint64_t>(o.iterations);
+      v.ms = o.ms;
+      v.max_shift_m = o.max_shift;
+      v.requested_at = o.requested_at;
+      v.finished_at = o.finished_at;
+      v.error = o.error;
+      out.push_back(std::move(v));
+    }
+    return out;
   });
 }
 

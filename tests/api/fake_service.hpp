@@ -25,6 +25,7 @@ class FakeService : public api::MapService {
   api::RegionQuery last_query;
   api::ExportRequest last_export;
   std::optional<std::string> last_loops_session;
+  std::optional<std::uint64_t> last_trajectory_version;
   std::map<std::pair<std::string, std::string>, Trajectory> truths;
 
   api::MapView create_map(const api::CreateMapRequest& r) override {
@@ -152,10 +153,11 @@ class FakeService : public api::MapService {
     return s;
   }
   api::Download trajectory(const std::string& map, const std::optional<std::string>& session,
-                           api::TrajectoryFormat format) override {
+                           api::TrajectoryFormat format, std::optional<std::uint64_t> version = {}) override {
     std::lock_guard lock(mutex);
     find_map(map);
     if (session) find_session(map, *session);
+    last_trajectory_version = version;
     return {"text/plain", "trajectory." + std::string(api::to_string(format)), "1 0 0 0 0 1 0 0 0 0 1 0\n", {}, nullptr};
   }
   std::vector<api::KeyframeView> region_keyframes(const std::string& map, const api::RegionQuery& q) override {
@@ -184,6 +186,19 @@ class FakeService : public api::MapService {
     find_map(map);
     last_export = r;
     return {"application/octet-stream", "map." + r.format, "bytes", {{"X-Test", "1"}}, nullptr};
+  }
+  std::vector<api::MapOptimizationView> map_optimizations(const std::string& map) override {
+    std::lock_guard lock(mutex);
+    find_map(map);
+    api::MapOptimizationView o;
+    o.id = 4;
+    o.session_id = 2;
+    o.session = "b";
+    o.state = "done";
+    o.sessions = 2;
+    o.free_keyframes = 80;
+    o.max_shift_m = 0.01;
+    return {o};
   }
   std::vector<api::LoopView> loops(const std::string& map, const std::optional<std::string>& session) override {
     std::lock_guard lock(mutex);

@@ -96,6 +96,34 @@ TEST_F(ViewerRoutes, LoopsOfAMapOrOfASessionWithPositionsAndFitness) {
   EXPECT_EQ(body_of(c.Get("/v1/maps/town/loops"), 401)["error"], "unauthorized");
 }
 
+// Issue 17: the map-level optimisations of a map, and a session's earlier trajectory by its version.
+TEST_F(ViewerRoutes, MapOptimizationsAndEarlierTrajectoryVersions) {
+  auto c = harness.raw();
+  const auto h = bearer(kReader);
+  const auto list = body_of(c.Get("/v1/maps/town/optimizations", h), 200);
+  EXPECT_EQ(list["count"], 1);
+  const auto& o = list["optimizations"][0];
+  EXPECT_EQ(o["id"], 4);
+  EXPECT_EQ(o["session"], "b");
+  EXPECT_EQ(o["state"], "done");
+  EXPECT_EQ(o["free_keyframes"], 80);
+  EXPECT_EQ(o["max_shift_m"], 0.01);
+  EXPECT_TRUE(o["finished_at"].is_null());
+  EXPECT_EQ(body_of(c.Get("/v1/maps/nowhere/optimizations", h), 404)["error"], "not_found");
+
+  const auto got = c.Get(session + "/trajectory?version=2", h);
+  ASSERT_TRUE(got);
+  EXPECT_EQ(got->status, 200);
+  EXPECT_EQ(service.last_trajectory_version, 2u);
+  ASSERT_TRUE(c.Get(session + "/trajectory", h));
+  EXPECT_FALSE(service.last_trajectory_version);
+  ASSERT_TRUE(c.Get("/v1/maps/town/trajectory?session=drive1&version=0", h));
+  EXPECT_EQ(service.last_trajectory_version, 0u);
+  const auto bad = body_of(c.Get("/v1/maps/town/trajectory?version=1", h), 400);
+  EXPECT_NE(bad["detail"].get<std::string>().find("session"), std::string::npos) << bad.dump();
+  EXPECT_EQ(body_of(c.Get(session + "/trajectory?version=x", h), 400)["error"], "bad_request");
+}
+
 TEST_F(ViewerRoutes, GroundTruthIsKittiTextMadeRelativeToItsFirstPose) {
   auto c = harness.raw();
   const auto h = bearer(kWriter);
