@@ -299,6 +299,20 @@ try {
     `the second session is placed in the first's map (${JSON.stringify(other?.placement)}, ${other?.cross_session_loops} loops across)`);
   const across = (await api(`/v1/maps/${mapId}/loops?session=${other.id}`)).loops.filter((l) => l.from_session_id === session.id);
   check(across.length === other.cross_session_loops, `the map's loops list those across sessions (${across.length})`);
+  // Its joining asked for a map-level optimisation, run by the server's workers: the first session is refined as a new
+  // version of its trajectory, the version it was mapped with still downloadable.
+  const optimizations = await until('the map-level optimisation', async () => {
+    const o = (await api(`/v1/maps/${mapId}/optimizations`)).optimizations;
+    return o.length > 0 && o.every((x) => x.state !== 'pending') ? o : null;
+  }, 60_000, 250).catch(() => null);
+  check(optimizations?.[0]?.state === 'done' && optimizations[0].session_id === other.id && optimizations[0].sessions === 2,
+    `the second session's joining refined the map (${JSON.stringify(optimizations?.[0])})`);
+  const refined = await api(`/v1/maps/${mapId}/sessions/${session.id}`);
+  const v0 = await fetch(url + `/v1/maps/${mapId}/sessions/${session.id}/trajectory?version=0`,
+                         { headers: { Authorization: `Bearer ${token}` } });
+  const v0lines = v0.status === 200 ? (await v0.text()).trim().split('\n').length : 0;
+  check(refined.trajectory_version >= 1 && v0lines === refined.scans_processed,
+    `the first session is at trajectory version ${refined.trajectory_version}; version 0 has ${v0lines} poses`);
   answer = '{loop: {enabled: false}}';
   await page.click(sessionButton(other.id, 'reprocess'));
   check(dialogs.at(-1)?.type === 'prompt' && dialogs.at(-1).message.includes('drive2'), 'reprocess asks first, naming the session');

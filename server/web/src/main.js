@@ -105,6 +105,7 @@ function renderSessions() {
     if (s.placement?.method === 'lidar') parts.push(`placed at keyframe ${s.placement.keyframe_id} (fitness ${s.placement.fitness.toFixed(3)} m²)`);
     else if (s.placement) parts.push(`map frame by ${s.placement.method}`);
     else if (s.state === 'done') parts.push('own frame (not placed)');
+    if (s.trajectory_version) parts.push(`refined by the map graph (trajectory v${s.trajectory_version})`);
     if (s.gps_fixes) parts.push(`${s.gps_fixes} GPS fixes`);
     if (s.ground_truth) parts.push('ground truth');
     if (s.error) parts.push(`error: ${s.error}`);
@@ -168,7 +169,8 @@ async function pollSessions() {
 }
 
 // What the sessions say of the map's content: when it changes, the 3D content is fetched again.
-const mapSignature = () => state.sessions.map((s) => `${s.id}:${s.state}:${s.keyframes}:${s.loops}:${s.scans_processed}`).join('|');
+// A map-level optimisation moves done sessions too: their trajectory version is part of it.
+const mapSignature = () => state.sessions.map((s) => `${s.id}:${s.state}:${s.keyframes}:${s.loops}:${s.scans_processed}:${s.trajectory_version ?? 0}`).join('|');
 
 function live() { return state.sessions.some((s) => s.state === 'receiving' || s.state === 'processing'); }
 

@@ -53,8 +53,10 @@ export class Overlays {
   async load(map, sessions, keyframes, only = null) {
     const shown = only ? sessions.filter((s) => s.id === only) : sessions;
     const lines = await Promise.all(shown.map(async (s) => {
-      // A session's poses change only while it is processed: its trajectory is fetched again only then.
-      const key = `${map}/${s.id}`, signature = `${s.state}:${s.scans_processed}:${s.keyframes}:${s.loops}`;
+      // A session's poses change while it is processed and when a map-level optimisation refines it (a new
+      // trajectory version): its trajectory is fetched again only then.
+      const key = `${map}/${s.id}`;
+      const signature = `${s.state}:${s.scans_processed}:${s.keyframes}:${s.loops}:${s.trajectory_version ?? 0}`;
       const cached = this.trajectoryCache.get(key);
       if (cached && cached.signature === signature) return { s, positions: cached.positions };
       let positions;
