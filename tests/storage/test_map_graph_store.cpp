@@ -2,6 +2,7 @@
 // applied as new trajectory versions with the earlier ones kept, on both engines.
 #include <gtest/gtest.h>
 
+#include "storage/copy_store.hpp"
 #include "storage/map_optimizer.hpp"
 #include "store_helpers.hpp"
 
@@ -140,6 +141,25 @@ TEST_P(MapGraphStore, AJoiningSessionRefinesTheMapAsANewVersionAndTheOldOneStays
   // a holds the frame: every version has its keyframes where they were (to the solver's rounding).
   for (std::uint64_t v = 0; v <= 2; ++v)
     EXPECT_LT((store.keyframe_poses(a, v)[3].pose.matrix() - a0[3].pose.matrix()).norm(), 1e-6) << "version " << v;
+
+  // A copy (to the other engine) has the map as it is now, the latest versions, and nothing to run again.
+  {
+    artslam::test::EngineStore other(GetParam() == artslam::test::Engine::kSqlite ? artslam::test::Engine::kPostgres
+                                                                                   : artslam::test::Engine::kSqlite);
+    const CopyReport report = copy_store(store, other.store);
+    EXPECT_EQ(report.pending_map_optimizations, 0u);
+    EXPECT_EQ(report.earlier_versions, 2u + 2u + 1u);
+    const MapId copied = other.store.find_map("town")->id;
+    EXPECT_TRUE(other.store.runnable_map_optimizations(copied).empty());
+    const auto sessions = other.store.list_sessions(copied);
+    ASSERT_EQ(sessions.size(), 3u);
+    const std::vector<SessionId> originals{a, b, c};
+    for (std::size_t i = 0; i < 3; ++i) {
+      const auto want = store.keyframe_poses(originals[i]), got = other.store.keyframe_poses(sessions[i].id);
+      ASSERT_EQ(got.size(), want.size());
+      for (std::size_t k = 0; k < got.size(); ++k) EXPECT_EQ(got[k].pose.matrix(), want[k].pose.matrix());
+    }
+  }
 
   // A localisation-only session with loops to the map asks for nothing: it does not change the map.
   const SessionId loc = drive(store, map, "loc", n, 3.5, 0.2, true);
