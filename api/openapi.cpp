@@ -129,7 +129,7 @@ json schemas() {
                            {"properties", {{"id", integer}, {"session_id", integer}, {"session", string},
                                            {"state", {{"type", "string"}, {"enum", {"pending", "done", "failed", "skipped"}}}},
                                            {"sessions", integer}, {"free_keyframes", integer}, {"fixed_keyframes", integer},
-                                           {"edges", integer}, {"iterations", integer}, {"ms", number},
+                                           {"edges", integer}, {"iterations", integer}, {"links", integer}, {"ms", number},
                                            {"max_shift_m", number}, {"requested_at", number},
                                            {"finished_at", {{"type", "number"}, {"nullable", true}}}, {"error", string}}}}},
       {"MapOptimizations", {{"type", "object"},

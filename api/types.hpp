@@ -166,6 +166,7 @@ struct MapOptimizationView {
   std::string session;
   std::string state;  // pending | done | failed | skipped
   std::uint64_t sessions = 0, free_keyframes = 0, fixed_keyframes = 0, edges = 0, iterations = 0;
+  std::uint64_t links = 0;  // loops it found to sessions mapped at the same time as the joining one
   double ms = 0, max_shift_m = 0, requested_at = 0;
   std::optional<double> finished_at;
   std::string error;

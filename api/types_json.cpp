@@ -349,6 +349,7 @@ nlohmann::json to_json(const MapOptimizationView& o) {
           {"fixed_keyframes", o.fixed_keyframes},
           {"edges", o.edges},
           {"iterations", o.iterations},
+          {"links", o.links},
           {"ms", o.ms},
           {"max_shift_m", o.max_shift_m},
           {"requested_at", o.requested_at},

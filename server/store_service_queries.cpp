@@ -89,6 +89,7 @@ std::vector<api::MapOptimizationView> StoreService::map_optimizations(const std:
       v.fixed_keyframes = o.fixed_keyframes;
       v.edges = o.edges;
       v.iterations = static_cast<std::uint64_t>(o.iterations);
+      v.links = o.links;
       v.ms = o.ms;
       v.max_shift_m = o.max_shift;
       v.requested_at = o.requested_at;

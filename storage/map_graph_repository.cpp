@@ -16,7 +16,7 @@ namespace {
 
 constexpr std::string_view kSelect =
     "SELECT id, map_id, session_id, state, requested_at, finished_at, sessions, free_keyframes, fixed_keyframes, "
-    "edges, iterations, initial_cost, final_cost, ms, max_shift, error FROM map_optimizations ";
+    "edges, iterations, initial_cost, final_cost, ms, max_shift, error, links FROM map_optimizations ";
 
 MapOptimizationRecord read_optimization(const SqlStatement& q) {
   MapOptimizationRecord r;
@@ -38,6 +38,7 @@ MapOptimizationRecord read_optimization(const SqlStatement& q) {
   r.ms = real(13);
   r.max_shift = real(14);
   r.error = q.column_text(15);
+  r.links = count(16);
   return r;
 }
 
@@ -114,7 +115,7 @@ MapGraphInput select_map_graph(SqlConnection& db, MapId map) {
 }
 
 bool apply_map_optimization(SqlConnection& db, MapOptimizationId id, std::int64_t graph_version,
-                            const MapGraphResult& result) {
+                            const MapGraphResult& result, const std::vector<std::pair<SessionId, CrossSessionEdge>>& links) {
   auto rows = [&] {
     static const std::string sql = std::string(kSelect) + "WHERE id = ?";
     auto q = db.cached(sql);
@@ -128,6 +129,7 @@ bool apply_map_optimization(SqlConnection& db, MapOptimizationId id, std::int64_
     throw StoreError("map optimisation " + std::to_string(id) + ": the map's graph moved since it was read",
                      StoreErrc::kConflict);
 
+  for (const auto& [session, edge] : links) upsert_cross_edges(db, session, std::span<const CrossSessionEdge>(&edge, 1));
   std::map<SessionId, std::vector<KeyframePose>> by_session;
   for (const MapGraphPose& p : result.poses) by_session[p.session].push_back(KeyframePose{p.keyframe, p.pose});
   const double now = unix_now();
@@ -157,8 +159,8 @@ bool apply_map_optimization(SqlConnection& db, MapOptimizationId id, std::int64_
   }
   auto done = db.cached(
       "UPDATE map_optimizations SET state = 'done', finished_at = ?, sessions = ?, free_keyframes = ?, "
-      "fixed_keyframes = ?, edges = ?, iterations = ?, initial_cost = ?, final_cost = ?, ms = ?, max_shift = ? "
-      "WHERE id = ?");
+      "fixed_keyframes = ?, edges = ?, iterations = ?, initial_cost = ?, final_cost = ?, ms = ?, max_shift = ?, "
+      "links = ? WHERE id = ?");
   done->bind(1, now)
       .bind(2, static_cast<std::int64_t>(result.sessions))
       .bind(3, static_cast<std::int64_t>(result.free_keyframes))
@@ -169,7 +171,8 @@ bool apply_map_optimization(SqlConnection& db, MapOptimizationId id, std::int64_
       .bind(8, result.summary.final_cost)
       .bind(9, result.summary.ms)
       .bind(10, result.max_shift)
-      .bind(11, id);
+      .bind(11, static_cast<std::int64_t>(links.size()))
+      .bind(12, id);
   done->run();
   auto bump = db.cached("UPDATE maps SET graph_version = graph_version + 1 WHERE id = ?");
   bump->bind(1, row.map);

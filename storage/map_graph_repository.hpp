@@ -27,8 +27,10 @@ MapGraphInput select_map_graph(SqlConnection& db, MapId map);
 // trajectory_versions), the spatial index following. false, changing nothing, when it is no longer pending
 // (another process applied it); StoreError kConflict when the map's graph version is no longer `graph_version`
 // (another optimisation moved the map since it was read: solve again).
+// `links`: loops it found between sessions mapped at the same time (session, edge), stored with it.
 bool apply_map_optimization(SqlConnection& db, MapOptimizationId id, std::int64_t graph_version,
-                            const MapGraphResult& result);
+                            const MapGraphResult& result,
+                            const std::vector<std::pair<SessionId, CrossSessionEdge>>& links = {});
 // Ends a pending optimisation as failed or skipped, with why.
 void close_map_optimization(SqlConnection& db, MapOptimizationId id, MapOptimizationState state, const std::string& why);
 

@@ -164,7 +164,9 @@ class MapStore {
   virtual MapGraphInput map_graph(MapId map) const = 0;
   // One transaction: false when `id` is no longer pending (applied by another process); kConflict when the map's
   // graph moved since `graph_version` was read (solve again).
-  virtual bool apply_map_optimization(MapOptimizationId id, std::int64_t graph_version, const MapGraphResult& result) = 0;
+  // `links`: loops between sessions mapped at the same time it found (stored as the first's cross-session edges).
+  virtual bool apply_map_optimization(MapOptimizationId id, std::int64_t graph_version, const MapGraphResult& result,
+                                      const std::vector<std::pair<SessionId, CrossSessionEdge>>& links = {}) = 0;
   virtual void close_map_optimization(MapOptimizationId id, MapOptimizationState state, const std::string& why) = 0;
   // The versions after the first of a session's trajectory, ascending (SessionInfo::trajectory_version is the latest).
   virtual std::vector<TrajectoryVersion> trajectory_versions(SessionId session) const = 0;

@@ -251,6 +251,7 @@ CREATE TABLE map_optimizations (
   finished_at DOUBLE PRECISION,
   sessions BIGINT, free_keyframes BIGINT, fixed_keyframes BIGINT, edges BIGINT, iterations BIGINT,
   initial_cost DOUBLE PRECISION, final_cost DOUBLE PRECISION, ms DOUBLE PRECISION, max_shift DOUBLE PRECISION,
+  links BIGINT,
   error TEXT NOT NULL DEFAULT ''
 );
 CREATE INDEX map_optimizations_by_map ON map_optimizations(map_id, id);

@@ -189,6 +189,7 @@ struct MapOptimizationRecord {
   std::size_t sessions = 0, free_keyframes = 0, fixed_keyframes = 0, edges = 0;
   int iterations = 0;
   double initial_cost = 0, final_cost = 0, ms = 0, max_shift = 0;
+  std::size_t links = 0;  // loops it found to sessions mapped at the same time as the joining one
   std::string error;  // failed, skipped: why
 };
 

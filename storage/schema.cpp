@@ -259,6 +259,7 @@ CREATE TABLE map_optimizations (
   finished_at REAL,
   sessions INTEGER, free_keyframes INTEGER, fixed_keyframes INTEGER, edges INTEGER, iterations INTEGER,
   initial_cost REAL, final_cost REAL, ms REAL, max_shift REAL,
+  links INTEGER,  -- loops it found to sessions mapped at the same time as the joining one
   error TEXT NOT NULL DEFAULT ''
 );
 CREATE INDEX map_optimizations_by_map ON map_optimizations(map_id, id);

@@ -487,10 +487,11 @@ MapGraphInput SqlMapStore::map_graph(MapId map) const {
   return select_map_graph(r.db(), map);
 }
 
-bool SqlMapStore::apply_map_optimization(MapOptimizationId id, std::int64_t graph_version, const MapGraphResult& result) {
+bool SqlMapStore::apply_map_optimization(MapOptimizationId id, std::int64_t graph_version, const MapGraphResult& result,
+                                         const std::vector<std::pair<SessionId, CrossSessionEdge>>& links) {
   auto w = pool_.writer();
   Transaction tx(w.db());
-  const bool applied = storage::apply_map_optimization(w.db(), id, graph_version, result);
+  const bool applied = storage::apply_map_optimization(w.db(), id, graph_version, result, links);
   tx.commit();
   return applied;
 }

@@ -68,7 +68,8 @@ class SqlMapStore : public MapStore {
   std::optional<MapOptimizationId> request_map_optimization(SessionId session) override;
   std::vector<MapOptimizationRecord> runnable_map_optimizations(std::optional<MapId> map = {}) const override;
   MapGraphInput map_graph(MapId map) const override;
-  bool apply_map_optimization(MapOptimizationId id, std::int64_t graph_version, const MapGraphResult& result) override;
+  bool apply_map_optimization(MapOptimizationId id, std::int64_t graph_version, const MapGraphResult& result,
+                              const std::vector<std::pair<SessionId, CrossSessionEdge>>& links = {}) override;
   void close_map_optimization(MapOptimizationId id, MapOptimizationState state, const std::string& why) override;
   std::vector<TrajectoryVersion> trajectory_versions(SessionId session) const override;
   std::vector<KeyframePose> keyframe_poses(SessionId session, std::optional<std::uint64_t> version = {}) const override;

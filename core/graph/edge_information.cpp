@@ -25,4 +25,12 @@ Matrix6d diagonal_information(double rotation_stddev, double translation_stddev)
   return info;
 }
 
+EdgeNoise odometry_noise(const GraphConfig& g) {
+  return {g.odometry_noise_scale, g.odometry_min_stddev_rotation, g.odometry_min_stddev_translation};
+}
+
+EdgeNoise loop_noise(const GraphConfig& g) {
+  return {g.loop_noise_scale, g.loop_min_stddev_rotation, g.loop_min_stddev_translation};
+}
+
 }  // namespace artslam

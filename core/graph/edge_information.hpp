@@ -1,4 +1,5 @@
 #pragma once
+#include "core/config/slam_config.hpp"
 #include "core/types/keyframe.hpp"
 
 namespace artslam {
@@ -16,6 +17,10 @@ struct EdgeNoise {
 
 // The edge's information from a metric one, under `noise`.
 Matrix6d edge_information(const Matrix6d& metric, const EdgeNoise& noise);
+
+// The noise models of the graph's registration-derived edges, from the config.
+EdgeNoise odometry_noise(const GraphConfig& g);
+EdgeNoise loop_noise(const GraphConfig& g);
 
 // A diagonal information from standard deviations: the weight of an edge nothing measured.
 Matrix6d diagonal_information(double rotation_stddev, double translation_stddev);

@@ -37,12 +37,6 @@ void add_in_stamp_order(std::vector<T>& all, const std::vector<T>& samples, Keep
     std::inplace_merge(all.begin(), first_new, all.end(), by_stamp);
 }
 
-EdgeNoise odometry_noise(const GraphConfig& g) {
-  return {g.odometry_noise_scale, g.odometry_min_stddev_rotation, g.odometry_min_stddev_translation};
-}
-EdgeNoise loop_noise(const GraphConfig& g) {
-  return {g.loop_noise_scale, g.loop_min_stddev_rotation, g.loop_min_stddev_translation};
-}
 
 }  // namespace
 

@@ -143,19 +143,28 @@ TEST_F(MultiSessionSim, ThreeDrivesOfOneTownArePlacedInOneMapOfflineAndThroughTh
     EXPECT_LT(c.distance.median, 0.05) << "session " << s;
   }
 
-  // The same three drives uploaded into one map of a store, one after the other (the server's processor): each
-  // placed as the offline run placed it, the same cross-session loops, the same trajectory; what is stored says
-  // how each session is in the map frame. The store keeps keyframe clouds to its 1 mm quantum (and in Morton
-  // order), so the map a later session is placed in is the offline run's within that: fitness agrees to 1 %,
-  // the trajectory to millimetres (the first session, placed in nothing, to 1 mm as any resumed session).
+  // The same three drives uploaded into one map of a store (the server's processor). The first two one after the
+  // other: each placed as the offline run placed it, the same cross-session loops, the same trajectory; what is
+  // stored says how each session is in the map frame. The store keeps keyframe clouds to its 1 mm quantum (and in
+  // Morton order), so the map a later session is placed in is the offline run's within that: fitness agrees to
+  // 1 %, the trajectory to millimetres (the first session, placed in nothing, to 1 mm as any resumed session). The
+  // third starts while the second is being mapped: it is placed among the first alone, and the map-level
+  // optimisation links it to the second where they overlap (sessions mapped at the same time).
   {
     using namespace artslam::storage;
     SqliteMapStore store(dir_->path() / "town.db");
     const MapInfo map = store.create_map("town");
     std::vector<SessionId> ids;
+    SessionId third = 0;
     for (std::size_t s = 0; s < d.size(); ++s) {
-      const SessionId id = upload(store, map.id, "drive" + std::to_string(s), open_dataset(d[s].dir), false);
-      {
+      const SessionId id =
+          s == 2 ? third : upload(store, map.id, "drive" + std::to_string(s), open_dataset(d[s].dir), false);
+      if (s == 1) {
+        third = upload(store, map.id, "drive2", open_dataset(d[2].dir), false);
+        SessionProcessor p(store, third);
+        p.step(60);  // its first results record its priors: the first session alone
+      }
+      if (s != 2) {
         SessionProcessor p(store, id);
         p.step(60);  // then a new processor: a resume must join the same map
       }
@@ -165,10 +174,12 @@ TEST_F(MultiSessionSim, ThreeDrivesOfOneTownArePlacedInOneMapOfflineAndThroughTh
       p.finish();
       ids.push_back(id);
 
-      EXPECT_EQ(store.session_priors(id), std::vector<SessionId>(ids.begin(), ids.end() - 1));
+      EXPECT_EQ(store.session_priors(id),
+                s == 2 ? std::vector<SessionId>{ids[0]} : std::vector<SessionId>(ids.begin(), ids.end() - 1));
       const auto placement = store.get_placement(id);
       ASSERT_TRUE(placement) << "session " << s;
       EXPECT_EQ(placement->method, s == 0 ? PlacementMethod::kGps : PlacementMethod::kLidar);
+      if (s == 2) continue;  // placed in another map than the offline run's (the first session's alone)
       const OfflineRun& run = d[s].run;
       if (s > 0) {
         ASSERT_TRUE(run.placement);
@@ -186,6 +197,11 @@ TEST_F(MultiSessionSim, ThreeDrivesOfOneTownArePlacedInOneMapOfflineAndThroughTh
         worst = std::max(worst, (frames[i].pose.translation() - run.frames[i].pose.translation()).norm());
       EXPECT_LT(worst, s == 0 ? 1e-3 : 5e-3) << "metres, session " << s;
     }
+    const auto third_edges = store.get_cross_edges(ids[2]);
+    EXPECT_FALSE(third_edges.empty());
+    EXPECT_TRUE(std::none_of(third_edges.begin(), third_edges.end(),
+                             [&](const CrossSessionEdge& e) { return e.map_session == ids[1]; }))
+        << "mapped at the same time, the third session's back end never saw the second";
     // The map lists its cross-session loops with both ends.
     const auto loops = store.cross_session_loops(map.id);
     ASSERT_FALSE(loops.empty());
@@ -203,12 +219,20 @@ TEST_F(MultiSessionSim, ThreeDrivesOfOneTownArePlacedInOneMapOfflineAndThroughTh
     ASSERT_EQ(runnable.size(), 2u);
     EXPECT_EQ(runnable[0].session, ids[1]);
     EXPECT_EQ(runnable[1].session, ids[2]);
-    for (const auto& r : run_pending_map_optimizations(store, map.id)) {
+    const auto ran = run_pending_map_optimizations(store, map.id);
+    ASSERT_EQ(ran.size(), 2u);
+    // The second session's joining links it to the third (done, mapped at the same time); the third's finds them.
+    EXPECT_GE(ran[0].links, 2u);
+    EXPECT_EQ(ran[1].links, 0u);
+    std::size_t linked = 0;
+    for (const auto& e : store.get_cross_edges(ids[1])) linked += e.map_session == ids[2];
+    EXPECT_EQ(linked, ran[0].links);
+    for (const auto& r : ran) {
       EXPECT_EQ(r.state, MapOptimizationState::kDone) << r.error;
       EXPECT_GE(r.sessions, 2u);
-      std::printf("map optimisation %lld (session %lld joined): %zu sessions, %zu keyframes free, %zu held, %zu edges, "
-                  "%d iterations, %.1f ms, largest move %.4f m\n",
-                  static_cast<long long>(r.id), static_cast<long long>(r.session), r.sessions, r.free_keyframes,
+      std::printf("map optimisation %lld (session %lld joined): %zu sessions, %zu links to sessions mapped at the same "
+                  "time, %zu keyframes free, %zu held, %zu edges, %d iterations, %.1f ms, largest move %.4f m\n",
+                  static_cast<long long>(r.id), static_cast<long long>(r.session), r.sessions, r.links, r.free_keyframes,
                   r.fixed_keyframes, r.edges, r.iterations, r.ms, r.max_shift);
     }
     EXPECT_TRUE(store.runnable_map_optimizations(map.id).empty());
@@ -217,12 +241,15 @@ TEST_F(MultiSessionSim, ThreeDrivesOfOneTownArePlacedInOneMapOfflineAndThroughTh
       for (const auto& f : store.optimized_frame_poses(id, version)) t.stamps.push_back(f.stamp), t.poses.push_back(f.pose);
       return transform_trajectory(t, T);
     };
-    const auto cloud = [&](SessionId id) {
+    const auto cloud = [&](SessionId id, std::optional<std::uint64_t> version = std::nullopt) {
       PointCloud out;
+      const auto poses = store.keyframe_poses(id, version);
+      std::size_t i = 0;
       for (const auto& k : store.load_keyframes(id)) {
-        Eigen::Isometry3d pose = k.optimized;
+        const Eigen::Isometry3d& at = poses[i++].pose;
+        Eigen::Isometry3d pose = at;
         pose.linear() = T.rotation * pose.linear();
-        pose.translation() = T * k.optimized.translation();
+        pose.translation() = T * at.translation();
         const Eigen::Isometry3f Tf = pose.cast<float>();
         for (const auto& p : k.keyframe->cloud->points) out.points.push_back(Tf * p);
       }
@@ -276,6 +303,13 @@ TEST_F(MultiSessionSim, ThreeDrivesOfOneTownArePlacedInOneMapOfflineAndThroughTh
       EXPECT_LT(c.distance.median, 0.05) << "session " << s;
     }
     EXPECT_THROW(store.keyframe_poses(ids[0], store.get_session(ids[0]).trajectory_version + 1), StoreError);
+    // The two sessions mapped at the same time, on each other's surfaces before and after their links.
+    const ConsistencyResult pair0 = point_to_plane_consistency(cloud(ids[2], 0), cloud(ids[1], 0), 0.5, 10, 3);
+    const ConsistencyResult pair1 = point_to_plane_consistency(cloud(ids[2]), cloud(ids[1]), 0.5, 10, 3);
+    std::printf("session 2 against session 1 (mapped at the same time): point-to-plane median %.4f m before the map "
+                "graph, %.4f m after\n", pair0.distance.median, pair1.distance.median);
+    EXPECT_LT(pair1.distance.median, 0.05);
+    EXPECT_LE(pair1.distance.median, pair0.distance.median + 0.001);
 
     // A localisation-only drive (the third drive's route again, another day): located in the map, the map unchanged.
     std::vector<std::vector<KeyframeRecord>> before;

@@ -9,6 +9,7 @@
 
 #include "core/filter/prefilter.hpp"
 #include "core/loop/relocalizer.hpp"
+#include "core/loop/session_links.hpp"
 #include "core/util/geometry.hpp"
 #include "tools/sim/lidar_model.hpp"
 #include "tools/sim/simulate.hpp"
@@ -148,4 +149,38 @@ TEST(Relocalizer, AGpsEstimateFarFromTheMapFindsNothing) {
   const auto p = m.relocalizer->search(*m.drive.keyframes[3], m.drive.poses[3]);
   ASSERT_TRUE(p);
   EXPECT_LT((m.drive.poses[3].inverse() * p->pose).translation().norm(), 0.05);
+}
+
+// Two sessions mapped at the same time (core/loop/session_links.hpp): another route through the town, placed in the
+// map frame a few decimetres off (as a placement among common earlier sessions leaves it), is linked to the map's
+// keyframes where they overlap, each link at the true relative pose; placed metres off, it is linked nowhere.
+TEST(SessionLinks, LinksSessionsMappedAtTheSameTimeWhereTheyOverlap) {
+  MapFixture& m = map_of_town();
+  const Sampled other = sample(town_drive(9, 6, 33), 10, m.config);
+  auto map = std::make_shared<PriorMap>();
+  for (std::size_t i = 0; i < m.drive.keyframes.size(); ++i)
+    map->keyframes.push_back(MapKeyframe{1, i, 0.0, m.drive.poses[i], m.drive.keyframes[i]->cloud});
+  const auto session_at = [&](const Eigen::Vector3d& off, double yaw) {
+    std::vector<MapKeyframe> s;
+    for (std::size_t i = 0; i < other.keyframes.size(); ++i) {
+      Eigen::Isometry3d pose = other.poses[i];
+      pose.translation() += off;
+      pose.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix() * pose.linear();
+      s.push_back(MapKeyframe{2, i, 0.1 * static_cast<double>(i), pose, other.keyframes[i]->cloud});
+    }
+    return s;
+  };
+  const auto links = link_sessions(session_at({0.3, -0.2, 0.05}, 0.5 * M_PI / 180), map, m.config);
+  std::printf("%zu links between the two sessions\n", links.size());
+  ASSERT_GE(links.size(), 3u);
+  for (const auto& l : links) {
+    const Eigen::Isometry3d truth = m.drive.poses[l.map_keyframe].inverse() * other.poses[l.query];
+    const Eigen::Isometry3d error = truth.inverse() * l.relative;
+    EXPECT_LT(error.translation().norm(), 0.1) << "keyframe " << l.query;
+    EXPECT_LT(rotation_angle(error.linear()), 0.5 * M_PI / 180) << "keyframe " << l.query;
+  }
+  EXPECT_TRUE(link_sessions(session_at({4.0, 3.0, 0.0}, 0.0), map, m.config).empty());
+  SlamConfig off = m.config;
+  off.loop.relocalization.enabled = false;
+  EXPECT_TRUE(link_sessions(session_at({0.3, -0.2, 0.05}, 0.0), map, off).empty());
 }

@@ -71,7 +71,8 @@ void run_optimize(const OptimizeOptions& o) {
               << storage::to_string(r.state);
     if (r.state == storage::MapOptimizationState::kDone)
       std::cout << ", " << r.sessions << " sessions, " << r.free_keyframes << " keyframes optimised, "
-                << r.fixed_keyframes << " held, " << r.edges << " edges, " << r.iterations << " iterations, " << r.ms
+                << r.fixed_keyframes << " held, " << r.edges << " edges (" << r.links
+                << " new loops to sessions mapped at the same time), " << r.iterations << " iterations, " << r.ms
                 << " ms, largest move " << r.max_shift << " m";
     else
       std::cout << ": " << r.error;

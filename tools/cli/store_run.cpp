@@ -85,6 +85,7 @@ void write_store_outputs(const MapStore& store, SessionId session, const fs::pat
                                {"fixed_keyframes", o.fixed_keyframes},
                                {"edges", o.edges},
                                {"iterations", o.iterations},
+                               {"links", o.links},
                                {"ms", o.ms},
                                {"max_shift_m", o.max_shift},
                                {"error", o.error}});

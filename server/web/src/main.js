@@ -289,6 +289,7 @@ async function selectSession(id) {
 // Keyframes (their bounds tell the point tiles where points are), then points, trajectories and loops.
 // `fresh`: a new map or session filter (drop what is drawn); otherwise a live refresh.
 async function loadMapContent(fresh) {
+  if (!state.map) return;  // the map went (deleted here or elsewhere) while this was on its way
   const map = state.map.id;
   state.lastLoad = performance.now();
   state.loadedSignature = mapSignature();
