@@ -80,22 +80,22 @@ void copy_session(const MapStore& from, MapStore& to, const SessionInfo& s, MapI
     case SessionState::kFailed: to.transition(id, SessionState::kFailed, s.error); break;
   }
   to.restore_session_bookkeeping(id, s.scans_received, s.created_at, s.updated_at);
-  report.earlier_versions += s.trajectory_version;
 }
 
-// Going to done asked the copy for the map-level optimisations the source ran long ago: only those the source still
-// has pending stay.
-void mirror_pending(const MapStore& from, MapId source_map, MapStore& to, MapId map,
-                    const std::map<SessionId, SessionId>& ids, CopyReport& report) {
-  std::vector<SessionId> pending;
-  for (const auto& o : from.runnable_map_optimizations(source_map)) pending.push_back(ids.at(o.session));
-  for (const auto& o : to.runnable_map_optimizations(map)) {
-    if (std::find(pending.begin(), pending.end(), o.session) != pending.end()) {
-      ++report.pending_map_optimizations;
-      continue;
-    }
-    to.close_map_optimization(o.id, MapOptimizationState::kSkipped, "copied from " + from.location() + ", where it had run");
+// The map's history of map-level optimisations and the earlier versions of its trajectories, its session ids the
+// copy's (going to done asked the copy for optimisations the source ran long ago: the history replaces them).
+void copy_history(const MapStore& from, MapId source_map, MapStore& to, MapId map,
+                  const std::map<SessionId, SessionId>& ids, CopyReport& report) {
+  MapHistory h = from.map_history(source_map);
+  for (auto& o : h.optimizations) {
+    o.session = ids.at(o.session);
+    report.pending_map_optimizations += o.state == MapOptimizationState::kPending;
   }
+  for (auto& s : h.sessions) {
+    s.session = ids.at(s.session);
+    report.trajectory_versions += s.versions.size();
+  }
+  to.restore_map_history(map, h);
 }
 
 }  // namespace
@@ -128,7 +128,7 @@ CopyReport copy_store(const MapStore& from, MapStore& to, const std::function<vo
       ++report.sessions;
       left.erase(ready);
     }
-    mirror_pending(from, m.id, to, map, ids, report);
+    copy_history(from, m.id, to, map, ids, report);
   }
   return report;
 }

@@ -228,6 +228,77 @@ std::vector<KeyframePose> select_keyframe_poses(SqlConnection& db, SessionId ses
   return out;
 }
 
+MapHistory select_map_history(SqlConnection& db, MapId map) {
+  MapHistory h;
+  h.graph_version = map_graph_version(db, map);
+  h.optimizations = select_map_optimizations(db, map, std::nullopt);
+  for (const SessionInfo& s : select_sessions(db, map)) {
+    if (s.trajectory_version == 0) continue;
+    SessionHistory sh;
+    sh.session = s.id;
+    sh.trajectory_version = s.trajectory_version;
+    sh.versions = select_trajectory_versions(db, s.id);
+    auto q = db.cached("SELECT keyframe_id, version, optimized FROM trajectory_versions WHERE session_id = ? "
+                       "ORDER BY keyframe_id, version");
+    q->bind(1, s.id);
+    while (q->step())
+      sh.poses.push_back(KeyframeVersion{static_cast<std::uint64_t>(q->column_int(0)), static_cast<std::uint64_t>(q->column_int(1)),
+                                         pose_from_blob(q->column_blob_view(2), "trajectory version pose")});
+    h.sessions.push_back(std::move(sh));
+  }
+  return h;
+}
+
+void restore_map_history(SqlConnection& db, MapId map, const MapHistory& h) {
+  {
+    auto q = db.cached("DELETE FROM map_optimizations WHERE map_id = ?");
+    q->bind(1, map);
+    q->run();
+  }
+  std::map<MapOptimizationId, MapOptimizationId> ids;
+  for (const MapOptimizationRecord& o : h.optimizations) {
+    auto q = db.cached(
+        "INSERT INTO map_optimizations (map_id, session_id, state, requested_at, finished_at, sessions, free_keyframes, "
+        "fixed_keyframes, edges, iterations, initial_cost, final_cost, ms, max_shift, error, links) "
+        "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?) RETURNING id");
+    q->bind(1, map).bind(2, o.session).bind(3, to_string(o.state)).bind(4, o.requested_at);
+    if (o.finished_at) q->bind(5, *o.finished_at);
+    q->bind(6, static_cast<std::int64_t>(o.sessions)).bind(7, static_cast<std::int64_t>(o.free_keyframes));
+    q->bind(8, static_cast<std::int64_t>(o.fixed_keyframes)).bind(9, static_cast<std::int64_t>(o.edges));
+    q->bind(10, o.iterations).bind(11, o.initial_cost).bind(12, o.final_cost).bind(13, o.ms).bind(14, o.max_shift);
+    q->bind(15, o.error).bind(16, static_cast<std::int64_t>(o.links));
+    if (!q->step()) throw StoreError("map optimisation not restored", StoreErrc::kInvalid);
+    ids[o.id] = q->column_int(0);
+    q->run();
+  }
+  for (const SessionHistory& s : h.sessions) {
+    const SessionHead head = require_session_head(db, s.session);
+    if (head.map_id != map)
+      throw StoreError("session " + std::to_string(s.session) + " is not of map " + std::to_string(map), StoreErrc::kInvalid);
+    for (const TrajectoryVersion& v : s.versions) {
+      auto q = db.cached(
+          "INSERT INTO session_versions (session_id, version, optimization_id, created_at) VALUES (?, ?, ?, ?)");
+      q->bind(1, s.session).bind(2, static_cast<std::int64_t>(v.version));
+      if (v.optimization && ids.count(*v.optimization)) q->bind(3, ids.at(*v.optimization));
+      q->bind(4, v.created_at);
+      q->run();
+    }
+    for (const KeyframeVersion& k : s.poses) {
+      auto q = db.cached(
+          "INSERT INTO trajectory_versions (session_id, keyframe_id, version, optimized) VALUES (?, ?, ?, ?)");
+      q->bind(1, s.session).bind(2, static_cast<std::int64_t>(k.keyframe_id)).bind(3, static_cast<std::int64_t>(k.version));
+      q->bind_blob(4, pose_blob(k.pose));
+      q->run();
+    }
+    auto q = db.cached("UPDATE sessions SET trajectory_version = ? WHERE id = ?");
+    q->bind(1, static_cast<std::int64_t>(s.trajectory_version)).bind(2, s.session);
+    q->run();
+  }
+  auto q = db.cached("UPDATE maps SET graph_version = ? WHERE id = ?");
+  q->bind(1, h.graph_version).bind(2, map);
+  q->run();
+}
+
 void clear_trajectory_versions(SqlConnection& db, SessionId session) {
   for (const char* sql : {"DELETE FROM trajectory_versions WHERE session_id = ?", "DELETE FROM session_versions WHERE session_id = ?",
                           "UPDATE sessions SET trajectory_version = 0 WHERE id = ?"}) {

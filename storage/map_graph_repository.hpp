@@ -38,6 +38,9 @@ std::vector<TrajectoryVersion> select_trajectory_versions(SqlConnection& db, Ses
 // Every keyframe's map-frame pose in `version` of its session's trajectory (kNotFound beyond the latest).
 std::vector<KeyframePose> select_keyframe_poses(SqlConnection& db, SessionId session, std::uint64_t version);
 
+MapHistory select_map_history(SqlConnection& db, MapId map);
+void restore_map_history(SqlConnection& db, MapId map, const MapHistory& history);
+
 // A reprocess starts the trajectory over: earlier versions go, pending optimisations it asked for are skipped.
 void clear_trajectory_versions(SqlConnection& db, SessionId session);
 

@@ -170,6 +170,11 @@ class MapStore {
   virtual void close_map_optimization(MapOptimizationId id, MapOptimizationState state, const std::string& why) = 0;
   // The versions after the first of a session's trajectory, ascending (SessionInfo::trajectory_version is the latest).
   virtual std::vector<TrajectoryVersion> trajectory_versions(SessionId session) const = 0;
+  // The map's history (MapHistory), and its restoration into a copy of the map whose sessions have their latest
+  // poses already: the copy's own optimisation log is replaced by `history`'s (ids renumbered; session ids must be
+  // the copy's), so what ran in the source is not asked for again and what was pending still is.
+  virtual MapHistory map_history(MapId map) const = 0;
+  virtual void restore_map_history(MapId map, const MapHistory& history) = 0;
   // Every keyframe's optimised pose in `version` (latest when none), in id order.
   virtual std::vector<KeyframePose> keyframe_poses(SessionId session, std::optional<std::uint64_t> version = {}) const = 0;
 

@@ -200,6 +200,24 @@ struct TrajectoryVersion {
   double created_at = 0;
 };
 
+// A map's history of map-level optimisations, for a copy of the map (copy_store.hpp): its optimisations, and per
+// session its versions with the poses they replaced (a keyframe's pose in `version`: trajectory_versions).
+struct KeyframeVersion {
+  std::uint64_t keyframe_id = 0, version = 0;
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+};
+struct SessionHistory {
+  SessionId session = 0;
+  std::uint64_t trajectory_version = 0;
+  std::vector<TrajectoryVersion> versions;
+  std::vector<KeyframeVersion> poses;
+};
+struct MapHistory {
+  std::int64_t graph_version = 0;
+  std::vector<MapOptimizationRecord> optimizations;
+  std::vector<SessionHistory> sessions;  // those with a version after 0
+};
+
 // What a map-level optimisation reads, in one snapshot: the map's done sessions in its frame (not localisation-only)
 // with their keyframes, edges and configs, their loops across sessions, and the map's graph version (an
 // optimisation is applied only onto the version it read).

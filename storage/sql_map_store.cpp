@@ -510,6 +510,19 @@ std::vector<TrajectoryVersion> SqlMapStore::trajectory_versions(SessionId sessio
   return select_trajectory_versions(r.db(), session);
 }
 
+MapHistory SqlMapStore::map_history(MapId map) const {
+  auto r = pool_.reader();
+  ReadTransaction snapshot(r.db());
+  return select_map_history(r.db(), map);
+}
+
+void SqlMapStore::restore_map_history(MapId map, const MapHistory& history) {
+  auto w = pool_.writer();
+  Transaction tx(w.db());
+  storage::restore_map_history(w.db(), map, history);
+  tx.commit();
+}
+
 std::vector<KeyframePose> SqlMapStore::keyframe_poses(SessionId session, std::optional<std::uint64_t> version) const {
   auto r = pool_.reader();
   ReadTransaction snapshot(r.db());

@@ -72,6 +72,8 @@ class SqlMapStore : public MapStore {
                               const std::vector<std::pair<SessionId, CrossSessionEdge>>& links = {}) override;
   void close_map_optimization(MapOptimizationId id, MapOptimizationState state, const std::string& why) override;
   std::vector<TrajectoryVersion> trajectory_versions(SessionId session) const override;
+  MapHistory map_history(MapId map) const override;
+  void restore_map_history(MapId map, const MapHistory& history) override;
   std::vector<KeyframePose> keyframe_poses(SessionId session, std::optional<std::uint64_t> version = {}) const override;
   std::vector<KeyframeSummary> keyframes_in_box(MapId map, const BBox& box,
                                                 std::optional<SessionId> session = {}) const override;

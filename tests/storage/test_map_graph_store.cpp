@@ -148,16 +148,27 @@ TEST_P(MapGraphStore, AJoiningSessionRefinesTheMapAsANewVersionAndTheOldOneStays
                                                                                    : artslam::test::Engine::kSqlite);
     const CopyReport report = copy_store(store, other.store);
     EXPECT_EQ(report.pending_map_optimizations, 0u);
-    EXPECT_EQ(report.earlier_versions, 2u + 2u + 1u);
+    EXPECT_EQ(report.trajectory_versions, 2u + 2u + 1u);
     const MapId copied = other.store.find_map("town")->id;
     EXPECT_TRUE(other.store.runnable_map_optimizations(copied).empty());
+    const auto log = other.store.map_optimizations(copied), source_log = store.map_optimizations(map);
+    ASSERT_EQ(log.size(), source_log.size());
+    for (std::size_t i = 0; i < log.size(); ++i) {
+      EXPECT_EQ(log[i].state, source_log[i].state);
+      EXPECT_EQ(log[i].free_keyframes, source_log[i].free_keyframes);
+    }
     const auto sessions = other.store.list_sessions(copied);
     ASSERT_EQ(sessions.size(), 3u);
     const std::vector<SessionId> originals{a, b, c};
     for (std::size_t i = 0; i < 3; ++i) {
-      const auto want = store.keyframe_poses(originals[i]), got = other.store.keyframe_poses(sessions[i].id);
-      ASSERT_EQ(got.size(), want.size());
-      for (std::size_t k = 0; k < got.size(); ++k) EXPECT_EQ(got[k].pose.matrix(), want[k].pose.matrix());
+      const std::uint64_t latest = store.get_session(originals[i]).trajectory_version;
+      EXPECT_EQ(sessions[i].trajectory_version, latest);
+      EXPECT_EQ(other.store.trajectory_versions(sessions[i].id).size(), store.trajectory_versions(originals[i]).size());
+      for (std::uint64_t v = 0; v <= latest; ++v) {  // every version, bit for bit
+        const auto want = store.keyframe_poses(originals[i], v), got = other.store.keyframe_poses(sessions[i].id, v);
+        ASSERT_EQ(got.size(), want.size());
+        for (std::size_t k = 0; k < got.size(); ++k) EXPECT_EQ(got[k].pose.matrix(), want[k].pose.matrix()) << v;
+      }
     }
   }
 

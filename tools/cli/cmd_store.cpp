@@ -28,9 +28,8 @@ void run_copy(const CopyOptions& o) {
   std::cout << "copied " << r.maps << " maps, " << r.sessions << " sessions: " << r.scans << " raw scans, "
             << r.keyframes << " keyframes, " << r.edges << " edges, " << r.frames << " scan poses, " << r.gps_fixes
             << " GPS fixes, " << r.imu_samples << " IMU samples, " << r.truth_poses << " truth poses, " << r.placements
-            << " placements, " << r.cross_session_edges << " loops across sessions, " << r.pending_map_optimizations
-            << " map optimisations still pending (" << r.earlier_versions
-            << " earlier trajectory versions stay in the source)\n";
+            << " placements, " << r.cross_session_edges << " loops across sessions, " << r.trajectory_versions
+            << " trajectory versions, " << r.pending_map_optimizations << " map optimisations pending\n";
   const std::string check = to->integrity_check();
   if (check != "ok") throw std::runtime_error("the copy's integrity check: " + check);
 }
