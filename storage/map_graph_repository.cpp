@@ -68,7 +68,11 @@ std::optional<MapOptimizationId> request_map_optimization(SqlConnection& db, Ses
   auto q = db.cached(
       "INSERT INTO map_optimizations (map_id, session_id, state, requested_at) "
       "SELECT s.map_id, s.id, 'pending', ? FROM sessions s WHERE s.id = ? AND s.localize = 0 "
-      "AND EXISTS (SELECT 1 FROM cross_session_edges c WHERE c.session_id = s.id) "
+      "AND (EXISTS (SELECT 1 FROM cross_session_edges c WHERE c.session_id = s.id) "
+      // not in the map frame while the map has sessions that are: it may be placed among them now
+      "OR (NOT EXISTS (SELECT 1 FROM session_placements p WHERE p.session_id = s.id) AND EXISTS (SELECT 1 FROM "
+      "sessions o JOIN session_placements q ON q.session_id = o.id WHERE o.map_id = s.map_id AND o.id <> s.id "
+      "AND o.state = 'done' AND o.localize = 0))) "
       "AND NOT EXISTS (SELECT 1 FROM map_optimizations o WHERE o.session_id = s.id AND o.state = 'pending') "
       "RETURNING id");
   q->bind(1, unix_now()).bind(2, session);
@@ -177,6 +181,43 @@ bool apply_map_optimization(SqlConnection& db, MapOptimizationId id, std::int64_
   auto bump = db.cached("UPDATE maps SET graph_version = graph_version + 1 WHERE id = ?");
   bump->bind(1, row.map);
   bump->run();
+  return true;
+}
+
+bool place_late(SqlConnection& db, MapOptimizationId id, SessionId session, const PlacementRecord& placement,
+                const std::vector<CrossSessionEdge>& edges, const Eigen::Isometry3d& T) {
+  auto rows = [&] {
+    static const std::string sql = std::string(kSelect) + "WHERE id = ?";
+    auto q = db.cached(sql);
+    q->bind(1, id);
+    return read_all(*q);
+  }();
+  if (rows.empty()) throw StoreError("no map optimisation with id " + std::to_string(id), StoreErrc::kNotFound);
+  if (rows.front().state != MapOptimizationState::kPending) return false;
+  if (select_placement(db, session)) return false;  // placed already (a run before a crash got this far)
+  const SessionHead head = require_session_head(db, session);
+  const std::uint64_t version = session_trajectory_version(db, session);
+  std::vector<KeyframePose> poses;
+  for (const KeyframeSummary& k : select_keyframe_summaries(db, session)) poses.push_back(KeyframePose{k.id, T * k.optimized});
+  {
+    auto keep = db.cached(
+        "INSERT INTO trajectory_versions (session_id, keyframe_id, version, optimized) "
+        "SELECT session_id, keyframe_id, ?, optimized FROM keyframes WHERE session_id = ? ON CONFLICT DO NOTHING");
+    keep->bind(1, static_cast<std::int64_t>(version)).bind(2, session);
+    keep->run();
+  }
+  update_optimized(db, head, poses);
+  auto bump = db.cached("UPDATE sessions SET trajectory_version = ? WHERE id = ?");
+  bump->bind(1, static_cast<std::int64_t>(version + 1)).bind(2, session);
+  bump->run();
+  auto made = db.cached("INSERT INTO session_versions (session_id, version, optimization_id, created_at) VALUES (?, ?, ?, ?)");
+  made->bind(1, session).bind(2, static_cast<std::int64_t>(version + 1)).bind(3, id).bind(4, unix_now());
+  made->run();
+  upsert_placement(db, session, placement);
+  upsert_cross_edges(db, session, edges);
+  auto graph = db.cached("UPDATE maps SET graph_version = graph_version + 1 WHERE id = ?");
+  graph->bind(1, head.map_id);
+  graph->run();
   return true;
 }
 

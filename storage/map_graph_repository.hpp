@@ -31,6 +31,11 @@ MapGraphInput select_map_graph(SqlConnection& db, MapId map);
 bool apply_map_optimization(SqlConnection& db, MapOptimizationId id, std::int64_t graph_version,
                             const MapGraphResult& result,
                             const std::vector<std::pair<SessionId, CrossSessionEdge>>& links = {});
+// Places `session` (not in the map frame) while optimisation `id` is pending: its poses moved by T into the map
+// frame as a new version, its lidar placement and the loops that made it. false when the optimisation is no
+// longer pending or the session is placed already.
+bool place_late(SqlConnection& db, MapOptimizationId id, SessionId session, const PlacementRecord& placement,
+                const std::vector<CrossSessionEdge>& edges, const Eigen::Isometry3d& T);
 // Ends a pending optimisation as failed or skipped, with why.
 void close_map_optimization(SqlConnection& db, MapOptimizationId id, MapOptimizationState state, const std::string& why);
 

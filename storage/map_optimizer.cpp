@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "core/config/config.hpp"
 #include "core/graph/edge_information.hpp"
 #include "core/loop/session_links.hpp"
 
@@ -24,6 +25,18 @@ std::vector<MapKeyframe> map_keyframes(const MapStore& store, SessionId session)
   return out;
 }
 
+CrossSessionEdge edge_of(const Placement& p, const std::vector<MapKeyframe>& mine, const PriorMap& map,
+                         const GraphConfig& g) {
+  CrossSessionEdge e;
+  e.keyframe_id = mine[p.query].keyframe_id;
+  e.map_session = map.keyframes[p.map_keyframe].session;
+  e.map_keyframe_id = map.keyframes[p.map_keyframe].keyframe_id;
+  e.relative = p.relative;
+  e.information = edge_information(p.information, loop_noise(g));
+  e.fitness = p.fitness;
+  return e;
+}
+
 // Loops to the sessions of the map mapped at the same time as the joining one (neither was the other's prior, so
 // their back ends never compared them; core/loop/session_links.hpp), stored as the joining session's.
 std::vector<std::pair<SessionId, CrossSessionEdge>> concurrent_links(const MapStore& store, const MapGraphInput& in,
@@ -34,26 +47,57 @@ std::vector<std::pair<SessionId, CrossSessionEdge>> concurrent_links(const MapSt
   for (const MapGraphSession& s : in.sessions) {
     if (s.id == joining.id || has(priors, s.id) || has(store.session_priors(s.id), joining.id)) continue;
     // Linked already (the other one joined first and found these loops): not twice.
-    if (std::any_of(in.links.begin(), in.links.end(), [&](const MapGraphLink& l) {
-          return (l.session == s.id && l.map_session == joining.id) || (l.session == joining.id && l.map_session == s.id);
-        }))
+    if (std::any_of(in.links.begin(), in.links.end(),
+                    [&](const MapGraphLink& l) { return l.session == s.id && l.map_session == joining.id; }))
       continue;
     for (auto& k : map_keyframes(store, s.id)) others->keyframes.push_back(std::move(k));
   }
   if (others->keyframes.empty()) return out;
   const std::vector<MapKeyframe> mine = map_keyframes(store, joining.id);
   for (const Placement& p : link_sessions(mine, others, joining.config)) {
-    const MapKeyframe& to = others->keyframes[p.map_keyframe];
-    CrossSessionEdge e;
-    e.keyframe_id = mine[p.query].keyframe_id;
-    e.map_session = to.session;
-    e.map_keyframe_id = to.keyframe_id;
-    e.relative = p.relative;
-    e.information = edge_information(p.information, loop_noise(joining.config.graph));
-    e.fitness = p.fitness;
-    out.emplace_back(joining.id, e);
+    const CrossSessionEdge e = edge_of(p, mine, *others, joining.config.graph);
+    // A pair the session has a loop for already (those that placed it after the fact): kept as it is.
+    if (std::none_of(in.links.begin(), in.links.end(), [&](const MapGraphLink& l) {
+          return l.session == joining.id && l.keyframe == e.keyframe_id && l.map_session == e.map_session &&
+                 l.map_keyframe == e.map_keyframe_id;
+        }))
+      out.emplace_back(joining.id, e);
   }
   return out;
+}
+
+// Places the joining session among the map's sessions in its frame (core/loop/session_links.hpp place_session);
+// "" when placed, else why not.
+std::string place_after_the_fact(MapStore& store, const MapGraphInput& in, const MapOptimizationRecord& pending) {
+  const SessionInfo info = store.get_session(pending.session);
+  if (info.localize || store.get_placement(pending.session))
+    return "session " + std::to_string(pending.session) + " is not in the map's frame";
+  SlamConfig config;
+  if (!info.config.empty()) apply_yaml(config, info.config, "session " + info.name + " config");
+  if (!config.graph.map_graph.enabled) return "graph.map_graph.enabled is off";
+  auto map = std::make_shared<PriorMap>();
+  for (const MapGraphSession& s : in.sessions)
+    for (auto& k : map_keyframes(store, s.id)) map->keyframes.push_back(std::move(k));
+  const std::vector<MapKeyframe> mine = map_keyframes(store, pending.session);
+  const auto placed = place_session(mine, map, config);
+  if (!placed)
+    return "session " + std::to_string(pending.session) + " is not in the map's frame and no match against the map's " +
+           std::to_string(map->keyframes.size()) + " keyframes was confirmed";
+  PlacementRecord r;
+  r.method = PlacementMethod::kLidar;
+  r.keyframe_id = mine[placed->proposed.query].keyframe_id;
+  r.confirmed_keyframe_id = mine[placed->confirmed.query].keyframe_id;
+  r.map_session = map->keyframes[placed->proposed.map_keyframe].session;
+  r.map_keyframe_id = map->keyframes[placed->proposed.map_keyframe].keyframe_id;
+  r.fitness = placed->proposed.fitness;
+  r.overlap = placed->proposed.overlap;
+  r.scan_context_distance = placed->proposed.scan_context_distance;
+  r.searches = placed->searches;
+  const std::vector<CrossSessionEdge> edges{edge_of(placed->proposed, mine, *map, config.graph),
+                                            edge_of(placed->confirmed, mine, *map, config.graph)};
+  const Eigen::Isometry3d T = placed->proposed.pose * mine[placed->proposed.query].pose.inverse();
+  store.place_late(pending.id, pending.session, r, edges, T);
+  return "";
 }
 
 }  // namespace
@@ -65,8 +109,10 @@ MapOptimizationRecord run_map_optimization(MapStore& store, const MapOptimizatio
     const auto joining = std::find_if(in.sessions.begin(), in.sessions.end(),
                                       [&](const MapGraphSession& s) { return s.id == pending.session; });
     if (joining == in.sessions.end()) {
-      store.close_map_optimization(pending.id, MapOptimizationState::kSkipped,
-                                   "session " + std::to_string(pending.session) + " is not in the map's frame");
+      // Not in the map frame: it had nothing to be placed in while it ran; placed now, it joins (the next round).
+      const std::string why = place_after_the_fact(store, in, pending);
+      if (why.empty()) continue;
+      store.close_map_optimization(pending.id, MapOptimizationState::kSkipped, why);
       return current(store, pending);
     }
     const GraphConfig& g = joining->config.graph;

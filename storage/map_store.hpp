@@ -168,6 +168,11 @@ class MapStore {
   virtual bool apply_map_optimization(MapOptimizationId id, std::int64_t graph_version, const MapGraphResult& result,
                                       const std::vector<std::pair<SessionId, CrossSessionEdge>>& links = {}) = 0;
   virtual void close_map_optimization(MapOptimizationId id, MapOptimizationState state, const std::string& why) = 0;
+  // A session not in the map frame, placed after the fact by optimisation `id` (pending): its poses moved by T as a
+  // new version, its placement and the loops that made it, in one transaction; false if `id` is no longer pending
+  // or the session is placed already.
+  virtual bool place_late(MapOptimizationId id, SessionId session, const PlacementRecord& placement,
+                          const std::vector<CrossSessionEdge>& edges, const Eigen::Isometry3d& T) = 0;
   // The versions after the first of a session's trajectory, ascending (SessionInfo::trajectory_version is the latest).
   virtual std::vector<TrajectoryVersion> trajectory_versions(SessionId session) const = 0;
   // The map's history (MapHistory), and its restoration into a copy of the map whose sessions have their latest

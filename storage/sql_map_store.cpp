@@ -503,6 +503,15 @@ void SqlMapStore::close_map_optimization(MapOptimizationId id, MapOptimizationSt
   tx.commit();
 }
 
+bool SqlMapStore::place_late(MapOptimizationId id, SessionId session, const PlacementRecord& placement,
+                             const std::vector<CrossSessionEdge>& edges, const Eigen::Isometry3d& T) {
+  auto w = pool_.writer();
+  Transaction tx(w.db());
+  const bool placed = storage::place_late(w.db(), id, session, placement, edges, T);
+  tx.commit();
+  return placed;
+}
+
 std::vector<TrajectoryVersion> SqlMapStore::trajectory_versions(SessionId session) const {
   auto r = pool_.reader();
   ReadTransaction snapshot(r.db());

@@ -71,6 +71,8 @@ class SqlMapStore : public MapStore {
   bool apply_map_optimization(MapOptimizationId id, std::int64_t graph_version, const MapGraphResult& result,
                               const std::vector<std::pair<SessionId, CrossSessionEdge>>& links = {}) override;
   void close_map_optimization(MapOptimizationId id, MapOptimizationState state, const std::string& why) override;
+  bool place_late(MapOptimizationId id, SessionId session, const PlacementRecord& placement,
+                  const std::vector<CrossSessionEdge>& edges, const Eigen::Isometry3d& T) override;
   std::vector<TrajectoryVersion> trajectory_versions(SessionId session) const override;
   MapHistory map_history(MapId map) const override;
   void restore_map_history(MapId map, const MapHistory& history) override;

@@ -175,4 +175,23 @@ std::optional<Placement> Relocalizer::confirm(const Keyframe& kf, const Eigen::I
   return p;
 }
 
+std::optional<std::pair<Placement, Placement>> PlacementSearch::add(
+    const Keyframe& kf, double accum_distance, const std::function<Eigen::Isometry3d(std::uint64_t)>& pose,
+    const std::optional<Eigen::Isometry3d>& estimate) {
+  if (accum_distance - last_ < min_interval_) return std::nullopt;
+  last_ = accum_distance;
+  if (candidate_) {
+    // Where the proposal and the session's motion since put this keyframe in the map.
+    const Eigen::Isometry3d predicted = candidate_->pose * pose(candidate_->query).inverse() * pose(kf.id);
+    if (const auto confirmed = relocalizer_.confirm(kf, predicted)) {
+      auto placed = std::make_pair(*candidate_, *confirmed);
+      candidate_.reset();
+      return placed;
+    }
+    candidate_.reset();  // contradicted (or not seen again): a fresh search from here
+  }
+  candidate_ = relocalizer_.search(kf, estimate);
+  return std::nullopt;
+}
+
 }  // namespace artslam

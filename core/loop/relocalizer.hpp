@@ -1,5 +1,6 @@
 #pragma once
 #include <Eigen/Geometry>
+#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
@@ -64,6 +65,26 @@ class Relocalizer {
   RingKeyIndex ring_keys_;
   mutable std::map<std::size_t, PreparedCloudConstPtr> submaps_;  // by root keyframe, bounded
   mutable std::size_t searches_ = 0;
+};
+
+// Placing a session by its keyframes in order (the back end's live search, and the map-level optimisation's for a
+// session that had nothing to be placed in while it ran): every loop.min_interval metres, the standing proposal is
+// confirmed where the session's own poses predict this keyframe from it, else the map is searched afresh.
+class PlacementSearch {
+ public:
+  PlacementSearch(const Relocalizer& relocalizer, double min_interval)
+      : relocalizer_(relocalizer), min_interval_(min_interval) {}
+  // `accum_distance`: the keyframe's travel; `pose(id)`: the session's current estimate of its keyframe `id`;
+  // `estimate`: of this keyframe in the map frame, if any (GPS). The proposal and its confirmation, once confirmed.
+  std::optional<std::pair<Placement, Placement>> add(const Keyframe& kf, double accum_distance,
+                                                     const std::function<Eigen::Isometry3d(std::uint64_t)>& pose,
+                                                     const std::optional<Eigen::Isometry3d>& estimate);
+
+ private:
+  const Relocalizer& relocalizer_;
+  double min_interval_;
+  double last_ = -1e300;                // accum_distance of the last search
+  std::optional<Placement> candidate_;  // proposed, waiting for the next search to confirm it
 };
 
 }  // namespace artslam

@@ -17,4 +17,15 @@ namespace artslam {
 std::vector<Placement> link_sessions(const std::vector<MapKeyframe>& session, const PriorMapConstPtr& others,
                                      const SlamConfig& config);
 
+// A session that had nothing to be placed in while it ran (it and the map's first sessions were mapped at the same
+// time) placed after the fact: its keyframes, in order, through the back end's placement search (PlacementSearch),
+// their poses in the session's own frame. The proposal and its confirmation (query: the index in `session`), and
+// the searches it took; then proposal.pose · session[query].pose⁻¹ takes the session into the map frame.
+struct LatePlacement {
+  Placement proposed, confirmed;
+  std::size_t searches = 0;
+};
+std::optional<LatePlacement> place_session(const std::vector<MapKeyframe>& session, const PriorMapConstPtr& map,
+                                           const SlamConfig& config);
+
 }  // namespace artslam

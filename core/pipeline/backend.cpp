@@ -67,6 +67,7 @@ BackEnd::BackEnd(const SlamConfig& config, const Eigen::Isometry3d& T_lidar_imu,
   }
   relocalizer_ = std::make_unique<Relocalizer>(config.loop, config.registration, config.floor.sensor_height, prior_map_,
                                                std::move(contexts), config.prefilter.downsample_resolution);
+  placement_search_ = std::make_unique<PlacementSearch>(*relocalizer_, config.loop.min_interval);
   map_node_added_.assign(prior_map_->keyframes.size(), 0);
   placed_ = false;
 }
@@ -118,20 +119,11 @@ void BackEnd::add(const KeyframeConstPtr& kf) {
 
 // Searches the map every loop.min_interval metres until a proposal is confirmed (relocalizer.hpp).
 void BackEnd::relocalize(const Keyframe& kf) {
-  if (kf.accum_distance - last_relocalization_ < config_.loop.min_interval) return;
-  last_relocalization_ = kf.accum_distance;
-  if (candidate_) {
-    // Where the proposal and the odometry since put this keyframe in the map.
-    const Eigen::Isometry3d predicted = candidate_->pose * graph_.pose(candidate_->query).inverse() * graph_.pose(kf.id);
-    if (const auto confirmed = relocalizer_->confirm(kf, predicted)) {
-      place(*candidate_, *confirmed);
-      return;
-    }
-    candidate_.reset();  // contradicted (or not seen again): a fresh search from here
-  }
   std::optional<Eigen::Isometry3d> estimate;
   if (map_georeferenced() && gps_usage_.aligned) estimate = graph_.pose(kf.id);
-  candidate_ = relocalizer_->search(kf, estimate);
+  if (const auto placed = placement_search_->add(kf, kf.accum_distance, [this](std::uint64_t id) { return graph_.pose(id); },
+                                                 estimate))
+    place(placed->first, placed->second);
 }
 
 void BackEnd::place(const Placement& proposed, const Placement& confirmed) {
@@ -153,7 +145,6 @@ void BackEnd::place(const Placement& proposed, const Placement& confirmed) {
     add_loop(loop);
   }
   placed_ = true;
-  candidate_.reset();
   placement_ = SessionPlacement{proposed, confirmed, relocalizer_->searches()};
   loop_detector_.set_map_search(true);
   // In a georeferenced map the map frame is ENU: the session's own fixes and INS attitudes now apply directly.

@@ -147,9 +147,8 @@ class BackEnd {
   PriorMapConstPtr prior_map_;
   std::unique_ptr<Relocalizer> relocalizer_;
   bool placed_ = true;
-  std::optional<Placement> candidate_;  // proposed, waiting for the next search to confirm it
+  std::unique_ptr<PlacementSearch> placement_search_;
   std::optional<SessionPlacement> placement_;
-  double last_relocalization_ = -1e300;  // accum_distance of the last search
   std::vector<char> map_node_added_;      // per map keyframe: its fixed node is in the graph
 };
 

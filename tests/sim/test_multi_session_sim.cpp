@@ -355,4 +355,52 @@ TEST_F(MultiSessionSim, ThreeDrivesOfOneTownArePlacedInOneMapOfflineAndThroughTh
     EXPECT_EQ(store.placed_sessions(map.id, 0), ids);
     EXPECT_TRUE(store.keyframes_in_box(map.id, *extent.bounds, loc).empty());
   }
+  // Two drives without GPS uploaded at once into a new map: neither has anything to be placed in while it runs. The
+  // first done becomes the map's frame; the other asks for a map-level optimisation, which places it after the fact
+  // (its poses moved into the map frame as version 1) and joins it to the first.
+  {
+    using namespace artslam::storage;
+    SqliteMapStore store(dir_->path() / "pair.db");
+    const MapInfo map = store.create_map("pair");
+    const SessionId a = upload(store, map.id, "a", open_dataset(d[1].dir), false);
+    const SessionId b = upload(store, map.id, "b", open_dataset(d[2].dir), false);
+    {
+      SessionProcessor p(store, b);
+      p.step(60);  // b starts while a is being mapped: no prior
+    }
+    for (const SessionId id : {a, b}) {
+      SessionProcessor p(store, id);
+      while (p.step(60) > 0) {
+      }
+      p.finish();
+    }
+    ASSERT_TRUE(store.get_placement(a));
+    EXPECT_EQ(store.get_placement(a)->method, PlacementMethod::kFirst);
+    EXPECT_FALSE(store.get_placement(b)) << "nothing placed it while it ran";
+    const auto ran = run_pending_map_optimizations(store, map.id);
+    ASSERT_EQ(ran.size(), 1u);
+    EXPECT_EQ(ran[0].session, b);
+    EXPECT_EQ(ran[0].state, MapOptimizationState::kDone) << ran[0].error;
+    const auto placed = store.get_placement(b);
+    ASSERT_TRUE(placed);
+    EXPECT_EQ(placed->method, PlacementMethod::kLidar);
+    EXPECT_EQ(placed->map_session, a);
+    EXPECT_GT(ran[0].links, 0u) << "placed, it is linked to the first where they overlap";
+    EXPECT_EQ(store.get_cross_edges(b).size(), 2u + ran[0].links);
+    // b against the truth in a's frame (brought onto the truth once, from a's trajectory).
+    const auto trajectory_of = [&](SessionId id, std::optional<std::uint64_t> version) {
+      Trajectory t;
+      for (const auto& f : store.optimized_frame_poses(id, version)) t.stamps.push_back(f.stamp), t.poses.push_back(f.pose);
+      return t;
+    };
+    const Similarity3 Ta = compute_ate(d[1].truth, trajectory_of(a, std::nullopt), Alignment::se3).transform;
+    const AteResult own = compute_ate(d[2].truth, transform_trajectory(trajectory_of(b, 0), Ta), Alignment::none);
+    const AteResult after = compute_ate(d[2].truth, transform_trajectory(trajectory_of(b, std::nullopt), Ta), Alignment::none);
+    std::printf("placed after the fact at keyframe %llu (%llu searches): ATE in the first's frame rmse %.3f m in its "
+                "own frame, %.4f m placed; %zu loops to the first\n",
+                static_cast<unsigned long long>(*placed->keyframe_id), static_cast<unsigned long long>(placed->searches.value_or(0)),
+                own.stats.rmse, after.stats.rmse, store.get_cross_edges(b).size());
+    EXPECT_LT(after.stats.rmse, 0.3);
+    EXPECT_GE(store.get_session(b).trajectory_version, 1u);
+  }
 }

@@ -184,3 +184,36 @@ TEST(SessionLinks, LinksSessionsMappedAtTheSameTimeWhereTheyOverlap) {
   off.loop.relocalization.enabled = false;
   EXPECT_TRUE(link_sessions(session_at({0.3, -0.2, 0.05}, 0.0), map, off).empty());
 }
+
+// A session that had nothing to be placed in while it ran, in its own frame (50 m and 30° from the map's), placed
+// after the fact: the proposal and its confirmation give the transform into the map frame.
+TEST(SessionLinks, PlacesASessionInItsOwnFrameAfterTheFact) {
+  MapFixture& m = map_of_town();
+  const Sampled other = sample(town_drive(9, 6, 34), 10, m.config);
+  auto map = std::make_shared<PriorMap>();
+  for (std::size_t i = 0; i < m.drive.keyframes.size(); ++i)
+    map->keyframes.push_back(MapKeyframe{1, i, 0.0, m.drive.poses[i], m.drive.keyframes[i]->cloud});
+  Eigen::Isometry3d own = Eigen::Isometry3d::Identity();  // the map frame in the session's
+  own.linear() = Eigen::AngleAxisd(M_PI / 6, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  own.translation() = Eigen::Vector3d(50, -20, 1);
+  std::vector<MapKeyframe> session;
+  for (std::size_t i = 0; i < other.keyframes.size(); ++i)
+    session.push_back(MapKeyframe{2, i, 0.1 * static_cast<double>(i), own * other.poses[i], other.keyframes[i]->cloud});
+  const auto placed = place_session(session, map, m.config);
+  ASSERT_TRUE(placed);
+  const Eigen::Isometry3d T = placed->proposed.pose * session[placed->proposed.query].pose.inverse();
+  const Eigen::Isometry3d error = own * T;  // identity when T undoes `own`
+  std::printf("placed after %zu searches at keyframe %llu, confirmed at %llu: %.3f m, %.3f deg from the truth\n",
+              placed->searches, static_cast<unsigned long long>(placed->proposed.query),
+              static_cast<unsigned long long>(placed->confirmed.query), error.translation().norm(),
+              rotation_angle(error.linear()) * 180 / M_PI);
+  EXPECT_LT(error.translation().norm(), 0.1);
+  EXPECT_LT(rotation_angle(error.linear()), 0.5 * M_PI / 180);
+  EXPECT_GT(placed->confirmed.query, placed->proposed.query);
+  // A town the map has never seen is not placed.
+  const Sampled elsewhere = sample(town_drive(10, 0, 0), 20, m.config);
+  std::vector<MapKeyframe> lost;
+  for (std::size_t i = 0; i < elsewhere.keyframes.size(); ++i)
+    lost.push_back(MapKeyframe{3, i, 0.0, elsewhere.poses[i], elsewhere.keyframes[i]->cloud});
+  EXPECT_FALSE(place_session(lost, map, m.config));
+}
