@@ -71,7 +71,10 @@ town_demo() {
   done
   grep -q '"method": "lidar"' "$out/run_drive_no_gps/report.json" \
     || { echo "town demo: the drive without GPS was not placed in the map" >&2; return 1; }
-  echo "   placement and loops across sessions: $out/run_drive_no_gps/report.json"
+  # Its joining refined the map (the map-level graph): its trajectory, refined with the first's, is at version 1.
+  grep -Eq '"trajectory_version": [1-9]' "$out/run_drive_no_gps/report.json" \
+    || { echo "town demo: the map-level optimisation did not run" >&2; return 1; }
+  echo "   placement, loops across sessions and the map-level optimisation: $out/run_drive_no_gps/report.json"
 }
 
 # The map server: a throwaway artslam-server on a free loopback port with its own store and token, the
