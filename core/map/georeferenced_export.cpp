@@ -1,5 +1,8 @@
 #include "core/map/georeferenced_export.hpp"
 
+#include "core/geo/crs_wkt.hpp"
+#include "core/io/las_writer.hpp"
+
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
@@ -87,6 +90,21 @@ ExportedCloud write_georeferenced_ply(const std::filesystem::path& file, const C
                     "heights ellipsoidal (WGS84, no geoid)",
                     "map_origin lat lon height " + origin_text(in.origin) + " (" + kDatum + ")"});
   return {file, {}, in.cloud.size(), Eigen::Vector3d::Zero(), 0.0};
+}
+
+ExportedCloud write_georeferenced_las(const std::filesystem::path& file, const CrsCloud& in) {
+  LasOptions o;
+  o.offset = export_offset(in.cloud);
+  o.wkt = crs_wkt(in.crs, in.origin);
+  LasWriter w(file, o);
+  for (std::size_t i = 0; i < in.cloud.size(); ++i) {
+    LasPoint p;
+    p.position = in.cloud.points[i];
+    if (in.cloud.has_intensity()) p.intensity = in.cloud.intensity[i];
+    w.add(p);
+  }
+  w.close();
+  return {file, {}, in.cloud.size(), o.offset, w.max_rounding()};
 }
 
 CrsCloud read_georeferenced_pcd(const std::filesystem::path& file) {

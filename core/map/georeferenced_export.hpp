@@ -39,6 +39,10 @@ ExportedCloud write_georeferenced_pcd(const std::filesystem::path& file, const C
 // PLY with absolute double coordinates (core/io/ply_double.hpp) and the CRS and origin as header comments.
 ExportedCloud write_georeferenced_ply(const std::filesystem::path& file, const CrsCloud& cloud);
 
+// LAS 1.4, point format 6 (core/io/las_writer.hpp): integer coordinates at 1 mm around export_offset() (every
+// coordinate within 0.5 mm; max_rounding_m reports it), intensity, the CRS as an OGC WKT VLR (core/geo/crs_wkt.hpp).
+ExportedCloud write_georeferenced_las(const std::filesystem::path& file, const CrsCloud& cloud);
+
 // Reads a PCD written by write_georeferenced_pcd back to absolute coordinates (stored + offset, in double)
 // through its sidecar. Throws IoError naming the PCD or the sidecar and what is wrong.
 CrsCloud read_georeferenced_pcd(const std::filesystem::path& file);
