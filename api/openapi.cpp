@@ -161,13 +161,13 @@ json build() {
   const json traj_format = query_param("format", "trajectory format", enum_of({"kitti", "tum", "geojson"}, "kitti"));
   const json traj_version = query_param("version", "an earlier version of the session's trajectory (0: as mapped; default: the latest)",
                                         {{"type", "integer"}, {"minimum", 0}});
-  const json export_params = {query_param("format", "file format", enum_of({"pcd", "ply", "bt"}, "pcd")),
+  const json export_params = {query_param("format", "file format", enum_of({"pcd", "ply", "las", "bt"}, "pcd")),
                               query_param("crs", "coordinates (bt: enu only)", enum_of({"enu", "utm", "ecef"}, "enu")),
                               bbox, bbox_wgs84,
                               query_param("voxel", "merging voxel, metres (0: every point; default: the server's map voxel)",
                                           {{"type", "number"}})};
   const json trajectory_files = file_reply("every scan's pose", {"text/plain", "application/geo+json"});
-  const json export_files = file_reply("the map file", {"application/x-pcd", "application/x-ply", "application/octet-stream"});
+  const json export_files = file_reply("the map file", {"application/x-pcd", "application/x-ply", "application/vnd.las", "application/octet-stream"});
 
   json paths;
   paths["/healthz"]["get"] = op("Liveness and the store's state", json::array(),

@@ -105,8 +105,8 @@ ExportRequest export_request(const Exchange& ex, const std::optional<std::string
   ExportRequest r;
   r.format = ex.query("format").value_or("pcd");
   r.crs = ex.query("crs").value_or("enu");
-  if (r.format != "pcd" && r.format != "ply" && r.format != "bt")
-    throw bad_request("parameter 'format': '" + r.format + "' is not pcd, ply or bt");
+  if (r.format != "pcd" && r.format != "ply" && r.format != "las" && r.format != "bt")
+    throw bad_request("parameter 'format': '" + r.format + "' is not pcd, ply, las or bt");
   if (r.crs != "enu" && r.crs != "utm" && r.crs != "ecef")
     throw bad_request("parameter 'crs': '" + r.crs + "' is not enu, utm or ecef");
   if (r.format == "bt" && r.crs != "enu")

@@ -63,6 +63,12 @@ api::Download build_export(const storage::MapStore& store, const ExportScope& sc
     throw api::conflict("map '" + scope.map.name + "' has no geodetic origin (no GPS fix yet): only crs=enu exports");
   d.filename = stem + "." + request.format;
   d.headers["X-Artslam-Points"] = std::to_string(points.size());
+  if (!scope.map.origin && request.format == "las") {  // not anchored: LAS without a CRS, map-frame coordinates
+    const auto exported = write_georeferenced_las(scratch / "map.las", CrsCloud{enu_crs(), GeoPoint{}, std::move(points)}, false);
+    d.content_type = "application/vnd.las";
+    d.body = read_file_bytes(exported.file);
+    return d;
+  }
   if (!scope.map.origin) {  // the map frame is not anchored: plain files in it
     if (request.format == "pcd") {
       PointCloud cloud;
@@ -96,6 +102,11 @@ api::Download build_export(const storage::MapStore& store, const ExportScope& sc
     std::string sidecar = read_file_bytes(exported.sidecar);
     std::erase(sidecar, '\n');  // one header line
     d.headers["X-Artslam-Georef"] = sidecar;
+  } else if (request.format == "las") {
+    const auto exported = write_georeferenced_las(scratch / "map.las", cloud);
+    d.content_type = "application/vnd.las";
+    d.body = read_file_bytes(exported.file);
+    d.headers["X-Artslam-Max-Rounding-M"] = std::to_string(exported.max_rounding_m);
   } else {
     const auto exported = write_georeferenced_ply(scratch / "map.ply", cloud);
     d.content_type = "application/x-ply";

@@ -92,10 +92,10 @@ ExportedCloud write_georeferenced_ply(const std::filesystem::path& file, const C
   return {file, {}, in.cloud.size(), Eigen::Vector3d::Zero(), 0.0};
 }
 
-ExportedCloud write_georeferenced_las(const std::filesystem::path& file, const CrsCloud& in) {
+ExportedCloud write_georeferenced_las(const std::filesystem::path& file, const CrsCloud& in, bool on_the_earth) {
   LasOptions o;
   o.offset = export_offset(in.cloud);
-  o.wkt = crs_wkt(in.crs, in.origin);
+  if (on_the_earth) o.wkt = crs_wkt(in.crs, in.origin);
   LasWriter w(file, o);
   for (std::size_t i = 0; i < in.cloud.size(); ++i) {
     LasPoint p;

@@ -40,8 +40,9 @@ ExportedCloud write_georeferenced_pcd(const std::filesystem::path& file, const C
 ExportedCloud write_georeferenced_ply(const std::filesystem::path& file, const CrsCloud& cloud);
 
 // LAS 1.4, point format 6 (core/io/las_writer.hpp): integer coordinates at 1 mm around export_offset() (every
-// coordinate within 0.5 mm; max_rounding_m reports it), intensity, the CRS as an OGC WKT VLR (core/geo/crs_wkt.hpp).
-ExportedCloud write_georeferenced_las(const std::filesystem::path& file, const CrsCloud& cloud);
+// coordinate within 0.5 mm; max_rounding_m reports it), intensity, the CRS as an OGC WKT VLR (core/geo/crs_wkt.hpp);
+// `on_the_earth` false (a map frame no GPS anchored): no CRS, the coordinates the map frame's.
+ExportedCloud write_georeferenced_las(const std::filesystem::path& file, const CrsCloud& cloud, bool on_the_earth = true);
 
 // Reads a PCD written by write_georeferenced_pcd back to absolute coordinates (stored + offset, in double)
 // through its sidecar. Throws IoError naming the PCD or the sidecar and what is wrong.

@@ -44,8 +44,8 @@ std::string request_path(const DownloadOptions& o) {
   }
   if (o.what != "map") throw std::runtime_error("--what must be trajectory or map, not '" + o.what + "'");
   const std::string format = o.format.empty() ? "pcd" : o.format;
-  if (format != "pcd" && format != "ply" && format != "bt")
-    throw std::runtime_error("a map downloads as pcd, ply or bt, not '" + format + "'");
+  if (format != "pcd" && format != "ply" && format != "las" && format != "bt")
+    throw std::runtime_error("a map downloads as pcd, ply, las or bt, not '" + format + "'");
   path += "/export?format=" + format + "&crs=" + o.crs;
   if (!o.bbox.empty()) path += "&bbox=" + o.bbox;
   if (!o.bbox_wgs84.empty()) path += "&bbox_wgs84=" + o.bbox_wgs84;

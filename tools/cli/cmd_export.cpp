@@ -47,8 +47,8 @@ void add_export_command(CLI::App& app) {
   cmd->add_option("--store", o->store, "Map store: a SQLite file (or sqlite:FILE)")->required();
   cmd->add_option("--map", o->map, "Map name")->required();
   cmd->add_option("--session", o->session, "Only this session (default: every session of the map)");
-  cmd->add_option("--format", o->format, "pcd | ply | bt")->check(CLI::IsMember({"pcd", "ply", "bt"}))->capture_default_str();
-  cmd->add_option("--crs", o->crs, "enu | utm | ecef (pcd and ply)")->check(CLI::IsMember({"enu", "utm", "ecef"}))->capture_default_str();
+  cmd->add_option("--format", o->format, "pcd | ply | las | bt")->check(CLI::IsMember({"pcd", "ply", "las", "bt"}))->capture_default_str();
+  cmd->add_option("--crs", o->crs, "enu | utm | ecef (pcd, ply and las)")->check(CLI::IsMember({"enu", "utm", "ecef"}))->capture_default_str();
   auto* enu_box = cmd->add_option("--bbox", o->bbox, "xmin,ymin,xmax,ymax[,zmin,zmax] in the map's ENU frame, metres");
   cmd->add_option("--bbox-wgs84", o->bbox_wgs84, "west,south,east,north in degrees (longitude first, as GeoJSON)")
       ->excludes(enu_box);
@@ -111,11 +111,14 @@ void add_export_command(CLI::App& app) {
     const GeoPoint origin = map->origin.value_or(GeoPoint{});
     const CrsTransform transform(EnuFrame(origin), kind);
     const CrsCloud converted = convert_map_cloud(cloud, transform);
-    const ExportedCloud written =
-        o->format == "ply" ? write_georeferenced_ply(out, converted) : write_georeferenced_pcd(out, converted);
+    const ExportedCloud written = o->format == "ply"   ? write_georeferenced_ply(out, converted)
+                                  : o->format == "las" ? write_georeferenced_las(out, converted, map->origin.has_value())
+                                                       : write_georeferenced_pcd(out, converted);
     std::cout << "export: " << region.keyframes << " keyframes, " << written.points << " points ("
               << converted.crs.name << ") -> " << out.string()
-              << (written.sidecar.empty() ? "" : " + " + written.sidecar.filename().string()) << '\n';
+              << (written.sidecar.empty() ? "" : " + " + written.sidecar.filename().string());
+    if (o->format == "las") std::cout << ", largest rounding " << written.max_rounding_m * 1000 << " mm";
+    std::cout << '\n';
   });
 }
 
