@@ -46,7 +46,7 @@ if(NOT epsg EQUAL 32632)
 endif()
 # LAS 1.4 in UTM (tests/sim/test_las_export.cpp reads the writer's files with an independent reader): the file and
 # its WKT, the rounding reported.
-run_ok(export --store ${dir}/maps.db --map town --format las --crs utm --voxel 0.5 -o ${dir}/town_utm.las)
+run_ok(export --store ${dir}/maps.db --map town --format las --crs utm -o ${dir}/town_utm.las)
 if(NOT out MATCHES "largest rounding 0\\.[0-5]")
   message(FATAL_ERROR "the LAS export reports no sub-millimetre rounding: ${out}")
 endif()

@@ -6,9 +6,12 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <random>
+#include <set>
 
 #include "core/map/georeferenced_export.hpp"
 #include "core/temp_dir.hpp"
+#include "storage/las_export.hpp"
+#include "storage/sqlite_map_store.hpp"
 
 using namespace artslam;
 
@@ -71,4 +74,73 @@ TEST(LasExport, AUtmMapIsReadBackExactlyByAnIndependentReader) {
     EXPECT_NEAR(h["mins"][a].get<double>(), lo[a], 1e-6);
     EXPECT_NEAR(h["maxs"][a].get<double>(), hi[a], 1e-6);
   }
+}
+
+// The store's streaming LAS export of a region is the region query: the same points (within 1 mm, in the same
+// order), each with its session as point source id and its keyframe's scan stamp as GPS time.
+TEST(LasExport, AStreamedRegionExportFromTheStoreIsTheRegionQuery) {
+  using namespace artslam::storage;
+  artslam::test::TempDir dir;
+  SqliteMapStore store(dir.path() / "maps.db");
+  const GeoPoint origin{45.4642, 9.19, 122.0};
+  const MapId map = store.create_map("town", origin).id;
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> u(-20.f, 20.f), i01(0.f, 1.f);
+  std::vector<SessionId> sessions;
+  for (int s = 0; s < 2; ++s) {
+    SessionSpec spec;
+    spec.name = "drive" + std::to_string(s);
+    const SessionId id = store.create_session(map, spec).id;
+    sessions.push_back(id);
+    store.transition(id, SessionState::kProcessing);
+    ResultBatch batch;
+    for (int k = 0; k < 6; ++k) {
+      auto cloud = std::make_shared<PointCloud>();
+      for (int i = 0; i < 3000; ++i) cloud->points.emplace_back(u(rng), u(rng), u(rng) / 4), cloud->intensity.push_back(i01(rng));
+      auto kf = std::make_shared<Keyframe>();
+      kf->id = static_cast<std::uint64_t>(k);
+      kf->scan_seq = static_cast<std::uint64_t>(10 * k);
+      kf->stamp = 100.0 * s + 1.5 * k;
+      kf->odom = Eigen::Isometry3d(Eigen::Translation3d(30.0 * k, 10.0 * s, 0));
+      kf->cloud = cloud;
+      KeyframeRecord r;
+      r.keyframe = kf;
+      r.optimized = kf->odom;
+      batch.keyframes.push_back(r);
+    }
+    store.put_results(id, batch);
+    store.transition(id, SessionState::kDone);
+  }
+  const BBox box = BBox::xyz(10, -15, -3, 120, 25, 3);
+  const auto file = dir.path() / "region.las";
+  const LasExportReport r = export_las(store, map, box, CrsKind::kUtm, std::nullopt, file);
+  const RegionPoints region = store.points_in_box(map, box);
+  ASSERT_GT(region.cloud.size(), 1000u);
+  EXPECT_EQ(r.points, region.cloud.size());
+  EXPECT_EQ(r.keyframes, region.keyframes);
+  EXPECT_LE(r.max_rounding_m, 0.0005 + 1e-9);
+  const CrsTransform utm(EnuFrame(origin), CrsKind::kUtm);
+  const auto j = read_with_loaders_gl(file, dir.path() / "region.json");
+  ASSERT_EQ(j["header"]["count"], region.cloud.size());
+  const auto& p = j["positions"];
+  double worst = 0;
+  for (std::size_t i = 0; i < region.cloud.size(); ++i) {
+    const Eigen::Vector3d want = utm.from_enu(region.cloud.points[i].cast<double>());
+    const Eigen::Vector3d got(p[3 * i].get<double>(), p[3 * i + 1].get<double>(), p[3 * i + 2].get<double>());
+    worst = std::max(worst, (got - want).cwiseAbs().maxCoeff());
+  }
+  EXPECT_LE(worst, 0.001);
+  // Sessions and times: every point's source is one of the two sessions, its time one of that session's stamps.
+  std::set<std::pair<std::uint64_t, double>> seen;
+  for (std::size_t i = 0; i < region.cloud.size(); ++i)
+    seen.insert({j["point_source_id"][i].get<std::uint64_t>(), j["gps_time"][i].get<double>()});
+  for (const auto& [source, time] : seen) {
+    ASSERT_TRUE(source == static_cast<std::uint64_t>(sessions[0]) || source == static_cast<std::uint64_t>(sessions[1]));
+    const int s = source == static_cast<std::uint64_t>(sessions[0]) ? 0 : 1;
+    const double k = (time - 100.0 * s) / 1.5;
+    EXPECT_NEAR(k, std::round(k), 1e-9) << "time " << time << " of session " << source;
+  }
+  EXPECT_GE(seen.size(), 4u);
+  std::printf("region export: %zu points from %zu keyframes, worst %.6f m from the region query, %zu (session, scan) "
+              "pairs\n", r.points, r.keyframes, worst, seen.size());
 }

@@ -1,7 +1,7 @@
 // An independent LAS reader for the tests (loaders.gl's LAS loader, laz-rs variant, which reads LAS 1.4 point
 // formats 6-10): prints the file as JSON — the loader's header, every point (float64 positions), intensity and
-// classification — and the OGC WKT of the coordinate system VLR, parsed from the VLRs as the LAS 1.4 specification
-// lays them out. Usage: node read_las.mjs FILE.las > out.json
+// classification — and, parsed from the bytes as the LAS 1.4 specification lays them out, the OGC WKT of the
+// coordinate system VLR and each point's source id and GPS time (the loader does not return them). Usage: node read_las.mjs FILE.las > out.json
 import {load} from '@loaders.gl/core';
 import {LAZRsLoader} from '@loaders.gl/las';
 import {readFileSync} from 'fs';
@@ -28,6 +28,14 @@ for (let i = 0; i < view.getUint32(100, true); ++i) {
   at += 54 + length;
 }
 const wkt = vlrs.find((v) => v.user === 'LASF_Projection' && v.record === 2112)?.body ?? null;
+// The fields the loader does not return, from the records as format 6 lays them out.
+const pointOffset = view.getUint32(96, true), recordLength = view.getUint16(105, true);
+const count = Number(view.getBigUint64(247, true));
+const source = [], time = [];
+for (let i = 0; i < count; ++i) {
+  source.push(view.getUint16(pointOffset + recordLength * i + 20, true));
+  time.push(view.getFloat64(pointOffset + recordLength * i + 22, true));
+}
 const header = data.loaderData;
 process.stdout.write(JSON.stringify({
   header: {version: header.versionAsString, format: header.pointsFormatId, record_length: header.pointsStructSize,
@@ -37,4 +45,6 @@ process.stdout.write(JSON.stringify({
   positions: Array.from(data.attributes.POSITION.value),
   intensity: Array.from(data.attributes.intensity?.value ?? []),
   classification: Array.from(data.attributes.classification?.value ?? []),
+  point_source_id: source,
+  gps_time: time,
 }));

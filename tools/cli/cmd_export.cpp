@@ -5,6 +5,7 @@
 #include "core/map/georeferenced_export.hpp"
 #include "core/config/slam_config.hpp"
 #include "core/map/octomap_export.hpp"
+#include "storage/las_export.hpp"
 #include "storage/open_map_store.hpp"
 #include "tools/cli/commands.hpp"
 
@@ -74,6 +75,16 @@ void add_export_command(CLI::App& app) {
       if (v.size() == 5) throw CLI::ValidationError("--bbox", "expected 4 or 6 numbers");
       box = v.size() == 4 ? BBox::xy(v[0], v[1], v[2], v[3]) : BBox::xyz(v[0], v[1], v[4], v[2], v[3], v[5]);
     }
+    const CrsKind kind = o->crs == "utm" ? CrsKind::kUtm : o->crs == "ecef" ? CrsKind::kEcef : CrsKind::kEnu;
+    if (o->format == "las" && o->voxel == 0 && o->bbox_wgs84.empty()) {
+      // Streamed from the store keyframe by keyframe, each point with its session and scan time.
+      const LasExportReport r = export_las(store, map->id, box, kind, points.session, o->output);
+      std::cout << "export: " << r.keyframes << " keyframes, " << r.points << " points ("
+                << crs_for(kind, map->origin.value_or(GeoPoint{})).name << ") -> " << o->output << ", largest rounding "
+                << r.max_rounding_m * 1000 << " mm, " << static_cast<double>(r.points) / std::max(r.seconds, 1e-9) / 1e6
+                << " M points/s\n";
+      return;
+    }
     RegionPoints region;
     if (!o->bbox_wgs84.empty()) {
       const auto v = numbers(o->bbox_wgs84, "--bbox-wgs84", 4, 4);
@@ -105,7 +116,6 @@ void add_export_command(CLI::App& app) {
     cloud.points.reserve(region.cloud.size());
     for (const auto& p : region.cloud.points) cloud.points.push_back(p.cast<double>());
     cloud.intensity = region.cloud.intensity;
-    const CrsKind kind = o->crs == "utm" ? CrsKind::kUtm : o->crs == "ecef" ? CrsKind::kEcef : CrsKind::kEnu;
     if (kind != CrsKind::kEnu && !map->origin)
       throw std::runtime_error("map '" + o->map + "' has no origin on the Earth (no GPS yet): only --crs enu");
     const GeoPoint origin = map->origin.value_or(GeoPoint{});
