@@ -8,6 +8,7 @@
 #include <limits>
 
 #include "core/geo/crs_wkt.hpp"
+#include "core/geo/local_crs.hpp"
 #include "core/io/las_writer.hpp"
 
 namespace artslam::storage {
@@ -41,18 +42,20 @@ LasExportReport export_las(const MapStore& store, MapId map, const BBox& box, Cr
     if (!record || !record->keyframe->cloud) continue;
     const PointCloud& cloud = *record->keyframe->cloud;
     ++report.keyframes;
-    // Each point into the map frame and the CRS (UTM goes through geodetic coordinates: the costly part, in
-    // parallel), then the ones in the box written in the cloud's order.
+    // Each point into the map frame and the CRS (in parallel), then the ones in the box written in the cloud's order.
     points.assign(cloud.size(), LasPoint{});
     std::vector<char> inside(cloud.size(), 0);
     const Eigen::Isometry3d pose = record->optimized;
     const auto source = static_cast<std::uint16_t>(std::clamp<SessionId>(k.session_id, 0, 65535));
+    // UTM point by point through geodetic coordinates costs ~1 µs; its expansion around the keyframe is exact
+    // to micrometres over a keyframe's reach (core/geo/local_crs.hpp).
+    const LocalCrs local(transform, pose.translation());
     tbb::parallel_for(std::size_t{0}, cloud.size(), [&](std::size_t i) {
       const Eigen::Vector3d p = pose * cloud.points[i].cast<double>();
       if (!box.contains(p)) return;
       inside[i] = 1;
       LasPoint& out = points[i];
-      out.position = transform.from_enu(p);
+      out.position = local.from_enu(p);
       out.intensity = cloud.has_intensity() ? cloud.intensity[i] : 0.f;
       out.gps_time = k.stamp;
       out.point_source_id = source;

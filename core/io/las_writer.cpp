@@ -100,32 +100,52 @@ void LasWriter::write_header() {
   out_.write(reinterpret_cast<const char*>(h.data().data()), static_cast<std::streamsize>(h.data().size()));
 }
 
+namespace {
+template <class T>
+unsigned char* put(unsigned char* at, T v) {
+  std::memcpy(at, &v, sizeof(T));
+  return at + sizeof(T);
+}
+constexpr std::size_t kFlushBytes = std::size_t{1} << 20;
+}  // namespace
+
 void LasWriter::add(const LasPoint& p) {
-  Bytes r;
+  std::array<unsigned char, kRecordLength> record;
+  unsigned char* r = record.data();
   for (int a = 0; a < 3; ++a) {
     const double units = std::round((p.position[a] - options_.offset[a]) / options_.scale);
     if (!std::isfinite(units) || units < std::numeric_limits<std::int32_t>::min() ||
         units > std::numeric_limits<std::int32_t>::max())
       throw IoError(file_, "point " + std::to_string(count_) + ": a coordinate does not fit LAS's 32-bit integers at scale " +
                                std::to_string(options_.scale) + " around the offset (choose an offset nearer the data)");
-    r.put<std::int32_t>(static_cast<std::int32_t>(units));
+    r = put<std::int32_t>(r, static_cast<std::int32_t>(units));
     const double stored = units * options_.scale + options_.offset[a];
     max_rounding_ = std::max(max_rounding_, std::abs(stored - p.position[a]));
     min_[a] = std::min(min_[a], stored);
     max_[a] = std::max(max_[a], stored);
   }
-  r.put<std::uint16_t>(static_cast<std::uint16_t>(std::lround(std::clamp(p.intensity, 0.f, 1.f) * 65535.f)));
-  r.put<std::uint8_t>(0x11);  // return 1 of 1
-  r.put<std::uint8_t>(0);     // classification flags, scanner channel, scan direction, edge of flight line
-  r.put<std::uint8_t>(p.classification).put<std::uint8_t>(p.user_data);
-  r.put<std::int16_t>(0).put<std::uint16_t>(p.point_source_id).put<double>(p.gps_time);
-  out_.write(reinterpret_cast<const char*>(r.data().data()), static_cast<std::streamsize>(r.data().size()));
+  r = put<std::uint16_t>(r, static_cast<std::uint16_t>(std::lround(std::clamp(p.intensity, 0.f, 1.f) * 65535.f)));
+  r = put<std::uint8_t>(r, 0x11);  // return 1 of 1
+  r = put<std::uint8_t>(r, 0);     // classification flags, scanner channel, scan direction, edge of flight line
+  r = put<std::uint8_t>(r, p.classification);
+  r = put<std::uint8_t>(r, p.user_data);
+  r = put<std::int16_t>(r, 0);  // scan angle
+  r = put<std::uint16_t>(r, p.point_source_id);
+  put<double>(r, p.gps_time);
+  buffer_.insert(buffer_.end(), record.begin(), record.end());
+  if (buffer_.size() >= kFlushBytes) flush();
   ++count_;
+}
+
+void LasWriter::flush() {
+  out_.write(reinterpret_cast<const char*>(buffer_.data()), static_cast<std::streamsize>(buffer_.size()));
+  buffer_.clear();
 }
 
 void LasWriter::close() {
   if (closed_) return;
   closed_ = true;
+  flush();
   out_.seekp(0);
   write_header();
   out_.close();

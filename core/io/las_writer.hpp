@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <vector>
 
 namespace artslam {
 
@@ -48,9 +49,11 @@ class LasWriter {
 
  private:
   void write_header();
+  void flush();
   std::filesystem::path file_;
   LasOptions options_;
   std::ofstream out_;
+  std::vector<unsigned char> buffer_;  // records not yet written
   std::uint32_t point_offset_ = 0;
   std::uint64_t count_ = 0;
   Eigen::Vector3d min_ = Eigen::Vector3d::Constant(1e300), max_ = Eigen::Vector3d::Constant(-1e300);

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include "core/geo/crs.hpp"
+#include "core/geo/local_crs.hpp"
 #include "geo_helpers.hpp"
 
 using namespace artslam;
@@ -114,4 +115,24 @@ TEST(CrsTransform, UtmRoundTripAndKnownAnswers) {
     EXPECT_LT((t.to_enu(utm) - p).norm(), 1e-6);
   }
   EXPECT_THROW(geodetic_to_crs({49.0, 8.4, 0.0}, enu_crs()), std::invalid_argument);
+}
+
+// The local expansion of a CRS transform (core/geo/local_crs.hpp) against the exact one: UTM near and far from the
+// central meridian, north and south, over a keyframe's reach.
+TEST(LocalCrs, AgreesWithTheExactTransformToAMicrometreOverAKeyframesReach) {
+  for (const GeoPoint origin : {GeoPoint{45.4642, 9.19, 122.0}, GeoPoint{60.1, 26.9, 10.0}, GeoPoint{-33.9, 18.4, 5.0}}) {
+    const CrsTransform utm(EnuFrame(origin), CrsKind::kUtm);
+    for (const Eigen::Vector3d centre : {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(2500, -1800, 30)}) {
+      const LocalCrs local(utm, centre);
+      double worst = 0;
+      for (int i = -5; i <= 5; ++i)
+        for (int j = -5; j <= 5; ++j)
+          for (int k = -1; k <= 1; ++k) {
+            const Eigen::Vector3d p = centre + Eigen::Vector3d(20.0 * i, 20.0 * j, 15.0 * k);
+            worst = std::max(worst, (local.from_enu(p) - utm.from_enu(p)).cwiseAbs().maxCoeff());
+          }
+      EXPECT_LT(worst, 1e-6) << "origin " << origin.latitude << ", " << origin.longitude << ", centre "
+                             << centre.transpose();
+    }
+  }
 }
