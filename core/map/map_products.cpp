@@ -125,6 +125,9 @@ MapProductsReport write_map_products(const std::filesystem::path& dir, const Map
     const auto stem = dir / ("map_" + name);
     timed(stem.string() + ".pcd", name, [&] { return write_georeferenced_pcd(stem.string() + ".pcd", cloud).points; });
     timed(stem.string() + ".ply", name, [&] { return write_georeferenced_ply(stem.string() + ".ply", cloud).points; });
+    // The GIS tools' format, in the CRS they map in.
+    if (kind == CrsKind::kUtm)
+      timed(stem.string() + ".las", name, [&] { return write_georeferenced_las(stem.string() + ".las", cloud).points; });
   }
   if (!input.scan_poses.empty())
     timed(dir / "trajectory.geojson", "wgs84", [&] {

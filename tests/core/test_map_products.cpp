@@ -92,7 +92,7 @@ TEST(MapProducts, WithAFrameTheGeoreferencedProductsAgree) {
                                         frame);
   const MapProductsReport r = write_map_products(dir.path(), input, config);
   for (const char* f : {"map.pcd", "map.ply", "map.bt", "map_enu.pcd", "map_enu.pcd.json", "map_enu.ply",
-                        "map_utm.pcd", "map_utm.pcd.json", "map_utm.ply", "map_ecef.pcd", "map_ecef.pcd.json",
+                        "map_utm.pcd", "map_utm.pcd.json", "map_utm.ply", "map_utm.las", "map_ecef.pcd", "map_ecef.pcd.json",
                         "map_ecef.ply", "trajectory.geojson", "georef.json"})
     EXPECT_TRUE(fs::exists(dir / f)) << f;
   EXPECT_TRUE(r.notes.empty());
