@@ -9,7 +9,7 @@ import {dirname, join} from 'path';
 import {fileURLToPath, pathToFileURL} from 'url';
 
 // Node's fetch reads no file:// URL: the loader's wasm module is given its bytes before the loader asks for it.
-const wasmDir = join(dirname(fileURLToPath(import.meta.resolve('@loaders.gl/las'))), 'libs/laz-rs-wasm');
+const wasmDir = join(dirname(fileURLToPath(import.meta.url)), 'node_modules/@loaders.gl/las/dist/libs/laz-rs-wasm');
 const {default: initWasm} = await import(pathToFileURL(join(wasmDir, 'laz_rs_wasm.js')).href);
 await initWasm({module_or_path: readFileSync(join(wasmDir, 'laz_rs_wasm_bg.wasm'))});
 
