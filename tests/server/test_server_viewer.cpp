@@ -254,6 +254,21 @@ TEST(ServerViewer, LargeAnswersStreamTheSamePointsHoldTheirLeaseUntilSentAndAreC
     }
     std::printf("%zu points: PCD %zu bytes, JSON %zu bytes\n", total, pcd->body.size(), json.dump().size());
 
+    // LAS 1.4 in UTM (issue 18): its header counts what X-Artslam-Points says, its CRS is there, the rounding under
+    // half a millimetre.
+    const auto las = c.Get("/v1/maps/town/export?format=las&crs=utm&voxel=0.5");
+    ASSERT_TRUE(las);
+    ASSERT_EQ(las->status, 200) << las->body;
+    EXPECT_THAT(las->get_header_value("Content-Type"), HasSubstr("application/vnd.las"));
+    ASSERT_GT(las->body.size(), 375u);
+    EXPECT_EQ(las->body.substr(0, 4), "LASF");
+    std::uint64_t las_points = 0;
+    std::memcpy(&las_points, las->body.data() + 247, sizeof las_points);
+    EXPECT_GT(las_points, 1000u);
+    EXPECT_EQ(std::to_string(las_points), las->get_header_value("X-Artslam-Points"));
+    EXPECT_LE(std::stod(las->get_header_value("X-Artslam-Max-Rounding-M")), 0.0005 + 1e-9);
+    EXPECT_NE(las->body.find("UTM zone"), std::string::npos);
+
     // A client that asks for every point and reads nothing holds the one lease.
     test::RawConnection stalled(h.port());
     stalled.send("GET /v1/maps/town/points?bbox=-1e6,-1e6,1e6,1e6&voxel=0 HTTP/1.1\r\nHost: x\r\nAuthorization: Bearer " +
