@@ -7,10 +7,16 @@
 #include <nlohmann/json.hpp>
 #include <random>
 #include <set>
+#include <tuple>
+#include <cstdio>
+#include <cmath>
+#include <iterator>
+#include "core/io/cloud_io.hpp"
 
 #include "core/map/georeferenced_export.hpp"
 #include "core/temp_dir.hpp"
 #include "storage/las_export.hpp"
+#include "storage/tile_export.hpp"
 #include "storage/sqlite_map_store.hpp"
 
 using namespace artslam;
@@ -23,6 +29,39 @@ nlohmann::json read_with_loaders_gl(const std::filesystem::path& las, const std:
   EXPECT_EQ(std::system(command.c_str()), 0) << command;
   std::ifstream in(json);
   return nlohmann::json::parse(in);
+}
+
+// Two done sessions of `map`, six keyframes each 30 m apart, 3000 random points a keyframe.
+std::vector<artslam::storage::SessionId> two_sessions(artslam::storage::MapStore& store, artslam::storage::MapId map) {
+  using namespace artslam::storage;
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> u(-20.f, 20.f), i01(0.f, 1.f);
+  std::vector<SessionId> sessions;
+  for (int s = 0; s < 2; ++s) {
+    SessionSpec spec;
+    spec.name = "drive" + std::to_string(s);
+    const SessionId id = store.create_session(map, spec).id;
+    sessions.push_back(id);
+    store.transition(id, SessionState::kProcessing);
+    ResultBatch batch;
+    for (int k = 0; k < 6; ++k) {
+      auto cloud = std::make_shared<PointCloud>();
+      for (int i = 0; i < 3000; ++i) cloud->points.emplace_back(u(rng), u(rng), u(rng) / 4), cloud->intensity.push_back(i01(rng));
+      auto kf = std::make_shared<Keyframe>();
+      kf->id = static_cast<std::uint64_t>(k);
+      kf->scan_seq = static_cast<std::uint64_t>(10 * k);
+      kf->stamp = 100.0 * s + 1.5 * k;
+      kf->odom = Eigen::Isometry3d(Eigen::Translation3d(30.0 * k, 10.0 * s, 0));
+      kf->cloud = cloud;
+      KeyframeRecord r;
+      r.keyframe = kf;
+      r.optimized = kf->odom;
+      batch.keyframes.push_back(r);
+    }
+    store.put_results(id, batch);
+    store.transition(id, SessionState::kDone);
+  }
+  return sessions;
 }
 
 }  // namespace
@@ -84,33 +123,7 @@ TEST(LasExport, AStreamedRegionExportFromTheStoreIsTheRegionQuery) {
   SqliteMapStore store(dir.path() / "maps.db");
   const GeoPoint origin{45.4642, 9.19, 122.0};
   const MapId map = store.create_map("town", origin).id;
-  std::mt19937 rng(5);
-  std::uniform_real_distribution<float> u(-20.f, 20.f), i01(0.f, 1.f);
-  std::vector<SessionId> sessions;
-  for (int s = 0; s < 2; ++s) {
-    SessionSpec spec;
-    spec.name = "drive" + std::to_string(s);
-    const SessionId id = store.create_session(map, spec).id;
-    sessions.push_back(id);
-    store.transition(id, SessionState::kProcessing);
-    ResultBatch batch;
-    for (int k = 0; k < 6; ++k) {
-      auto cloud = std::make_shared<PointCloud>();
-      for (int i = 0; i < 3000; ++i) cloud->points.emplace_back(u(rng), u(rng), u(rng) / 4), cloud->intensity.push_back(i01(rng));
-      auto kf = std::make_shared<Keyframe>();
-      kf->id = static_cast<std::uint64_t>(k);
-      kf->scan_seq = static_cast<std::uint64_t>(10 * k);
-      kf->stamp = 100.0 * s + 1.5 * k;
-      kf->odom = Eigen::Isometry3d(Eigen::Translation3d(30.0 * k, 10.0 * s, 0));
-      kf->cloud = cloud;
-      KeyframeRecord r;
-      r.keyframe = kf;
-      r.optimized = kf->odom;
-      batch.keyframes.push_back(r);
-    }
-    store.put_results(id, batch);
-    store.transition(id, SessionState::kDone);
-  }
+  const std::vector<SessionId> sessions = two_sessions(store, map);
   const BBox box = BBox::xyz(10, -15, -3, 120, 25, 3);
   const auto file = dir.path() / "region.las";
   const LasExportReport r = export_las(store, map, box, CrsKind::kUtm, std::nullopt, file);
@@ -143,4 +156,56 @@ TEST(LasExport, AStreamedRegionExportFromTheStoreIsTheRegionQuery) {
   EXPECT_GE(seen.size(), 4u);
   std::printf("region export: %zu points from %zu keyframes, worst %.6f m from the region query, %zu (session, scan) "
               "pairs\n", r.points, r.keyframes, worst, seen.size());
+}
+
+// Tiles for Autoware's point cloud map loader: every point of the region in exactly one tile, inside its square, the
+// metadata naming each file with its tile origin, the projector the map frame's (LocalCartesian at the map origin).
+TEST(TileExport, TheTilesTogetherAreTheRegionQueryEachInItsSquare) {
+  using namespace artslam::storage;
+  artslam::test::TempDir dir;
+  SqliteMapStore store(dir.path() / "maps.db");
+  const GeoPoint origin{45.4642, 9.19, 122.0};
+  const MapId map = store.create_map("town", origin).id;
+  two_sessions(store, map);
+  const BBox box = BBox::xyz(10, -15, -3, 120, 25, 3);
+  const TileExportReport r = export_tiles(store, map, box, 20.0, std::nullopt, "pcd", dir.path() / "tiles");
+  const RegionPoints region = store.points_in_box(map, box);
+  EXPECT_EQ(r.points, region.cloud.size());
+  ASSERT_GE(r.tiles, 6u);
+  // The metadata: the resolutions, then one line per file with its origin.
+  std::ifstream meta(dir.path() / "tiles" / "pointcloud_map_metadata.yaml");
+  std::string line;
+  std::getline(meta, line);
+  EXPECT_EQ(line, "x_resolution: 20");
+  std::getline(meta, line);
+  EXPECT_EQ(line, "y_resolution: 20");
+  std::size_t files = 0, points = 0;
+  std::multiset<std::tuple<float, float, float>> from_tiles, from_region;
+  while (std::getline(meta, line)) {
+    const auto colon = line.find(": [");
+    ASSERT_NE(colon, std::string::npos) << line;
+    const std::string name = line.substr(0, colon);
+    double x0 = 0, y0 = 0;
+    ASSERT_EQ(std::sscanf(line.c_str() + colon + 3, "%lf, %lf]", &x0, &y0), 2) << line;
+    EXPECT_EQ(std::fmod(x0, 20.0), 0.0);
+    const auto tile = read_pcd(dir.path() / "tiles" / name);
+    for (const auto& p : tile->points) {
+      EXPECT_GE(p.x(), x0 - 1e-3);
+      EXPECT_LT(p.x(), x0 + 20.0 + 1e-3);
+      EXPECT_GE(p.y(), y0 - 1e-3);
+      EXPECT_LT(p.y(), y0 + 20.0 + 1e-3);
+      from_tiles.insert({p.x(), p.y(), p.z()});
+    }
+    points += tile->size();
+    ++files;
+  }
+  EXPECT_EQ(files, r.tiles);
+  EXPECT_EQ(points, region.cloud.size());
+  for (const auto& p : region.cloud.points) from_region.insert({p.x(), p.y(), p.z()});
+  EXPECT_TRUE(from_tiles == from_region) << "the tiles hold the region query's points";
+  std::ifstream projector(dir.path() / "tiles" / "map_projector_info.yaml");
+  const std::string info((std::istreambuf_iterator<char>(projector)), std::istreambuf_iterator<char>());
+  EXPECT_NE(info.find("projector_type: LocalCartesian"), std::string::npos) << info;
+  EXPECT_NE(info.find("latitude: 45.4642"), std::string::npos) << info;
+  std::printf("%zu tiles, %zu points, %zu keyframe reads\n", r.tiles, r.points, r.keyframes_read);
 }
