@@ -7,6 +7,7 @@
 #include "core/map/octomap_export.hpp"
 #include "storage/las_export.hpp"
 #include "storage/open_map_store.hpp"
+#include "storage/tile_export.hpp"
 #include "tools/cli/commands.hpp"
 
 namespace artslam::cli {
@@ -19,6 +20,7 @@ using namespace artslam::storage;
 struct ExportOptions {
   std::string store, map, session, format = "pcd", crs = "enu", bbox, bbox_wgs84, output;
   double voxel = 0.0;
+  double tiles = 0.0;  // > 0: square tiles of this size (m) into the output folder
 };
 
 std::vector<double> numbers(const std::string& text, const std::string& flag, std::size_t min, std::size_t max) {
@@ -53,6 +55,10 @@ void add_export_command(CLI::App& app) {
   auto* enu_box = cmd->add_option("--bbox", o->bbox, "xmin,ymin,xmax,ymax[,zmin,zmax] in the map's ENU frame, metres");
   cmd->add_option("--bbox-wgs84", o->bbox_wgs84, "west,south,east,north in degrees (longitude first, as GeoJSON)")
       ->excludes(enu_box);
+  cmd->add_option("--tiles", o->tiles,
+                  "Square tiles of this size in metres (map frame), PCD or LAS, into the folder -o, with Autoware's "
+                  "pointcloud_map_metadata.yaml and map_projector_info.yaml")
+      ->check(CLI::PositiveNumber);
   cmd->add_option("--voxel", o->voxel, "Voxel size in metres for downsampling (0 = none)")->check(CLI::NonNegativeNumber);
   cmd->add_option("-o,--output", o->output, "Output file")->required();
   cmd->callback([o] {
@@ -76,6 +82,15 @@ void add_export_command(CLI::App& app) {
       box = v.size() == 4 ? BBox::xy(v[0], v[1], v[2], v[3]) : BBox::xyz(v[0], v[1], v[4], v[2], v[3], v[5]);
     }
     const CrsKind kind = o->crs == "utm" ? CrsKind::kUtm : o->crs == "ecef" ? CrsKind::kEcef : CrsKind::kEnu;
+    if (o->tiles > 0) {
+      if (o->format != "pcd" && o->format != "las") throw CLI::ValidationError("--tiles", "tiles are pcd or las");
+      if (kind != CrsKind::kEnu || o->voxel > 0 || !o->bbox_wgs84.empty())
+        throw CLI::ValidationError("--tiles", "tiles are in the map frame (--crs enu), without --voxel or --bbox-wgs84");
+      const TileExportReport r = export_tiles(store, map->id, box, o->tiles, points.session, o->format, o->output);
+      std::cout << "export: " << r.tiles << " tiles of " << o->tiles << " m, " << r.points << " points -> "
+                << o->output << "/ (pointcloud_map_metadata.yaml, map_projector_info.yaml)\n";
+      return;
+    }
     if (o->format == "las" && o->voxel == 0 && o->bbox_wgs84.empty()) {
       // Streamed from the store keyframe by keyframe, each point with its session and scan time.
       const LasExportReport r = export_las(store, map->id, box, kind, points.session, o->output);
