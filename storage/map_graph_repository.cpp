@@ -62,6 +62,44 @@ std::uint64_t session_trajectory_version(SqlConnection& db, SessionId session) {
   return static_cast<std::uint64_t>(q->column_int(0));
 }
 
+MapOptimizationRecord require_optimization(SqlConnection& db, MapOptimizationId id) {
+  static const std::string sql = std::string(kSelect) + "WHERE id = ?";
+  auto q = db.cached(sql);
+  q->bind(1, id);
+  auto rows = read_all(*q);
+  if (rows.empty()) throw StoreError("no map optimisation with id " + std::to_string(id), StoreErrc::kNotFound);
+  return rows.front();
+}
+
+// A new version of `head`'s trajectory made by optimisation `id`: the keyframes it moves keep their poses in the
+// version they leave (trajectory_versions), take `poses`, and the session's version goes up.
+void write_trajectory_version(SqlConnection& db, const SessionHead& head, MapOptimizationId id,
+                              const std::vector<KeyframePose>& poses, double now) {
+  const std::uint64_t version = session_trajectory_version(db, head.id);
+  for (const KeyframePose& p : poses) {
+    auto keep = db.cached(
+        "INSERT INTO trajectory_versions (session_id, keyframe_id, version, optimized) "
+        "SELECT session_id, keyframe_id, ?, optimized FROM keyframes WHERE session_id = ? AND keyframe_id = ? "
+        "ON CONFLICT DO NOTHING");
+    keep->bind(1, static_cast<std::int64_t>(version)).bind(2, head.id).bind(3, static_cast<std::int64_t>(p.id));
+    keep->run();
+  }
+  update_optimized(db, head, poses);
+  auto bump = db.cached("UPDATE sessions SET trajectory_version = ? WHERE id = ?");
+  bump->bind(1, static_cast<std::int64_t>(version + 1)).bind(2, head.id);
+  bump->run();
+  auto made = db.cached(
+      "INSERT INTO session_versions (session_id, version, optimization_id, created_at) VALUES (?, ?, ?, ?)");
+  made->bind(1, head.id).bind(2, static_cast<std::int64_t>(version + 1)).bind(3, id).bind(4, now);
+  made->run();
+}
+
+void bump_graph_version(SqlConnection& db, MapId map) {
+  auto q = db.cached("UPDATE maps SET graph_version = graph_version + 1 WHERE id = ?");
+  q->bind(1, map);
+  q->run();
+}
+
 }  // namespace
 
 std::optional<MapOptimizationId> request_map_optimization(SqlConnection& db, SessionId session) {
@@ -120,14 +158,7 @@ MapGraphInput select_map_graph(SqlConnection& db, MapId map) {
 
 bool apply_map_optimization(SqlConnection& db, MapOptimizationId id, std::int64_t graph_version,
                             const MapGraphResult& result, const std::vector<std::pair<SessionId, CrossSessionEdge>>& links) {
-  auto rows = [&] {
-    static const std::string sql = std::string(kSelect) + "WHERE id = ?";
-    auto q = db.cached(sql);
-    q->bind(1, id);
-    return read_all(*q);
-  }();
-  if (rows.empty()) throw StoreError("no map optimisation with id " + std::to_string(id), StoreErrc::kNotFound);
-  const MapOptimizationRecord& row = rows.front();
+  const MapOptimizationRecord row = require_optimization(db, id);
   if (row.state != MapOptimizationState::kPending) return false;
   if (map_graph_version(db, row.map) != graph_version)
     throw StoreError("map optimisation " + std::to_string(id) + ": the map's graph moved since it was read",
@@ -143,23 +174,7 @@ bool apply_map_optimization(SqlConnection& db, MapOptimizationId id, std::int64_
       throw StoreError("map optimisation " + std::to_string(id) + " moves session " + std::to_string(session) +
                            " of another map",
                        StoreErrc::kInvalid);
-    const std::uint64_t version = session_trajectory_version(db, session);
-    for (const KeyframePose& p : poses) {
-      auto keep = db.cached(
-          "INSERT INTO trajectory_versions (session_id, keyframe_id, version, optimized) "
-          "SELECT session_id, keyframe_id, ?, optimized FROM keyframes WHERE session_id = ? AND keyframe_id = ? "
-          "ON CONFLICT DO NOTHING");
-      keep->bind(1, static_cast<std::int64_t>(version)).bind(2, session).bind(3, static_cast<std::int64_t>(p.id));
-      keep->run();
-    }
-    update_optimized(db, head, poses);
-    auto bump = db.cached("UPDATE sessions SET trajectory_version = ? WHERE id = ?");
-    bump->bind(1, static_cast<std::int64_t>(version + 1)).bind(2, session);
-    bump->run();
-    auto made = db.cached(
-        "INSERT INTO session_versions (session_id, version, optimization_id, created_at) VALUES (?, ?, ?, ?)");
-    made->bind(1, session).bind(2, static_cast<std::int64_t>(version + 1)).bind(3, id).bind(4, now);
-    made->run();
+    write_trajectory_version(db, head, id, poses, now);
   }
   auto done = db.cached(
       "UPDATE map_optimizations SET state = 'done', finished_at = ?, sessions = ?, free_keyframes = ?, "
@@ -178,46 +193,21 @@ bool apply_map_optimization(SqlConnection& db, MapOptimizationId id, std::int64_
       .bind(11, static_cast<std::int64_t>(links.size()))
       .bind(12, id);
   done->run();
-  auto bump = db.cached("UPDATE maps SET graph_version = graph_version + 1 WHERE id = ?");
-  bump->bind(1, row.map);
-  bump->run();
+  bump_graph_version(db, row.map);
   return true;
 }
 
 bool place_late(SqlConnection& db, MapOptimizationId id, SessionId session, const PlacementRecord& placement,
                 const std::vector<CrossSessionEdge>& edges, const Eigen::Isometry3d& T) {
-  auto rows = [&] {
-    static const std::string sql = std::string(kSelect) + "WHERE id = ?";
-    auto q = db.cached(sql);
-    q->bind(1, id);
-    return read_all(*q);
-  }();
-  if (rows.empty()) throw StoreError("no map optimisation with id " + std::to_string(id), StoreErrc::kNotFound);
-  if (rows.front().state != MapOptimizationState::kPending) return false;
+  if (require_optimization(db, id).state != MapOptimizationState::kPending) return false;
   if (select_placement(db, session)) return false;  // placed already (a run before a crash got this far)
   const SessionHead head = require_session_head(db, session);
-  const std::uint64_t version = session_trajectory_version(db, session);
   std::vector<KeyframePose> poses;
   for (const KeyframeSummary& k : select_keyframe_summaries(db, session)) poses.push_back(KeyframePose{k.id, T * k.optimized});
-  {
-    auto keep = db.cached(
-        "INSERT INTO trajectory_versions (session_id, keyframe_id, version, optimized) "
-        "SELECT session_id, keyframe_id, ?, optimized FROM keyframes WHERE session_id = ? ON CONFLICT DO NOTHING");
-    keep->bind(1, static_cast<std::int64_t>(version)).bind(2, session);
-    keep->run();
-  }
-  update_optimized(db, head, poses);
-  auto bump = db.cached("UPDATE sessions SET trajectory_version = ? WHERE id = ?");
-  bump->bind(1, static_cast<std::int64_t>(version + 1)).bind(2, session);
-  bump->run();
-  auto made = db.cached("INSERT INTO session_versions (session_id, version, optimization_id, created_at) VALUES (?, ?, ?, ?)");
-  made->bind(1, session).bind(2, static_cast<std::int64_t>(version + 1)).bind(3, id).bind(4, unix_now());
-  made->run();
+  write_trajectory_version(db, head, id, poses, unix_now());
   upsert_placement(db, session, placement);
   upsert_cross_edges(db, session, edges);
-  auto graph = db.cached("UPDATE maps SET graph_version = graph_version + 1 WHERE id = ?");
-  graph->bind(1, head.map_id);
-  graph->run();
+  bump_graph_version(db, head.map_id);
   return true;
 }
 
